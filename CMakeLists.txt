@@ -1,0 +1,106 @@
+cmake_minimum_required(VERSION 3.25)
+project(lbmpc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(LBMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(LBMPC_BUILD_CLI "Build the lbmpc command-line tool" ON)
+option(LBMPC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
+option(LBMPC_NATIVE "Compile with -march=native (faster, not portable)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+
+
+# The compile flags are recorded in the binary so benchmark output can say how it was built.
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _lbmpc_bt)
+set(LBMPC_BUILD_FLAGS "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_lbmpc_bt}}")
+if(LBMPC_NATIVE)
+  string(APPEND LBMPC_BUILD_FLAGS " -march=native")
+endif()
+
+include(cmake/embed_bin.cmake)
+embed_bin(${CMAKE_CURRENT_SOURCE_DIR}/data/quad_N5.bin ${CMAKE_CURRENT_BINARY_DIR}/generated/quad_n5_bin.cpp kQuadN5Bin)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/quad_N5.bin)
+
+add_library(lbmpc
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/quad_n5_bin.cpp
+  src/error.cpp
+  src/problem.cpp
+  src/step_data.cpp
+  src/settings.cpp
+  src/status.cpp
+  src/sparse_ipm.cpp
+  src/ipm/engine_dynamic.cpp
+  src/ipm/engine_10x3.cpp
+  src/quadrotor.cpp
+  src/io/json_io.cpp
+  src/io/bin_io.cpp
+  src/scenario.cpp
+)
+add_library(lbmpc::lbmpc ALIAS lbmpc)
+target_include_directories(lbmpc PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lbmpc PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+# -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329)
+target_compile_options(lbmpc PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+if(LBMPC_NATIVE)
+  # PUBLIC: Eigen's alignment must be the same in every translation unit that shares its objects,
+  # or memory allocated in one is freed wrongly in another.
+  target_compile_options(lbmpc PUBLIC -march=native)
+endif()
+# Small products (the stage blocks) are much faster coefficient-wise than through Eigen's GEMM
+# kernels, whose packing overhead dominates below ~20 x 20. Either path gives the same results.
+target_compile_definitions(lbmpc PRIVATE LBMPC_BUILD_FLAGS="${LBMPC_BUILD_FLAGS}"
+  EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
+set_target_properties(lbmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+if(LBMPC_BUILD_CLI)
+  find_package(CLI11 REQUIRED)
+  add_executable(lbmpc_cli
+    apps/cli/main.cpp
+    apps/cli/cmd_solve.cpp
+    apps/cli/cmd_convert.cpp
+    apps/cli/cmd_scenario.cpp)
+  target_include_directories(lbmpc_cli PRIVATE apps/cli)
+  set_target_properties(lbmpc_cli PROPERTIES OUTPUT_NAME lbmpc)
+  target_link_libraries(lbmpc_cli PRIVATE lbmpc CLI11::CLI11 nlohmann_json::nlohmann_json)
+  target_compile_options(lbmpc_cli PRIVATE -Wall -Wextra)
+endif()
+
+if(LBMPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(LBMPC_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
+
+# ---- install / export: find_package(lbmpc) gives lbmpc::lbmpc ----
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS lbmpc EXPORT lbmpcTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+if(LBMPC_BUILD_CLI)
+  install(TARGETS lbmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(DIRECTORY include/lbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT lbmpcTargets NAMESPACE lbmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lbmpc)
+configure_package_config_file(cmake/lbmpcConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lbmpc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfig.cmake
+  ${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lbmpc)

@@ -1,0 +1,66 @@
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "commands.hpp"
+#include "lbmpc/scenario.hpp"
+
+namespace lbmpc::cli {
+
+Action add_scenario(CLI::App& app) {
+  struct Options {
+    std::string scenario = "hover", oracle = "constant", warm_start = "cold";
+    int N = 30, steps = 1000;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("SCENARIO", o->scenario, "hover (2 m -> 1 m) or steps (1 m left/right)")
+      ->check(CLI::IsMember({"hover", "steps"}));
+  app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
+  app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
+  app.add_option("--oracle", o->oracle, "constant or varying (each entry x (1 + 0.2 sin(2 pi k/100)))")
+      ->check(CLI::IsMember({"constant", "varying"}));
+  app.add_option("--warm-start", o->warm_start, "cold, shifted or previous")
+      ->check(CLI::IsMember({"cold", "shifted", "previous"}));
+  app.add_flag("--json", o->json, "print the statistics as one JSON object");
+  return [o]() {
+    ScenarioSettings s;
+    s.scenario = *scenario_from_string(o->scenario);
+    s.oracle = *oracle_mode_from_string(o->oracle);
+    s.N = o->N;
+    s.steps = o->steps;
+    s.ipm.warm_start = o->warm_start == "cold"      ? WarmStart::Cold
+                       : o->warm_start == "shifted" ? WarmStart::Shifted
+                                                    : WarmStart::Previous;
+    const ScenarioResult r = run_scenario(s);
+    if (o->json) {
+      nlohmann::ordered_json j;
+      j["scenario"] = o->scenario;
+      j["oracle"] = o->oracle;
+      j["solver"] = "sparse-ipm";
+      j["N"] = r.N;
+      j["steps"] = r.steps;
+      j["median_us"] = r.median_us;
+      j["mean_us"] = r.mean_us;
+      j["p99_us"] = r.p99_us;
+      j["max_us"] = r.max_us;
+      j["mean_iterations"] = r.mean_iterations;
+      j["failures"] = r.failures;
+      j["final_z"] = r.final_z;
+      std::cout << j.dump() << "\n";
+      return kExitOk;
+    }
+    std::cout << std::fixed << std::setprecision(1);
+    std::cout << "scenario " << o->scenario << ", oracle " << o->oracle << ", solver sparse-ipm, N = " << r.N
+              << ", " << r.steps << " steps\n"
+              << "solve time (us): median " << r.median_us << ", mean " << r.mean_us << ", p99 " << r.p99_us
+              << ", max " << r.max_us << "\n"
+              << std::setprecision(2) << "mean iterations " << r.mean_iterations << ", failures " << r.failures
+              << std::setprecision(4) << ", final altitude z = " << r.final_z << " m\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace lbmpc::cli

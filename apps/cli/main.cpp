@@ -1,0 +1,44 @@
+// lbmpc: command-line front end (docs/cli.md).
+#include <exception>
+#include <iostream>
+#include <map>
+
+#include "commands.hpp"
+#include "lbmpc/error.hpp"
+
+int main(int argc, char** argv) {
+  using namespace lbmpc::cli;
+  CLI::App app{"lbmpc - learning-based MPC: solve QP-LBMPC problems, convert files, run the paper's scenarios"};
+  app.require_subcommand(1);
+  std::map<const CLI::App*, Action> actions;
+  actions[app.add_subcommand("solve", "Solve one problem + step and print the solution as JSON")] = {};
+  CLI::App* solve = app.get_subcommand("solve");
+  actions[solve] = add_solve(*solve);
+  CLI::App* convert = app.add_subcommand("convert", "Convert an original LBmpcIPM .bin file to a JSON problem file");
+  actions[convert] = add_convert(*convert);
+  CLI::App* scenario = app.add_subcommand("scenario", "Run a reference closed loop on the built-in quadrotor");
+  actions[scenario] = add_scenario(*scenario);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "lbmpc: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  for (const auto& [sub, action] : actions) {
+    if (!sub->parsed()) continue;
+    try {
+      return action();
+    } catch (const lbmpc::InputError& e) {
+      std::cerr << "lbmpc " << sub->get_name() << ": " << e.what() << "\n";
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::cerr << "lbmpc " << sub->get_name() << ": internal error: " << e.what() << "\n";
+      return kExitInternal;
+    }
+  }
+  return kExitBadInput;
+}

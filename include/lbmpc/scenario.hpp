@@ -1,0 +1,69 @@
+#pragma once
+/// \file scenario.hpp
+/// The reference closed loops of lbmpc-qp.md on the built-in quadrotor: `hover` (2 m -> 1 m) and
+/// `steps` (1 m left/right every 80 steps), with a constant or a varying oracle. The plant is the
+/// nominal model, x(k+1) = A x(k) + B u_0(k) + s.
+#include <string_view>
+#include <optional>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "lbmpc/settings.hpp"
+#include "lbmpc/status.hpp"
+
+namespace lbmpc {
+
+/// Which reference closed loop.
+enum class Scenario {
+  Hover,  ///< from 2 m to 1 m altitude; no constraint becomes active
+  Steps,  ///< from hover at 1 m, 1 m left for 80 steps, back for 80, ...; roll saturates
+};
+/// How the oracle behaves along the run.
+enum class OracleMode {
+  Constant,  ///< the constant oracle of lbmpc-qp.md
+  Varying,   ///< each entry times (1 + 0.2 sin(2 pi k / 100)) at step k
+};
+
+std::string_view to_string(Scenario scenario);
+std::optional<Scenario> scenario_from_string(std::string_view name);
+std::string_view to_string(OracleMode mode);
+std::optional<OracleMode> oracle_mode_from_string(std::string_view name);
+
+/// What to run.
+struct ScenarioSettings {
+  Scenario scenario = Scenario::Hover;   ///< which closed loop
+  OracleMode oracle = OracleMode::Constant; ///< oracle behaviour
+  int N = 30;                            ///< horizon, >= 1
+  int steps = 1000;                      ///< closed-loop steps, >= 1
+  IpmSettings ipm;                       ///< settings of the sparse solver
+};
+
+/// Per-run statistics and per-step records.
+struct ScenarioResult {
+  int N = 0;                       ///< horizon
+  int steps = 0;                   ///< steps run
+  double median_us = 0;            ///< median solve time, microseconds
+  double mean_us = 0;              ///< mean solve time
+  double p99_us = 0;               ///< 99th percentile solve time (nearest rank)
+  double max_us = 0;               ///< largest solve time
+  double mean_iterations = 0;      ///< mean interior-point iterations per solve
+  int failures = 0;                ///< solves whose status was not Solved
+  double final_z = 0;              ///< altitude state x(8) after the last step
+  std::vector<double> solve_us;    ///< solve time of every step
+  std::vector<int> iterations;     ///< iterations of every step
+  std::vector<SolveStatus> status; ///< status of every step
+  std::vector<Eigen::VectorXd> u0; ///< applied input of every step
+  std::vector<Eigen::VectorXd> x;  ///< state before every step
+};
+
+/// Runs the closed loop with the sparse interior-point solver. Throws InputError on bad settings.
+ScenarioResult run_scenario(const ScenarioSettings& settings);
+
+/// Median, mean, p99 (nearest rank) and max of `values` (which it sorts a copy of).
+struct TimingStats {
+  double median = 0, mean = 0, p99 = 0, max = 0;
+};
+TimingStats timing_stats(const std::vector<double>& values);
+
+}  // namespace lbmpc

@@ -1,0 +1,59 @@
+#pragma once
+/// \file settings.hpp
+/// Settings of the sparse interior-point solver. Every field has its default in-class; all fields
+/// take effect at the next `solve()` (none needs a new setup).
+#include "lbmpc/error.hpp"
+
+namespace lbmpc {
+
+/// How `solve()` chooses its starting point.
+enum class WarmStart {
+  Cold,      ///< u from the references, slacks and multipliers centred; no memory of earlier solves
+  Shifted,   ///< previous solution moved one stage ahead (the MPC shift), last stage repeated
+  Previous,  ///< previous solution as it is
+};
+
+/// Starting point of a cold start.
+enum class ColdStart {
+  Centred,   ///< u = ustar, theta = 0, slacks max(h - G w, 1), multipliers 1: cheapest
+  Mehrotra,  ///< one affine Newton step from there, then shifted inside: one factorisation more,
+             ///< fewer iterations on strongly constrained problems
+};
+
+/// Settings of `SparseIpmSolver`. The defaults solve the quadrotor instance to about 1e-8 relative.
+struct IpmSettings {
+  /// Iteration cap; `solve()` returns MaxIterations when reached. Default 50, range >= 1.
+  int max_iterations = 50;
+  /// Stationarity tolerance (max-norm), relative to 1 + the largest of the cost gradient, H w and
+  /// G'lambda + E'pi. Default 1e-9.
+  double eps_dual = 1e-9;
+  /// Inequality feasibility tolerance (max-norm), relative to 1 + the largest right-hand side.
+  /// The dynamics hold exactly at every iterate. Default 1e-9.
+  double eps_primal = 1e-9;
+  /// Complementarity tolerance: the duality gap s'lambda, relative to 1 + |objective|. Default 1e-10
+  /// (u0 and c then agree with independent references to about 1e-8 relative).
+  double eps_mu = 1e-10;
+  /// Fraction of the step to the boundary that is taken (0.9 .. 1). Default 0.995.
+  double step_fraction = 0.995;
+  /// Regularisation added to the Newton matrix of theta (which has no cost) and to the stage input
+  /// blocks, relative to their diagonal scale. Only the step is regularised: residuals are always
+  /// those of the unregularised QP, so the converged answer is the QP's. Default 1e-11.
+  double regularization = 1e-11;
+  /// Starting point: cold (centred point from the references), or the previous solve's primal-dual
+  /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.
+  /// A warm start is used only when the previous solve was Solved. Default Cold.
+  WarmStart warm_start = WarmStart::Cold;
+  /// Starting point when no warm start is used. Default Centred (fastest on the quadrotor:
+  /// docs/benchmarks.md).
+  ColdStart cold_start = ColdStart::Centred;
+  /// Slacks and multipliers of a warm start are raised to at least this value. Default 1e-2.
+  double warm_start_margin = 1e-2;
+  /// Primal infeasibility is declared when a Farkas certificate is found with relative accuracy
+  /// better than this. Default 1e-8.
+  double eps_infeasible = 1e-8;
+
+  /// Checks ranges; the message names the field.
+  [[nodiscard]] Error validate() const;
+};
+
+}  // namespace lbmpc

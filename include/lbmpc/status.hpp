@@ -1,0 +1,35 @@
+#pragma once
+/// \file status.hpp
+/// Outcome of a solve and the information that goes with it.
+#include <optional>
+#include <string_view>
+
+namespace lbmpc {
+
+/// Outcome of `solve()`; distinct from misuse errors (`Error`).
+enum class SolveStatus {
+  NotRun,            ///< no solve yet since setup/update
+  Solved,            ///< all residuals below the tolerances
+  MaxIterations,     ///< iteration cap reached; the solution is the last iterate
+  PrimalInfeasible,  ///< a Farkas certificate was found: no (c, theta) satisfies the constraints
+  DualInfeasible,    ///< objective unbounded below (impossible with SPD weights; kept for completeness)
+  NumericalFailure,  ///< a factorisation failed or the iterates became non-finite
+};
+
+/// "solved", "max_iterations", "primal_infeasible", "dual_infeasible", "numerical_failure", "not_run".
+std::string_view to_string(SolveStatus status);
+/// Inverse of `to_string`; empty for an unknown name.
+std::optional<SolveStatus> solve_status_from_string(std::string_view name);
+
+/// Figures of the last solve.
+struct SolveInfo {
+  SolveStatus status = SolveStatus::NotRun;  ///< outcome
+  int iterations = 0;                        ///< interior-point iterations taken
+  double primal_residual = 0;                ///< max-norm of the equality and inequality residuals
+  double dual_residual = 0;                  ///< max-norm of the stationarity residual
+  double complementarity = 0;                ///< mean s'lambda over the inequality rows
+  double objective = 0;                      ///< cost of lbmpc-qp.md including its constant terms
+  double solve_time_us = 0;                  ///< wall-clock time of solve(), microseconds
+};
+
+}  // namespace lbmpc

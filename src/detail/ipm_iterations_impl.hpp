@@ -1,0 +1,282 @@
+#pragma once
+// Mehrotra predictor-corrector iterations of the sparse interior-point solver: starting points,
+// residuals, termination (solved, infeasibility certificate, iteration cap) and the solution.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "detail/ipm_engine.hpp"
+
+namespace lbmpc::detail {
+namespace ipm_detail {
+template <class X>
+double inf_norm(const X& x) {
+  return x.size() ? x.cwiseAbs().maxCoeff() : 0.0;
+}
+}  // namespace ipm_detail
+
+// z from u by forward simulation: the dynamics hold exactly at every iterate.
+template <int NX, int NU>
+void IpmEngine<NX, NU>::simulate_states() {
+  for (int k = 0; k < N_; ++k) {
+    auto z = z_.col(k + 1);
+    const auto zp = z_.col(k);
+    xt(z).noalias() = At_.lazyProduct(xt(zp));
+    xb(z).noalias() = A_.lazyProduct(xb(zp));
+    z.noalias() += Bbar_.lazyProduct(u_.col(k));
+    z += bbar_;
+  }
+}
+
+template <int NX, int NU>
+void IpmEngine<NX, NU>::slacks_from_primal(double floor) {
+  apply_G(u_, z_, theta_, tmp_c_);
+  s_ = (h_ - tmp_c_).cwiseMax(floor);
+}
+
+// Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1), unit
+// multipliers. Mehrotra: from there with unit slacks, one full affine-scaling Newton step, then
+// slacks and multipliers shifted back into the interior by an amount that balances
+// complementarity; it costs one factorisation and saves iterations on hard problems.
+template <int NX, int NU>
+bool IpmEngine<NX, NU>::initial_point() {
+  u_ = ustar_;
+  theta_.setZero();
+  simulate_states();
+  pi_.setZero();
+  lam_.setOnes();
+  if (settings.cold_start == ColdStart::Centred) {
+    slacks_from_primal(1.0);
+    return true;
+  }
+  s_.setOnes();
+  compute_residuals();
+  d_ = lam_.cwiseQuotient(s_);
+  if (!factor()) return false;
+  rc_ = s_.cwiseProduct(lam_);
+  solve_newton(rc_, aff_, true);
+  u_ += aff_.du;
+  simulate_states();
+  theta_ += aff_.dtheta;
+  pi_ += aff_.dpi;
+  s_ += aff_.ds;
+  lam_ += aff_.dlam;
+  const double shift_s = std::max(-1.5 * s_.minCoeff(), 0.0);
+  const double shift_l = std::max(-1.5 * lam_.minCoeff(), 0.0);
+  s_.array() += shift_s;
+  lam_.array() += shift_l;
+  const double sl = s_.dot(lam_);
+  const double floor = 1e-8 * std::max(1.0, primal_scale_);
+  s_.array() += std::max(0.5 * sl / std::max(lam_.sum(), 1e-300), floor);
+  lam_.array() += std::max(0.5 * sl / std::max(s_.sum(), 1e-300), floor);
+  return std::isfinite(s_.sum() + lam_.sum());
+}
+
+template <int NX, int NU>
+void IpmEngine<NX, NU>::warm_point() {
+  const double margin = settings.warm_start_margin;
+  u_ = prev_u_;
+  pi_ = prev_pi_;
+  lam_ = prev_lam_;
+  if (settings.warm_start == WarmStart::Shifted && N_ > 1) {
+    // MPC shift: stage k takes stage k+1's input and multipliers; the last stage repeats. Rows
+    // shift only between stages with the same counts; others restart at 1. The terminal rows act
+    // at the fixed stage j, so they keep their multipliers.
+    u_.leftCols(N_ - 1) = prev_u_.rightCols(N_ - 1);
+    pi_.middleCols(1, N_ - 1) = prev_pi_.rightCols(N_ - 1);
+    for (int k = 0; k + 1 < N_; ++k) {
+      if (lu_[k] == lu_[k + 1])
+        lam_.segment(off_u_[k], lu_[k]) = prev_lam_.segment(off_u_[k + 1], lu_[k]);
+      else
+        lam_.segment(off_u_[k], lu_[k]).setOnes();
+      if (lx_[k] == lx_[k + 1])
+        lam_.segment(off_x_[k], lx_[k]) = prev_lam_.segment(off_x_[k + 1], lx_[k]);
+      else
+        lam_.segment(off_x_[k], lx_[k]).setOnes();
+    }
+  }
+  theta_ = prev_theta_;
+  simulate_states();
+  slacks_from_primal(margin);
+  lam_ = lam_.cwiseMax(margin);
+}
+
+// Residuals of the unregularised QP at the current iterate, plus the pieces of a Farkas test.
+template <int NX, int NU>
+void IpmEngine<NX, NU>::compute_residuals() {
+  using ipm_detail::inf_norm;
+  // dual residual: first G' lambda + E' pi (a certificate candidate), then + H w + g
+  for (int k = 0; k < N_; ++k) ru_.col(k).noalias() = -(Bbar_.transpose().lazyProduct(pi_.col(k + 1)));
+  rz_ = pi_;
+  for (int k = 1; k < N_; ++k) {
+    xt(rz_.col(k)).noalias() -= At_.transpose().lazyProduct(xt(pi_.col(k + 1)));
+    xb(rz_.col(k)).noalias() -= A_.transpose().lazyProduct(xb(pi_.col(k + 1)));
+  }
+  rtheta_.setZero();
+  apply_Gt(lam_, ru_, rz_, rtheta_);
+  rz_.col(0).setZero();
+  farkas_dual_norm_ = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+
+  quad_value_ = 0;
+  hessian_term_norm_ = 0;
+  for (int k = 0; k < N_; ++k) {
+    tmp_u_.noalias() = H2R_.lazyProduct(u_.col(k));
+    quad_value_ += 0.5 * u_.col(k).dot(tmp_u_) + gu_.col(k).dot(u_.col(k));
+    ru_.col(k) += tmp_u_ + gu_.col(k);
+    const MatNN& H = (k == N_ - 1) ? H2Qf_ : H2Q_;
+    auto hx = xt(tmp_z_);
+    hx.noalias() = H.lazyProduct(xt(z_.col(k + 1)));
+    hessian_term_norm_ = std::max({hessian_term_norm_, ipm_detail::inf_norm(hx), ipm_detail::inf_norm(tmp_u_)});
+    quad_value_ += xt(z_.col(k + 1)).dot(0.5 * hx + xt(gz_.col(k + 1)));
+    xt(rz_.col(k + 1)) += hx + xt(gz_.col(k + 1));
+  }
+
+  // The dynamics residual is zero by construction: states are always simulated from the inputs.
+  apply_G(u_, z_, theta_, rin_);
+  rin_ += s_ - h_;
+
+  // h' lambda + b' pi, b the right-hand side of the dynamics (bbar, plus Abar z_0 at stage 0)
+  farkas_value_ = h_.dot(lam_);
+  for (int k = 1; k <= N_; ++k) farkas_value_ += pi_.col(k).dot(bbar_);
+  xt(tmp_z_).noalias() = At_.lazyProduct(xt(z_.col(0)));
+  xb(tmp_z_).noalias() = A_.lazyProduct(xb(z_.col(0)));
+  farkas_value_ += pi_.col(1).dot(tmp_z_);
+}
+
+// Farkas: lambda >= 0 and pi with G'lambda + E'pi = 0 and h'lambda + b'pi < 0 prove that no w
+// satisfies G w <= h, E w = b. For the approximate certificate of an iterate, any feasible w must
+// have ||w||_1 >= |h'lambda + b'pi| / ||G'lambda + E'pi||_inf; infeasibility is declared when that
+// bound exceeds 1/eps_infeasible times (1 + the size of the current iterate). At a feasible
+// problem's optimum the bound is at most ||w||_1, so this cannot fire there.
+template <int NX, int NU>
+bool IpmEngine<NX, NU>::certificate_of_infeasibility() const {
+  if (!(farkas_value_ < 0)) return false;
+  const double w_norm = u_.cwiseAbs().sum() + z_.rightCols(N_).cwiseAbs().sum() + theta_.cwiseAbs().sum();
+  return farkas_dual_norm_ * (1.0 + w_norm) <= settings.eps_infeasible * (-farkas_value_);
+}
+
+template <int NX, int NU>
+double IpmEngine<NX, NU>::max_step(const Direction& dir) const {
+  double alpha = 1.0;
+  for (int i = 0; i < nc_; ++i) {
+    if (dir.ds[i] < 0) alpha = std::min(alpha, -s_[i] / dir.ds[i]);
+    if (dir.dlam[i] < 0) alpha = std::min(alpha, -lam_[i] / dir.dlam[i]);
+  }
+  return alpha;
+}
+
+// The cost of lbmpc-qp.md evaluated from its definition (not from the iterate's quadratic form,
+// which cancels the constant terms in floating point).
+template <int NX, int NU>
+double IpmEngine<NX, NU>::objective() {
+  double f = 0;
+  auto dx = xt(tmp_z_);
+  auto wdx = xb(tmp_z_);
+  for (int k = 0; k < N_; ++k) {
+    rbar_ = solution_.u.col(k) - ustar_.col(k);
+    tmp_u_.noalias() = R_.lazyProduct(rbar_);
+    f += rbar_.dot(tmp_u_);
+    const MatNN& Q = (k == N_ - 1) ? Qtf_ : Qt_;
+    dx = solution_.xt.col(k) - xstar_.col(k);
+    wdx.noalias() = Q.lazyProduct(dx);
+    f += dx.dot(wdx);
+  }
+  return f;
+}
+
+template <int NX, int NU>
+void IpmEngine<NX, NU>::fill_solution() {
+  solution_.u = u_;
+  solution_.theta = theta_;
+  for (int k = 0; k < N_; ++k) {
+    solution_.xt.col(k) = xt(z_.col(k + 1));
+    solution_.xb.col(k) = xb(z_.col(k + 1));
+    solution_.c.col(k) = u_.col(k);
+    solution_.c.col(k).noalias() -= K_ * xb(z_.col(k));
+  }
+  solution_.objective = objective();
+  info_.objective = solution_.objective;
+}
+
+template <int NX, int NU>
+SolveStatus IpmEngine<NX, NU>::solve() noexcept {
+  using ipm_detail::inf_norm;
+  const auto t0 = std::chrono::steady_clock::now();
+  info_ = SolveInfo{};
+  if (!have_step_) return info_.status;
+  SolveStatus status = SolveStatus::MaxIterations;
+  int it = 0;
+  if (settings.warm_start != WarmStart::Cold && have_previous) {
+    warm_point();
+  } else if (!initial_point()) {
+    status = SolveStatus::NumericalFailure;
+  }
+  for (; status != SolveStatus::NumericalFailure; ++it) {
+    compute_residuals();
+    const double mu = s_.dot(lam_) / nc_;
+    info_.primal_residual = inf_norm(rin_);
+    info_.dual_residual = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+    info_.complementarity = mu;
+    if (!std::isfinite(info_.primal_residual + info_.dual_residual + mu)) {
+      status = SolveStatus::NumericalFailure;
+      break;
+    }
+    // Dual tolerance relative to the size of the terms that make up the residual, so that
+    // multipliers of strongly active rows do not demand accuracy beyond rounding.
+    const double dual_scale = std::max(dual_scale_, 1.0 + std::max(hessian_term_norm_, farkas_dual_norm_));
+    if (info_.primal_residual <= settings.eps_primal * primal_scale_ &&
+        info_.dual_residual <= settings.eps_dual * dual_scale &&
+        mu * nc_ <= settings.eps_mu * (1.0 + std::abs(quad_value_ + objective_constant_))) {
+      status = SolveStatus::Solved;
+      break;
+    }
+    if (it > 0 && certificate_of_infeasibility()) {
+      status = SolveStatus::PrimalInfeasible;
+      break;
+    }
+    if (it >= settings.max_iterations) {
+      status = SolveStatus::MaxIterations;
+      break;
+    }
+
+    d_ = lam_.cwiseQuotient(s_);
+    if (!factor()) {
+      status = SolveStatus::NumericalFailure;
+      break;
+    }
+    // predictor (affine scaling)
+    rc_ = s_.cwiseProduct(lam_);
+    solve_newton(rc_, aff_, false);
+    const double alpha_aff = max_step(aff_);
+    const double mu_aff = (s_ + alpha_aff * aff_.ds).dot(lam_ + alpha_aff * aff_.dlam) / nc_;
+    const double sigma = std::clamp(std::pow(mu_aff / mu, 3.0), 0.0, 1.0);
+    // corrector with centring
+    rc_ = s_.cwiseProduct(lam_) + aff_.ds.cwiseProduct(aff_.dlam);
+    rc_.array() -= sigma * mu;
+    solve_newton(rc_, cor_, true);
+    const double alpha = std::min(1.0, settings.step_fraction * max_step(cor_));
+    u_ += alpha * cor_.du;
+    // z + alpha dz up to rounding; simulating keeps the dynamics exact, so rounding never
+    // accumulates into an equality residual that the Newton system would have to carry.
+    simulate_states();
+    pi_ += alpha * cor_.dpi;
+    theta_ += alpha * cor_.dtheta;
+    s_ += alpha * cor_.ds;
+    lam_ += alpha * cor_.dlam;
+  }
+  info_.iterations = it;
+  info_.status = status;
+  fill_solution();
+  if (status == SolveStatus::Solved) {
+    prev_u_ = u_;
+    prev_pi_ = pi_;
+    prev_theta_ = theta_;
+    prev_lam_ = lam_;
+    have_previous = true;
+  }
+  info_.solve_time_us =
+      std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+  return status;
+}
+
+}  // namespace lbmpc::detail

@@ -1,0 +1,228 @@
+#pragma once
+// The Newton system of one interior-point iteration, solved by a Riccati recursion over the stages
+// with theta eliminated by a Schur complement at the terminal stage j. Nothing here allocates:
+// every temporary is a member sized at setup.
+#include <algorithm>
+
+#include "detail/ipm_engine.hpp"
+
+namespace lbmpc::detail {
+
+template <int NX, int NU>
+void IpmEngine<NX, NU>::apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const {
+  for (int k = 0; k < N_; ++k) {
+    Fu_[k].multiply(u.col(k), out.segment(off_u_[k], lu_[k]));
+    Fx_[k].multiply(xb(z.col(k + 1)), out.segment(off_x_[k], lx_[k]));
+  }
+  auto term = out.segment(off_t_, lt_);
+  term.noalias() = F_xTheta_ * xb(z.col(j_));
+  term.noalias() += F_theta_ * theta;
+}
+
+template <int NX, int NU>
+void IpmEngine<NX, NU>::apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const {
+  for (int k = 0; k < N_; ++k) {
+    Fu_[k].add_transpose(y.segment(off_u_[k], lu_[k]), out_u.col(k));
+    Fx_[k].add_transpose(y.segment(off_x_[k], lx_[k]), xb(out_z.col(k + 1)));
+  }
+  const auto yt = y.segment(off_t_, lt_);
+  xb(out_z.col(j_)).noalias() += F_xTheta_.transpose() * yt;
+  out_theta.noalias() += F_theta_.transpose() * yt;
+}
+
+// Backward Riccati recursion with barrier weights d_ = lambda / s. Returns false when a stage
+// input matrix is not positive definite (impossible in exact arithmetic: R is SPD).
+template <int NX, int NU>
+bool IpmEngine<NX, NU>::factor() {
+  // Stage Hessians of z_k are blkdiag(2Q, Qb_k) with Qb_k = Fx' D Fx (+ the terminal rows at z_j);
+  // only the barrier block Qb_k is stored.
+  for (int k = 1; k <= N_; ++k) {
+    Qb_[k].setZero();
+    Fx_[k - 1].add_weighted_gram(d_.segment(off_x_[k - 1], lx_[k - 1]), Qb_[k]);
+  }
+  const auto dt = d_.segment(off_t_, lt_);
+  scratch_tu_.noalias() = dt.asDiagonal() * F_theta_;
+  Htt_.noalias() = F_theta_.transpose() * scratch_tu_;
+  Hxt_.noalias() = F_xTheta_.transpose() * scratch_tu_;
+  scratch_tx_.noalias() = dt.asDiagonal() * F_xTheta_;
+  Qb_[j_].noalias() += F_xTheta_.transpose() * scratch_tx_;
+
+  P_[N_].setZero();
+  P_[N_].template topLeftCorner<NX, NX>(n_, n_) = H2Qf_;
+  P_[N_].template bottomRightCorner<NX, NX>(n_, n_) = Qb_[N_];
+  for (int k = N_ - 1; k >= 0; --k) {
+    const MatZZ& P = P_[k + 1];
+    // input block 2R + Fu' D Fu + Bbar' P Bbar; coupling Sbar = Bbar' P Abar, Abar = blkdiag(At, A)
+    Rbar_ = H2R_;
+    Fu_[k].add_weighted_gram(d_.segment(off_u_[k], lu_[k]), Rbar_);
+    PB_.noalias() = P * Bbar_;
+    Rbar_.noalias() += Bbar_.transpose() * PB_;
+    Sbar_.template leftCols<NX>(n_).noalias() = PB_.template topRows<NX>(n_).transpose() * At_;
+    Sbar_.template rightCols<NX>(n_).noalias() = PB_.template bottomRows<NX>(n_).transpose() * A_;
+    // Rbar is SPD in exact arithmetic (R is); barrier terms of strongly active rows grow without
+    // bound as mu -> 0 and rounding can then break the factorisation: only then is the step
+    // regularised (the residuals stay those of the QP).
+    SmallCholesky<NU>& chol = Rbar_chol_[k];
+    if (!chol.factor(Rbar_)) {
+      const double scale = Rbar_.diagonal().cwiseAbs().maxCoeff();
+      bool ok = false;
+      for (double delta = std::max(settings.regularization, 1e-14) * scale; !ok && delta < 1e-2 * scale;
+           delta *= 100) {
+        Y_ = Rbar_;
+        Y_.diagonal().array() += delta;
+        ok = chol.factor(Y_);
+      }
+      if (!ok) return false;
+    }
+    MatUZ& Kfb = Kfb_[k];
+    Kfb = Sbar_;
+    chol.solve_in_place(Kfb);
+    Kfb = -Kfb;
+    if (k == j_ - 1) {
+      Ptheta_.template topRows<NX>(n_).setZero();
+      Ptheta_.template bottomRows<NX>(n_) = Hxt_;
+    }
+    if (k <= j_ - 1) {
+      // sensitivity of the feedforward to dtheta: -Rbar^-1 Bbar' Ptheta
+      MatUU& Kt = Ktheta_[k];
+      Y_.noalias() = Bbar_.transpose() * Ptheta_;
+      Kt = Y_;
+      chol.solve_in_place(Kt);
+      Kt = -Kt;
+      if (k >= 1) {
+        Ptheta_prev_.template topRows<NX>(n_).noalias() = At_.transpose() * Ptheta_.template topRows<NX>(n_);
+        Ptheta_prev_.template bottomRows<NX>(n_).noalias() = A_.transpose() * Ptheta_.template bottomRows<NX>(n_);
+        Ptheta_prev_.noalias() += Kfb.transpose() * Y_;
+        Ptheta_.swap(Ptheta_prev_);
+      }
+    }
+    if (k >= 1) {
+      // P_k = blkdiag(2Q, Qb_k) + Abar' P Abar + Sbar' Kfb; Abar' P Abar by blocks, its lower-left block mirrored
+      auto P11 = P.template topLeftCorner<NX, NX>(n_, n_);
+      auto P12 = P.template topRightCorner<NX, NX>(n_, n_);
+      auto P22 = P.template bottomRightCorner<NX, NX>(n_, n_);
+      auto T11 = T_.template topLeftCorner<NX, NX>(n_, n_);
+      auto T12 = T_.template topRightCorner<NX, NX>(n_, n_);
+      auto T22 = T_.template bottomRightCorner<NX, NX>(n_, n_);
+      T11.noalias() = P11 * At_;
+      T12.noalias() = P12 * A_;
+      T22.noalias() = P22 * A_;
+      MatZZ& Pk = P_[k];
+      Pk.noalias() = Sbar_.transpose() * Kfb;
+      auto Pk11 = Pk.template topLeftCorner<NX, NX>(n_, n_);
+      auto Pk12 = Pk.template topRightCorner<NX, NX>(n_, n_);
+      auto Pk22 = Pk.template bottomRightCorner<NX, NX>(n_, n_);
+      Pk11 += H2Q_;
+      Pk22 += Qb_[k];
+      Pk11.noalias() += At_.transpose() * T11;
+      Pk12.noalias() += At_.transpose() * T12;
+      Pk22.noalias() += A_.transpose() * T22;
+      Pk.template bottomLeftCorner<NX, NX>(n_, n_) = Pk12.transpose();
+    }
+  }
+
+  // State sensitivity to dtheta up to z_j, then the Schur complement W = Htt + Hxt' dxb_j/dtheta.
+  Ztheta_[0].setZero();
+  for (int k = 0; k < j_; ++k) {
+    const MatZU& Zp = Ztheta_[k];
+    MatZU& Z = Ztheta_[k + 1];
+    Y_ = Ktheta_[k];
+    Y_.noalias() += Kfb_[k] * Zp;
+    Z.template topRows<NX>(n_).noalias() = At_ * Zp.template topRows<NX>(n_);
+    Z.template bottomRows<NX>(n_).noalias() = A_ * Zp.template bottomRows<NX>(n_);
+    Z.noalias() += Bbar_ * Y_;
+  }
+  W_ = Htt_;
+  W_.noalias() += Hxt_.transpose() * Ztheta_[j_].template bottomRows<NX>(n_);
+  Y_ = W_.transpose();
+  W_ = 0.5 * (W_ + Y_);
+  // theta has no cost: only barrier terms of the terminal rows give it curvature, which vanishes
+  // as those rows become inactive. If W is then numerically singular the step (not the problem)
+  // is regularised, by the smallest multiple of its scale that makes it definite.
+  if (W_chol_.factor(W_)) return true;
+  const double scale = std::max(1e-300, W_.diagonal().cwiseAbs().maxCoeff());
+  for (double delta = std::max(settings.regularization, 1e-14) * scale; delta < 1e-2 * scale; delta *= 100) {
+    Y_ = W_;
+    Y_.diagonal().array() += delta;
+    if (W_chol_.factor(Y_)) return true;
+  }
+  return false;
+}
+
+// Solves the Newton system for complementarity right-hand side `rc`.
+template <int NX, int NU>
+void IpmEngine<NX, NU>::solve_newton(const Vec& rc, Direction& dir, bool with_multipliers) {
+  // v = (lambda o r_in - rc) / s; modified gradients r~ = r + G' v
+  v_ = (lam_.cwiseProduct(rin_) - rc).cwiseQuotient(s_);
+  rut_ = ru_;
+  rzt_ = rz_;
+  rthetat_ = rtheta_;
+  apply_Gt(v_, rut_, rzt_, rthetat_);
+
+  // backward sweep of the linear terms; p is the value gradient of z_{k+1}
+  p_ = rzt_.col(N_);
+  for (int k = N_ - 1; k >= 0; --k) {
+    // The dynamics hold exactly at every iterate (states are simulated from the inputs), so the
+    // Newton system has no equality residual and the value gradient p carries over unchanged.
+    const VecZ& g = p_;
+    rbar_ = rut_.col(k);
+    rbar_.noalias() += Bbar_.transpose().lazyProduct(g);
+    auto kff = Kff_.col(k);
+    kff = rbar_;
+    Rbar_chol_[k].solve_in_place(kff);
+    kff = -kff;
+    if (k >= 1) {
+      p_prev_ = rzt_.col(k);
+      xt(p_prev_).noalias() += At_.transpose().lazyProduct(xt(g));
+      xb(p_prev_).noalias() += A_.transpose().lazyProduct(xb(g));
+      p_prev_.noalias() += Kfb_[k].transpose().lazyProduct(rbar_);
+      p_.swap(p_prev_);
+    }
+  }
+
+  // forward sweep; at z_j solve for dtheta and add its effect on stages 0..j-1
+  dir.dz.col(0).setZero();
+  for (int k = 0; k < N_; ++k) {
+    auto du = dir.du.col(k);
+    auto dz = dir.dz.col(k + 1);
+    const auto dzp = dir.dz.col(k);
+    du = Kff_.col(k);
+    du.noalias() += Kfb_[k].lazyProduct(dzp);
+    xt(dz).noalias() = At_.lazyProduct(xt(dzp));
+    xb(dz).noalias() = A_.lazyProduct(xb(dzp));
+    dz.noalias() += Bbar_.lazyProduct(du);
+    if (k == j_ - 1) {
+      dir.dtheta = -rthetat_;
+      dir.dtheta.noalias() -= Hxt_.transpose().lazyProduct(xb(dz));
+      W_chol_.solve_in_place(dir.dtheta);
+      for (int i = 0; i < j_; ++i) {
+        dir.du.col(i).noalias() += Ktheta_[i].lazyProduct(dir.dtheta);
+        tmp_z_.noalias() = Ztheta_[i].lazyProduct(dir.dtheta);
+        dir.du.col(i).noalias() += Kfb_[i].lazyProduct(tmp_z_);
+        dir.dz.col(i + 1).noalias() += Ztheta_[i + 1].lazyProduct(dir.dtheta);
+      }
+    }
+  }
+
+  // multipliers of the dynamics from the state stationarity, backwards (the predictor needs none)
+  for (int k = N_; with_multipliers && k >= 1; --k) {
+    auto dpi = dir.dpi.col(k);
+    dpi = -rzt_.col(k);
+    // the stage Hessian is block diagonal: blkdiag(2Q, Qb)
+    const MatNN& Hxt = (k == N_) ? H2Qf_ : H2Q_;
+    xt(dpi).noalias() -= Hxt.lazyProduct(xt(dir.dz.col(k)));
+    xb(dpi).noalias() -= Qb_[k].lazyProduct(xb(dir.dz.col(k)));
+    if (k == j_) xb(dpi).noalias() -= Hxt_.lazyProduct(dir.dtheta);
+    if (k < N_) {
+      xt(dpi).noalias() += At_.transpose().lazyProduct(xt(dir.dpi.col(k + 1)));
+      xb(dpi).noalias() += A_.transpose().lazyProduct(xb(dir.dpi.col(k + 1)));
+    }
+  }
+
+  // slacks and inequality multipliers: ds = -r_in - G dw, dlam = D G dw + v
+  apply_G(dir.du, dir.dz, dir.dtheta, tmp_c_);
+  dir.ds = -rin_ - tmp_c_;
+  dir.dlam = d_.cwiseProduct(tmp_c_) + v_;
+}
+
+}  // namespace lbmpc::detail

@@ -1,0 +1,75 @@
+#pragma once
+// A block of inequality rows F x <= f acting on one vector (an input u_k or a nominal state xb).
+// Most MPC constraints are boxes: each row has one nonzero. Such blocks are stored as (column,
+// coefficient) pairs so that F x, F' y and F' D F cost O(rows) instead of O(rows * cols).
+#include <Eigen/Dense>
+#include <vector>
+
+namespace lbmpc::detail {
+
+template <int Cols>
+class RowBlock {
+ public:
+  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Cols>;
+  using ColVec = Eigen::Matrix<double, Cols, 1>;
+  using Square = Eigen::Matrix<double, Cols, Cols>;
+
+  void assign(const Eigen::MatrixXd& F) {
+    F_ = F;
+    rows_ = static_cast<int>(F.rows());
+    column_.assign(rows_, -1);
+    coefficient_.assign(rows_, 0.0);
+    box_ = true;
+    for (int r = 0; r < rows_; ++r) {
+      int nonzeros = 0;
+      for (int c = 0; c < F.cols(); ++c)
+        if (F(r, c) != 0.0) {
+          ++nonzeros;
+          column_[r] = c;
+          coefficient_[r] = F(r, c);
+        }
+      if (nonzeros != 1) box_ = false;
+    }
+    scratch_.setZero(rows_, F.cols());
+  }
+  [[nodiscard]] int rows() const { return rows_; }
+
+  // out = F x
+  template <class X, class Out>
+  void multiply(const X& x, Out&& out) const {
+    if (box_) {
+      for (int r = 0; r < rows_; ++r) out[r] = coefficient_[r] * x[column_[r]];
+    } else {
+      out.noalias() = F_ * x;
+    }
+  }
+  // out += F' y
+  template <class Y, class Out>
+  void add_transpose(const Y& y, Out&& out) const {
+    if (box_) {
+      for (int r = 0; r < rows_; ++r) out[column_[r]] += coefficient_[r] * y[r];
+    } else {
+      out.noalias() += F_.transpose() * y;
+    }
+  }
+  // Q += F' diag(d) F
+  template <class D, class Q>
+  void add_weighted_gram(const D& d, Q&& q) const {
+    if (box_) {
+      for (int r = 0; r < rows_; ++r) q(column_[r], column_[r]) += coefficient_[r] * coefficient_[r] * d[r];
+    } else if (rows_ > 0) {
+      scratch_.noalias() = d.asDiagonal() * F_;
+      q.noalias() += F_.transpose() * scratch_;
+    }
+  }
+
+ private:
+  Rows F_;
+  mutable Rows scratch_;
+  int rows_ = 0;
+  bool box_ = true;
+  std::vector<int> column_;
+  std::vector<double> coefficient_;
+};
+
+}  // namespace lbmpc::detail

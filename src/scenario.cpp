@@ -1,0 +1,100 @@
+#include "lbmpc/scenario.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/sparse_ipm.hpp"
+
+namespace lbmpc {
+
+std::string_view to_string(Scenario scenario) {
+  return scenario == Scenario::Hover ? "hover" : "steps";
+}
+std::optional<Scenario> scenario_from_string(std::string_view name) {
+  if (name == "hover") return Scenario::Hover;
+  if (name == "steps") return Scenario::Steps;
+  return std::nullopt;
+}
+std::string_view to_string(OracleMode mode) {
+  return mode == OracleMode::Constant ? "constant" : "varying";
+}
+std::optional<OracleMode> oracle_mode_from_string(std::string_view name) {
+  if (name == "constant") return OracleMode::Constant;
+  if (name == "varying") return OracleMode::Varying;
+  return std::nullopt;
+}
+
+TimingStats timing_stats(const std::vector<double>& values) {
+  TimingStats t;
+  if (values.empty()) return t;
+  std::vector<double> v(values);
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  t.median = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+  t.mean = std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(n);
+  // nearest-rank percentile
+  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(n)));
+  t.p99 = v[std::max<std::size_t>(rank, 1) - 1];
+  t.max = v.back();
+  return t;
+}
+
+ScenarioResult run_scenario(const ScenarioSettings& settings) {
+  if (settings.steps < 1) throw InputError("steps: must be >= 1");
+  const Problem problem = quadrotor::problem(settings.N);
+  SparseIpmSolver solver;
+  throw_if_error(solver.setup(problem, settings.ipm));
+
+  StepData step = StepData::zeros(problem.dims);
+  quadrotor::set_constant_oracle(step);
+  const bool steps_scenario = settings.scenario == Scenario::Steps;
+  Eigen::VectorXd x = quadrotor::hover_state(steps_scenario ? -1.0 : -2.0);
+  const Eigen::VectorXd hold = quadrotor::hover_state(-1.0);
+  Eigen::VectorXd left = hold;
+  left(4) = -1.0;  // y = -1: 1 m left in north-east-down axes
+  Eigen::VectorXd next(x.size());
+
+  ScenarioResult r;
+  r.N = settings.N;
+  r.steps = settings.steps;
+  r.solve_us.reserve(settings.steps);
+  r.iterations.reserve(settings.steps);
+  r.status.reserve(settings.steps);
+  r.u0.reserve(settings.steps);
+  r.x.reserve(settings.steps);
+  for (int k = 0; k < settings.steps; ++k) {
+    if (settings.oracle == OracleMode::Varying)
+      quadrotor::set_constant_oracle(step, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
+    const bool go_left = steps_scenario && (k / 80) % 2 == 0;
+    step.set_constant_reference(go_left ? left : hold);
+    step.x_hat = x;
+    throw_if_error(solver.update(step));
+    const SolveStatus status = solver.solve();
+    const SolveInfo& info = solver.info();
+    r.solve_us.push_back(info.solve_time_us);
+    r.iterations.push_back(info.iterations);
+    r.status.push_back(status);
+    if (status != SolveStatus::Solved) ++r.failures;
+    const auto u0 = solver.solution().u.col(0);
+    r.x.push_back(x);
+    r.u0.push_back(u0);
+    next.noalias() = problem.A * x;
+    next.noalias() += problem.B * u0;
+    next += problem.s;
+    x.swap(next);
+  }
+  const TimingStats t = timing_stats(r.solve_us);
+  r.median_us = t.median;
+  r.mean_us = t.mean;
+  r.p99_us = t.p99;
+  r.max_us = t.max;
+  r.mean_iterations =
+      std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(settings.steps);
+  r.final_z = x(8);
+  return r;
+}
+
+}  // namespace lbmpc

@@ -1,0 +1,30 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(lbmpc_test_support STATIC support/alloc_counter.cpp support/reference_cases.cpp)
+target_link_libraries(lbmpc_test_support PUBLIC lbmpc GTest::gtest GTest::gmock nlohmann_json::nlohmann_json)
+target_include_directories(lbmpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(lbmpc_test_support PUBLIC
+  LBMPC_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  LBMPC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+function(lbmpc_add_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE lbmpc_test_support GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+lbmpc_add_test(test_problem core/test_problem.cpp core/test_settings.cpp)
+lbmpc_add_test(test_sparse_ipm solvers/test_sparse_ipm.cpp)
+lbmpc_add_test(test_sparse_ipm_references solvers/test_sparse_ipm_references.cpp)
+lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp)
+lbmpc_add_test(test_scenario core/test_scenario.cpp)
+lbmpc_add_test(test_io io/test_json_io.cpp io/test_bin_io.cpp)
+
+if(LBMPC_BUILD_CLI)
+  # The CLI as users run it (needs Debian's python3-pytest and python3-numpy).
+  add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py)
+  set_tests_properties(cli PROPERTIES ENVIRONMENT
+    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -1,0 +1,124 @@
+"""The `lbmpc` command line, as a user runs it: solve against the cvxopt references, errors on bad
+input, convert, scenario. Run by ctest with LBMPC_CLI (the binary) and LBMPC_TEST_DATA set."""
+import glob
+import json
+import os
+import subprocess
+
+import numpy as np
+import pytest
+
+CLI = os.environ.get("LBMPC_CLI", "lbmpc")
+DATA = os.environ.get("LBMPC_TEST_DATA", os.path.join(os.path.dirname(__file__), "..", "data"))
+SOLUTION_KEYS = ["status", "iterations", "u0", "c", "theta", "objective", "solve_time_us", "xt", "xb"]
+
+
+def run(*args, check=True):
+    proc = subprocess.run([CLI, *args], capture_output=True, text=True, timeout=120)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{args} exited {proc.returncode}: {proc.stderr}")
+    return proc
+
+
+def split_case(path, tmp_path):
+    case = json.load(open(path))
+    problem, step = tmp_path / "problem.json", tmp_path / "step.json"
+    problem.write_text(json.dumps(case["problem"]))
+    step.write_text(json.dumps(case["step"]))
+    return str(problem), str(step), case["expected"]
+
+
+def rel(a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return np.linalg.norm(a - b) / max(1.0, np.linalg.norm(b))
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_random_*.json")) +
+                                        glob.glob(os.path.join(DATA, "ref_quad_*.json"))))
+def test_solve_matches_reference(path, tmp_path):
+    problem, step, expected = split_case(path, tmp_path)
+    out = json.loads(run("solve", problem, step).stdout)
+    for key in SOLUTION_KEYS:
+        assert key in out, key
+    assert out["status"] == "solved"
+    N = json.load(open(problem))["N"]
+    assert len(out["c"]) == N and len(out["xt"]) == N and len(out["xb"]) == N
+    assert rel(out["u0"], expected["u0"]) < 1e-6
+    assert rel(out["c"], expected["c"]) < 1e-6
+    assert abs(out["objective"] - expected["objective"]) <= 1e-6 * max(1.0, abs(expected["objective"]))
+
+
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_infeasible_*.json"))))
+def test_infeasible_is_a_status_not_an_error(path, tmp_path):
+    problem, step, _ = split_case(path, tmp_path)
+    proc = run("solve", problem, step)
+    assert json.loads(proc.stdout)["status"] == "primal_infeasible"
+
+
+def one_line_error(proc, *fragments):
+    assert proc.returncode == 1, proc
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    for f in fragments:
+        assert f in lines[0], lines[0]
+    assert proc.stdout == ""
+
+
+def test_bad_inputs_give_one_line_naming_the_field(tmp_path):
+    problem, step, _ = split_case(os.path.join(DATA, "ref_quad_hover_N5.json"), tmp_path)
+    p = json.load(open(problem))
+    s = json.load(open(step))
+
+    bad = tmp_path / "bad.json"
+    bad.write_text("{\"format\": \"lbmpc-problem\", ")
+    one_line_error(run("solve", str(bad), step, check=False), "bad.json", "invalid JSON")
+
+    q = dict(p)
+    del q["Qtf"]
+    bad.write_text(json.dumps(q))
+    one_line_error(run("solve", str(bad), step, check=False), "Qtf")
+
+    q = dict(p)
+    q["R"] = [[1, 2, 0], [0, 1, 0], [0, 0, 1]]
+    bad.write_text(json.dumps(q))
+    one_line_error(run("solve", str(bad), step, check=False), "R", "symmetric")
+
+    t = dict(s)
+    t["x_hat"] = t["x_hat"][:-1]
+    bad.write_text(json.dumps(t))
+    one_line_error(run("solve", problem, str(bad), check=False), "x_hat")
+
+    one_line_error(run("solve", problem, str(tmp_path / "missing.json"), check=False), "missing.json")
+
+
+def test_convert_reproduces_the_original_data(tmp_path):
+    out = tmp_path / "q.json"
+    run("convert", "--bin", os.path.join(DATA, "..", "..", "data", "quad_N5.bin"), "--n", "10", "--m", "3",
+        "--N", "5", "--lx", "20", "--lu", "6", "--lt", "36", "--j", "1", "-o", str(out))
+    conv = json.load(open(out))
+    check = json.load(open(os.path.join(DATA, "quad_bin_check.json")))
+    for key in ["A", "B", "s", "K", "Qt", "Qtf", "R"]:
+        assert np.array_equal(np.asarray(conv[key]), np.asarray(check[key])), key
+    assert np.array_equal(np.asarray(conv["terminal"]["F_xTheta"]), np.asarray(check["F_xTheta"]))
+    assert len(conv["stages"]) == 5
+    assert np.array_equal(np.asarray(conv["stages"][4]["Fx"]), np.asarray(check["Fx0"]))
+    # a wrong dimension is caught by the file size
+    proc = run("convert", "--bin", os.path.join(DATA, "..", "..", "data", "quad_N5.bin"), "--n", "10", "--m", "3",
+               "--N", "6", "--lx", "20", "--lu", "6", "--lt", "36", check=False)
+    one_line_error(proc, "16868")
+
+
+def test_scenario_json_keys_and_values():
+    out = json.loads(run("scenario", "steps", "--N", "5", "--steps", "200", "--json").stdout)
+    for key in ["N", "steps", "median_us", "mean_us", "p99_us", "max_us", "mean_iterations", "failures", "final_z"]:
+        assert key in out, key
+    assert out["N"] == 5 and out["steps"] == 200 and out["failures"] == 0
+    assert 0 < out["median_us"] <= out["p99_us"] <= out["max_us"]
+    assert -1.1 < out["final_z"] < -0.9
+
+
+def test_scenario_text_and_bad_options():
+    text = run("scenario", "hover", "--N", "5", "--steps", "50", "--oracle", "varying").stdout
+    assert "median" in text and "failures 0" in text
+    assert run("scenario", "loop", check=False).returncode == 1
+    assert run("scenario", "hover", "--N", "0", check=False).returncode == 1

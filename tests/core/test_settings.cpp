@@ -1,0 +1,37 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lbmpc/settings.hpp"
+#include "lbmpc/status.hpp"
+
+namespace lbmpc {
+namespace {
+
+TEST(IpmSettings, DefaultsAreValid) { EXPECT_TRUE(IpmSettings{}.validate().ok()); }
+
+TEST(IpmSettings, OutOfRangeFieldsAreNamed) {
+  IpmSettings s;
+  s.max_iterations = 0;
+  EXPECT_NE(s.validate().message.find("max_iterations"), std::string::npos);
+  s = {};
+  s.step_fraction = 1.0;
+  EXPECT_NE(s.validate().message.find("step_fraction"), std::string::npos);
+  s = {};
+  s.eps_mu = std::nan("");
+  EXPECT_NE(s.validate().message.find("eps_mu"), std::string::npos);
+  s = {};
+  s.regularization = -1;
+  EXPECT_EQ(s.validate().code, ErrorCode::InvalidSettings);
+}
+
+TEST(SolveStatus, NamesRoundTrip) {
+  for (SolveStatus st : {SolveStatus::NotRun, SolveStatus::Solved, SolveStatus::MaxIterations,
+                         SolveStatus::PrimalInfeasible, SolveStatus::DualInfeasible, SolveStatus::NumericalFailure})
+    EXPECT_EQ(solve_status_from_string(to_string(st)), st);
+  EXPECT_FALSE(solve_status_from_string("nonsense").has_value());
+  EXPECT_EQ(to_string(SolveStatus::PrimalInfeasible), "primal_infeasible");
+}
+
+}  // namespace
+}  // namespace lbmpc

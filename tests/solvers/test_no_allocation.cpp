@@ -1,0 +1,81 @@
+// solve() and update() allocate nothing: every heap allocation (malloc and operator new) is counted over 1000-step closed
+// loops (hover with a varying oracle, and steps) in every warm-start mode, for the fixed-size
+// (quadrotor) and the dynamic-size engines.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/sparse_ipm.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/reference_cases.hpp"
+
+namespace lbmpc {
+namespace {
+
+std::size_t closed_loop_allocations(const Problem& p, StepData step, WarmStart mode, bool steps_reference,
+                                    int* failures) {
+  IpmSettings settings;
+  settings.warm_start = mode;
+  SparseIpmSolver solver;
+  EXPECT_TRUE(solver.setup(p, settings).ok());
+  Eigen::VectorXd x = step.x_hat, next = x;
+  Eigen::VectorXd hold = step.xstar.col(0), left = hold;
+  if (steps_reference) left(4) = -1.0;
+  const StepData base = step;
+  *failures = 0;
+  test::start_counting_allocations();
+  for (int k = 0; k < 1000; ++k) {
+    const double f = 1.0 + 0.2 * std::sin(2.0 * M_PI * k / 100.0);
+    step.L = f * base.L;  // same sizes: Eigen assigns in place
+    step.M = f * base.M;
+    step.t = f * base.t;
+    step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+    step.x_hat = x;
+    if (!solver.update(step).ok()) ++*failures;
+    if (solver.solve() != SolveStatus::Solved) ++*failures;
+    next.noalias() = p.A * x;
+    next.noalias() += p.B * solver.solution().u.col(0);
+    next += p.s;
+    x.swap(next);
+  }
+  return test::stop_counting_allocations();
+}
+
+TEST(NoAllocation, CounterSeesAllocations) {
+  test::start_counting_allocations();
+  Eigen::VectorXd v(100);  // Eigen allocates with std::malloc
+  const std::size_t eigen_count = test::stop_counting_allocations();
+  test::start_counting_allocations();
+  std::vector<int> w(10);  // operator new
+  const std::size_t new_count = test::stop_counting_allocations();
+  EXPECT_EQ(eigen_count, 1u);  // the guard is live for both kinds
+  EXPECT_EQ(new_count, 1u);
+  EXPECT_EQ(v.size() + static_cast<Eigen::Index>(w.size()), 110);
+}
+
+TEST(NoAllocation, QuadrotorClosedLoop) {
+  const Problem p = quadrotor::problem(15);
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  step.x_hat = quadrotor::hover_state(-1.0);
+  step.set_constant_reference(quadrotor::hover_state(-1.0));
+  for (WarmStart mode : {WarmStart::Cold, WarmStart::Shifted, WarmStart::Previous}) {
+    int failures = 0;
+    EXPECT_EQ(closed_loop_allocations(p, step, mode, true, &failures), 0u) << static_cast<int>(mode);
+    EXPECT_EQ(failures, 0);
+  }
+}
+
+TEST(NoAllocation, DynamicSizeClosedLoop) {
+  const Problem p = test::random_loose_problem(5, 2, 8, 3, 7);
+  StepData step = test::random_step(p, 8);
+  for (WarmStart mode : {WarmStart::Cold, WarmStart::Shifted}) {
+    int failures = 0;
+    EXPECT_EQ(closed_loop_allocations(p, step, mode, false, &failures), 0u) << static_cast<int>(mode);
+    EXPECT_EQ(failures, 0);
+  }
+}
+
+}  // namespace
+}  // namespace lbmpc
