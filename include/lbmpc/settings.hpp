@@ -48,9 +48,10 @@ struct IpmSettings {
   ColdStart cold_start = ColdStart::Centred;
   /// Slacks and multipliers of a warm start are raised to at least this value. Default 1e-2.
   double warm_start_margin = 1e-2;
-  /// Primal infeasibility is declared when a Farkas certificate is found with relative accuracy
-  /// better than this. Default 1e-8.
-  double eps_infeasible = 1e-8;
+  /// Primal infeasibility is declared when the iterate's Farkas certificate proves that every
+  /// feasible point would be at least 1/eps_infeasible times larger than the iterate (docs/problem.md).
+  /// Default 1e-6.
+  double eps_infeasible = 1e-6;
 
   /// Checks ranges; the message names the field.
   [[nodiscard]] Error validate() const;

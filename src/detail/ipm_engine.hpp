@@ -166,7 +166,7 @@ class IpmEngine final : public IpmEngineBase {
   bool factor();
   void solve_newton(const Vec& rc, Direction& dir, bool with_multipliers);
   double max_step(const Direction& dir) const;
-  bool certificate_of_infeasibility() const;
+  bool certificate_of_infeasibility(double eps) const;
   void fill_solution();
   double objective();
 

@@ -149,10 +149,10 @@ void IpmEngine<NX, NU>::compute_residuals() {
 // bound exceeds 1/eps_infeasible times (1 + the size of the current iterate). At a feasible
 // problem's optimum the bound is at most ||w||_1, so this cannot fire there.
 template <int NX, int NU>
-bool IpmEngine<NX, NU>::certificate_of_infeasibility() const {
+bool IpmEngine<NX, NU>::certificate_of_infeasibility(double eps) const {
   if (!(farkas_value_ < 0)) return false;
   const double w_norm = u_.cwiseAbs().sum() + z_.rightCols(N_).cwiseAbs().sum() + theta_.cwiseAbs().sum();
-  return farkas_dual_norm_ * (1.0 + w_norm) <= settings.eps_infeasible * (-farkas_value_);
+  return farkas_dual_norm_ * (1.0 + w_norm) <= eps * (-farkas_value_);
 }
 
 template <int NX, int NU>
@@ -206,6 +206,7 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
   if (!have_step_) return info_.status;
   SolveStatus status = SolveStatus::MaxIterations;
   int it = 0;
+  double mu_start = 0;
   if (settings.warm_start != WarmStart::Cold && have_previous) {
     warm_point();
   } else if (!initial_point()) {
@@ -230,8 +231,16 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
       status = SolveStatus::Solved;
       break;
     }
-    if (it > 0 && certificate_of_infeasibility()) {
+    if (it == 0) mu_start = mu;
+    if (it > 0 && certificate_of_infeasibility(settings.eps_infeasible)) {
       status = SolveStatus::PrimalInfeasible;
+      break;
+    }
+    // Iterates of a (weakly) infeasible problem can diverge faster than the certificate sharpens;
+    // once complementarity has grown by 1e12 the iteration is lost either way: report what the
+    // certificate supports at a looser accuracy.
+    if (mu > 1e12 * (1.0 + mu_start)) {
+      status = certificate_of_infeasibility(1e-3) ? SolveStatus::PrimalInfeasible : SolveStatus::NumericalFailure;
       break;
     }
     if (it >= settings.max_iterations) {

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "lbmpc/io.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 #include "support/reference_cases.hpp"
@@ -123,6 +124,19 @@ TEST(SparseIpm, StateOutsideTheFeasibleSetIsPrimalInfeasible) {
   ASSERT_TRUE(solver.setup(p).ok());
   ASSERT_TRUE(solver.update(step).ok());
   EXPECT_EQ(solver.solve(), SolveStatus::PrimalInfeasible);
+  EXPECT_LT(solver.info().iterations, solver.settings().max_iterations);
+}
+
+TEST(SparseIpm, WeaklyInfeasibleStateIsPrimalInfeasible) {
+  // Found by a random sweep of quadrotor states: no input sequence keeps the constraints, but only
+  // by 1e-3 (cvxopt LP: largest common slack -9.1e-4). Its iterates diverge fast; the solver must
+  // still end with the certificate, not at the iteration cap.
+  const Problem p = quadrotor::problem(10);
+  const StepData step = read_step_file(std::string(LBMPC_TEST_DATA_DIR) + "/quad_weakly_infeasible_step_N10.json", p.dims);
+  SparseIpmSolver solver;
+  ASSERT_TRUE(solver.setup(p).ok());
+  ASSERT_TRUE(solver.update(step).ok());
+  EXPECT_EQ(solver.solve(), SolveStatus::PrimalInfeasible) << to_string(solver.info().status);
   EXPECT_LT(solver.info().iterations, solver.settings().max_iterations);
 }
 
