@@ -103,7 +103,7 @@ Error Problem::validate(double tol) const {
   qr.setThreshold(1e-10);
   if (dims.lt < m || qr.rank() < m)
     return Error::value("terminal.F_theta: must have full column rank " + std::to_string(m) +
-                        " (rank " + std::to_string(dims.lt < m ? qr.rank() : qr.rank()) + ")");
+                        " (rank " + std::to_string(qr.rank()) + ")");
   return Error::none();
 }
 

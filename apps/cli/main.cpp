@@ -11,8 +11,7 @@ int main(int argc, char** argv) {
   CLI::App app{"lbmpc - learning-based MPC: solve QP-LBMPC problems, convert files, run the paper's scenarios"};
   app.require_subcommand(1);
   std::map<const CLI::App*, Action> actions;
-  actions[app.add_subcommand("solve", "Solve one problem + step and print the solution as JSON")] = {};
-  CLI::App* solve = app.get_subcommand("solve");
+  CLI::App* solve = app.add_subcommand("solve", "Solve one problem + step and print the solution as JSON");
   actions[solve] = add_solve(*solve);
   CLI::App* convert = app.add_subcommand("convert", "Convert an original LBmpcIPM .bin file to a JSON problem file");
   actions[convert] = add_convert(*convert);

@@ -35,9 +35,10 @@ struct IpmSettings {
   double eps_mu = 1e-10;
   /// Fraction of the step to the boundary that is taken (0.9 .. 1). Default 0.995.
   double step_fraction = 0.995;
-  /// Regularisation added to the Newton matrix of theta (which has no cost) and to the stage input
-  /// blocks, relative to their diagonal scale. Only the step is regularised: residuals are always
-  /// those of the unregularised QP, so the converged answer is the QP's. Default 1e-11.
+  /// First regularisation tried, relative to the diagonal scale, when the m x m Schur complement of
+  /// theta (which has no cost) or a stage input block fails to factor; it grows x100 until the
+  /// factorisation succeeds. Only the step is regularised: residuals are always those of the
+  /// unregularised QP, so the converged answer is the QP's. Default 1e-11.
   double regularization = 1e-11;
   /// Starting point: cold (centred point from the references), or the previous solve's primal-dual
   /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "lbmpc/io.hpp"
+#include "support/input_error.hpp"
 
 namespace lbmpc {
 namespace {
@@ -47,19 +48,7 @@ struct TempFile {
   }
 };
 
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return {};
-}
+using test::error_of;
 
 // Little-endian bytes of x, the file's byte order.
 void put_double(std::string& bytes, std::size_t offset, double x) {

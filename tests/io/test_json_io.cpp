@@ -13,6 +13,7 @@
 #include <string>
 
 #include "lbmpc/io.hpp"
+#include "support/input_error.hpp"
 
 namespace lbmpc {
 namespace {
@@ -88,20 +89,7 @@ void expect_same_problem(const Problem& a, const Problem& b) {
 
 json base_doc(int N = 3) { return json::parse(problem_to_json(small_problem(N))); }
 
-// The message of the InputError thrown by f (fails the test if none is thrown).
-template <class F>
-std::string error_of(F&& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  } catch (const std::exception& e) {
-    ADD_FAILURE() << "expected InputError, got another exception: " << e.what();
-    return {};
-  }
-  ADD_FAILURE() << "expected InputError, nothing was thrown";
-  return {};
-}
+using test::error_of;
 
 std::string problem_error(const std::string& text) {
   const std::string msg = error_of([&] { (void)problem_from_json(text); });
