@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(lbmpc_test_support STATIC support/alloc_counter.cpp support/reference_cases.cpp)
+add_library(lbmpc_test_support STATIC support/reference_cases.cpp)
 target_link_libraries(lbmpc_test_support PUBLIC lbmpc GTest::gtest GTest::gmock nlohmann_json::nlohmann_json)
 target_include_directories(lbmpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(lbmpc_test_support PUBLIC
@@ -18,7 +18,9 @@ endfunction()
 lbmpc_add_test(test_problem core/test_problem.cpp core/test_settings.cpp)
 lbmpc_add_test(test_sparse_ipm solvers/test_sparse_ipm.cpp)
 lbmpc_add_test(test_sparse_ipm_references solvers/test_sparse_ipm_references.cpp)
-lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp)
+# The counting allocator replaces malloc for the whole process: only this executable links it
+# (it cannot coexist with AddressSanitizer's own allocator).
+lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp support/alloc_counter.cpp)
 lbmpc_add_test(test_scenario core/test_scenario.cpp)
 lbmpc_add_test(test_io io/test_json_io.cpp io/test_bin_io.cpp)
 

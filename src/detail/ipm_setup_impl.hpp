@@ -55,7 +55,7 @@ IpmEngine<NX, NU>::IpmEngine(const Problem& p, const IpmSettings& new_settings) 
   Bbar_.setZero(n2_, m_);
   bbar_.setZero(n2_);
   BtBt_.setZero(m_, m_);
-  BtBt_llt_ = Eigen::LLT<MatUU>(m_);
+  BtBt_llt_.compute(MatUU::Identity(m_, m_));  // sizes its storage (and sets its status)
   ustar_.setZero(m_, N_);
   gu_.setZero(m_, N_);
   gz_.setZero(n2_, N_ + 1);
