@@ -33,7 +33,8 @@ struct IpmSettings {
   /// Complementarity tolerance: the duality gap s'lambda, relative to 1 + |objective|. Default 1e-10
   /// (u0 and c then agree with independent references to about 1e-8 relative).
   double eps_mu = 1e-10;
-  /// Fraction of the step to the boundary that is taken (0.9 .. 1). Default 0.995.
+  /// Fraction of the step to the boundary that is taken (0.9 .. 1); once the residuals meet their
+  /// tolerances and only the gap does not, max(step_fraction, 1 - mu) is used. Default 0.995.
   double step_fraction = 0.995;
   /// First regularisation tried, relative to the diagonal scale, when the m x m Schur complement of
   /// theta (which has no cost) or a stage input block fails to factor; it grows x100 until the

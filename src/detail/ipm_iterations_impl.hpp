@@ -225,9 +225,9 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
     // Dual tolerance relative to the size of the terms that make up the residual, so that
     // multipliers of strongly active rows do not demand accuracy beyond rounding.
     const double dual_scale = std::max(dual_scale_, 1.0 + std::max(hessian_term_norm_, farkas_dual_norm_));
+    const bool gap_small = mu * nc_ <= settings.eps_mu * (1.0 + std::abs(quad_value_ + objective_constant_));
     if (info_.primal_residual <= settings.eps_primal * primal_scale_ &&
-        info_.dual_residual <= settings.eps_dual * dual_scale &&
-        mu * nc_ <= settings.eps_mu * (1.0 + std::abs(quad_value_ + objective_constant_))) {
+        info_.dual_residual <= settings.eps_dual * dual_scale && gap_small) {
       status = SolveStatus::Solved;
       break;
     }
@@ -263,7 +263,16 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
     rc_ = s_.cwiseProduct(lam_) + aff_.ds.cwiseProduct(aff_.dlam);
     rc_.array() -= sigma * mu;
     solve_newton(rc_, cor_, true);
-    const double alpha = std::min(1.0, settings.step_fraction * max_step(cor_));
+    // Fraction to the boundary: step_fraction, tending to 1 as mu -> 0 once the primal and dual
+    // residuals meet their tolerances and only the gap does not, so the last iterations are not
+    // held back from the boundary they converge to (1-2 fewer iterations on the quadrotor).
+    // Pushing complementarity down faster than the residuals, or further than needed, leaves a
+    // Newton system too ill-conditioned to finish (seen on tests/data/ref_random_00).
+    const bool nearly_feasible = info_.primal_residual <= settings.eps_primal * primal_scale_ &&
+                                 info_.dual_residual <= settings.eps_dual * dual_scale;
+    const double tau =
+        nearly_feasible && !gap_small ? std::max(settings.step_fraction, 1.0 - mu) : settings.step_fraction;
+    const double alpha = std::min(1.0, tau * max_step(cor_));
     u_ += alpha * cor_.du;
     // z + alpha dz up to rounding; simulating keeps the dynamics exact, so rounding never
     // accumulates into an equality residual that the Newton system would have to carry.
