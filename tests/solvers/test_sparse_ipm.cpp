@@ -63,7 +63,6 @@ TEST(SparseIpm, SolutionIsConsistentWithTheModels) {
   ASSERT_EQ(solver.solve(), SolveStatus::Solved);
   const Solution& s = solver.solution();
   Eigen::VectorXd xt = step.x_hat, xb = step.x_hat;
-  double cost = 0;
   for (int k = 0; k < p.dims.N; ++k) {
     const Eigen::VectorXd u = p.K * xb + s.c.col(k);
     EXPECT_LT((u - s.u.col(k)).norm(), 1e-10);
@@ -74,7 +73,6 @@ TEST(SparseIpm, SolutionIsConsistentWithTheModels) {
   }
   // roll saturates at -35 degrees on the way left
   EXPECT_NEAR(s.u(1, 0), -35.0 * M_PI / 180.0, 1e-7);
-  (void)cost;
 }
 
 TEST(SparseIpm, WarmStartFromShiftedSolutionTakesFewerIterations) {
