@@ -36,6 +36,10 @@ add_library(lbmpc
   src/settings.cpp
   src/status.cpp
   src/sparse_ipm.cpp
+  src/solver.cpp
+  src/dense/condensed_qp.cpp
+  src/dense/goldfarb_idnani.cpp
+  src/dense/dense_active_set.cpp
   src/ipm/engine_dynamic.cpp
   src/ipm/engine_10x3.cpp
   src/quadrotor.cpp

@@ -24,4 +24,14 @@ Error IpmSettings::validate() const {
   return Error::none();
 }
 
+Error ActiveSetSettings::validate() const {
+  if (max_iterations < 1) return Error::settings("settings.max_iterations: must be >= 1");
+  if (!positive_finite(eps_primal)) return Error::settings("settings.eps_primal: must be finite and > 0");
+  if (!positive_finite(eps_dual)) return Error::settings("settings.eps_dual: must be finite and > 0");
+  if (!(std::isfinite(theta_regularization) && theta_regularization > 0 && theta_regularization <= 1))
+    return Error::settings("settings.theta_regularization: must be in (0, 1]");
+  if (max_theta_rounds < 1) return Error::settings("settings.max_theta_rounds: must be >= 1");
+  return Error::none();
+}
+
 }  // namespace lbmpc

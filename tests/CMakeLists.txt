@@ -18,6 +18,8 @@ endfunction()
 lbmpc_add_test(test_problem core/test_problem.cpp core/test_settings.cpp)
 lbmpc_add_test(test_sparse_ipm solvers/test_sparse_ipm.cpp)
 lbmpc_add_test(test_sparse_ipm_references solvers/test_sparse_ipm_references.cpp)
+lbmpc_add_test(test_dense_active_set solvers/test_dense_active_set.cpp)
+lbmpc_add_test(test_condensed_qp dense/test_condensed_qp.cpp)
 # The counting allocator replaces malloc for the whole process: only this executable links it
 # (it cannot coexist with AddressSanitizer's own allocator).
 lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp support/alloc_counter.cpp)

@@ -1,7 +1,7 @@
 #pragma once
 /// \file settings.hpp
-/// Settings of the sparse interior-point solver. Every field has its default in-class; all fields
-/// take effect at the next `solve()` (none needs a new setup).
+/// Settings of the solvers. Every field has its default in-class; all fields take effect at the
+/// next `solve()` (none needs a new setup).
 #include "lbmpc/error.hpp"
 
 namespace lbmpc {
@@ -54,6 +54,39 @@ struct IpmSettings {
   /// feasible point would be at least 1/eps_infeasible times larger than the iterate (docs/problem.md).
   /// Default 1e-6.
   double eps_infeasible = 1e-6;
+
+  /// Checks ranges; the message names the field.
+  [[nodiscard]] Error validate() const;
+};
+
+/// Starting working set of the dense active-set solver.
+enum class ActiveSetWarmStart {
+  Cold,      ///< empty working set, theta = 0
+  Previous,  ///< the previous solve's active rows and theta
+  Shifted,   ///< the previous active rows moved one stage ahead (stage i+1's rows become stage i's;
+             ///< stage 0's dropped, the terminal rows kept; Previous when stages differ in size)
+};
+
+/// Settings of `DenseActiveSetSolver` (Goldfarb-Idnani on the condensed QP).
+struct ActiveSetSettings {
+  /// Cap on working-set changes (rows added plus rows dropped) per solve; `solve()` returns
+  /// MaxIterations when reached. Default 1000, range >= 1.
+  int max_iterations = 1000;
+  /// A row G_i w <= b_i counts as satisfied when G_i w - b_i <= eps_primal (1 + |b_i|). Default 1e-9.
+  double eps_primal = 1e-9;
+  /// theta has no cost, so the dense Hessian is singular in theta. The solver adds the proximal
+  /// term (rho/2)|theta - theta_ref|^2, rho = theta_regularization x the mean diagonal of the
+  /// Hessian in c, and repeats with theta_ref = the last theta until rho |theta - theta_ref| (the
+  /// only stationarity error left for the unregularised QP) is below eps_dual (1 + |g|). The
+  /// answer is the QP's, not a regularised one. Default 1e-6, range (0, 1].
+  double theta_regularization = 1e-6;
+  /// Stationarity tolerance of those proximal rounds, see theta_regularization. Default 1e-9.
+  double eps_dual = 1e-9;
+  /// Cap on proximal rounds per solve (each after the first usually costs one re-solve on the same
+  /// working set). Default 20, range >= 1.
+  int max_theta_rounds = 20;
+  /// Starting working set. Default Previous (docs/benchmarks.md compares them).
+  ActiveSetWarmStart warm_start = ActiveSetWarmStart::Previous;
 
   /// Checks ranges; the message names the field.
   [[nodiscard]] Error validate() const;

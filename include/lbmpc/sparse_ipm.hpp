@@ -9,6 +9,7 @@
 #include "lbmpc/problem.hpp"
 #include "lbmpc/settings.hpp"
 #include "lbmpc/solution.hpp"
+#include "lbmpc/solver.hpp"
 #include "lbmpc/status.hpp"
 #include "lbmpc/step_data.hpp"
 
@@ -20,10 +21,10 @@ class IpmEngineBase;
 
 /// Usage: `setup(problem)` once (allocates everything), then every control step `update(step)`
 /// and `solve()`; neither allocates. Read `solution()` and `info()` after each solve.
-class SparseIpmSolver {
+class SparseIpmSolver final : public QpSolver {
  public:
   SparseIpmSolver();
-  ~SparseIpmSolver();
+  ~SparseIpmSolver() override;
   SparseIpmSolver(SparseIpmSolver&&) noexcept;
   SparseIpmSolver& operator=(SparseIpmSolver&&) noexcept;
   SparseIpmSolver(const SparseIpmSolver&) = delete;
@@ -32,20 +33,21 @@ class SparseIpmSolver {
   /// Validates the problem and settings and allocates all workspace. Discards any warm start.
   Error setup(const Problem& problem, const IpmSettings& settings = {});
   /// Validates and copies the per-step data (oracle, x_hat, references). Allocates nothing.
-  Error update(const StepData& step);
+  Error update(const StepData& step) override;
   /// Replaces the settings (all fields take effect at the next solve).
   Error update_settings(const IpmSettings& settings);
   /// Solves the QP of the last update. Never throws, never allocates.
-  SolveStatus solve() noexcept;
+  SolveStatus solve() noexcept override;
 
   /// Solution of the last solve (the last iterate unless the status is Solved).
-  [[nodiscard]] const Solution& solution() const;
+  [[nodiscard]] const Solution& solution() const override;
   /// Status, iterations, residuals, objective and time of the last solve.
-  [[nodiscard]] const SolveInfo& info() const;
+  [[nodiscard]] const SolveInfo& info() const override;
   /// Settings in force.
   [[nodiscard]] const IpmSettings& settings() const;
   /// Forget the previous solution: the next solve starts cold even with `warm_start` set.
-  void reset_warm_start() noexcept;
+  void reset_warm_start() noexcept override;
+  [[nodiscard]] SolverKind kind() const noexcept override { return SolverKind::SparseIpm; }
 
  private:
   std::unique_ptr<detail::IpmEngineBase> engine_;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "detail/ipm_engine.hpp"
+#include "detail/steady_input.hpp"
 
 namespace lbmpc::detail {
 
@@ -146,27 +147,7 @@ Error IpmEngine<NX, NU>::update(const StepData& step) {
   if (step.has_ustar) {
     ustar_ = step.ustar;
   } else {
-    // Least-squares steady input of the reference for the learned model (lbmpc-qp.md):
-    // ustar = pinv(Bt) (xstar - At xstar - tt). With full column rank (the usual case)
-    // pinv(Bt) = (Bt'Bt)^-1 Bt', which needs no allocation; a rank-deficient Bt takes the
-    // (allocating) complete orthogonal decomposition.
-    BtBt_.noalias() = Bt_.transpose() * Bt_;
-    BtBt_llt_.compute(BtBt_);
-    const auto diag = BtBt_llt_.matrixLLT().diagonal();
-    const bool full_rank =
-        BtBt_llt_.info() == Eigen::Success && diag.minCoeff() > 1e-7 * diag.maxCoeff();
-    for (int k = 0; k < N_; ++k) {
-      auto r = xt(tmp_z_);
-      r = xstar_.col(k) - xt(bbar_);
-      r.noalias() -= At_ * xstar_.col(k);
-      if (full_rank) {
-        ustar_.col(k).noalias() = Bt_.transpose() * r;
-        BtBt_llt_.solveInPlace(ustar_.col(k));
-      } else {
-        ustar_.col(k) = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(Bt_).solve(
-            Eigen::VectorXd(r));
-      }
-    }
+    steady_inputs(At_, Bt_, xt(bbar_), xstar_, BtBt_, BtBt_llt_, xt(tmp_z_), ustar_);
   }
   // Cost sum (u - u*)' R (u - u*) + (xt - x*)' Q (xt - x*): Hessians 2R, 2Q, gradients below.
   gu_.noalias() = -H2R_ * ustar_;

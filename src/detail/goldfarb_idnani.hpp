@@ -1,0 +1,66 @@
+#pragma once
+// Goldfarb-Idnani dual active-set method for  min 0.5 w'Hw + g'w  s.t.  G w <= b,  H SPD
+// (D. Goldfarb, A. Idnani, "A numerically stable dual method for solving strictly convex quadratic
+// programs", Math. Programming 27, 1983). Private to the dense active-set solver.
+//
+// It keeps J = L^{-T} Q (H = L L') and the upper-triangular R with J' N_A = [R; 0] for the normals
+// N_A of the active rows, updated by Givens rotations when a row is added or dropped (O(nw^2) each)
+// instead of refactoring. Every iterate is the optimum of the QP restricted to its active rows with
+// non-negative multipliers (dual feasible); each iteration adds the most violated row, dropping
+// rows whose multiplier would turn negative. A violated row that can be reached neither by a primal
+// nor by a dual step proves the QP infeasible.
+//
+// Warm start: the rows of a previous active set are factored in first as equalities, then rows with
+// negative multipliers are dropped one at a time, which yields a dual feasible start.
+// All storage is sized by resize(); nothing else allocates.
+#include <Eigen/Dense>
+#include <vector>
+
+#include "lbmpc/status.hpp"
+
+namespace lbmpc::detail {
+
+class GoldfarbIdnani {
+ public:
+  void resize(int num_variables, int num_constraints);
+
+  // Factors H (SPD). False when H is not numerically positive definite.
+  bool factor(const Eigen::MatrixXd& H);
+
+  // Starts from the unconstrained optimum, factoring in the rows `warm` (indices into G, any order,
+  // duplicates and dependent rows skipped), then makes the start dual feasible. Counts one
+  // iteration per dropped row.
+  void start(const Eigen::VectorXd& g, const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b,
+             const std::vector<int>& warm, int num_warm);
+  // The same active set with a new gradient (H unchanged): recomputes the iterate and restores
+  // dual feasibility.
+  void change_gradient(const Eigen::VectorXd& g, const Eigen::VectorXd& b);
+
+  // Main loop until every row holds to `tolerance[i]`, or `iteration_budget` adds and drops were
+  // made in total since start(). Gt = G' (columns are the rows' normals), row_norm = |G_i|.
+  SolveStatus run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b, const Eigen::VectorXd& row_norm,
+                  const Eigen::VectorXd& tolerance, int iteration_budget);
+
+  [[nodiscard]] const Eigen::VectorXd& w() const { return w_; }
+  [[nodiscard]] const Eigen::VectorXd& slack() const { return slack_; }  // b - G w after run()
+  [[nodiscard]] int iterations() const { return iterations_; }
+  [[nodiscard]] int num_active() const { return q_; }
+  [[nodiscard]] const std::vector<int>& active() const { return active_; }  // first num_active() used
+  [[nodiscard]] const Eigen::VectorXd& multipliers() const { return u_; }   // first num_active() used
+
+ private:
+  // Adds the row with normal n (>= form, n = -G_p') using d = J' n; false when it is dependent.
+  bool add_row(int row);
+  void drop_row(int position);
+  void solve_on_active_set(const Eigen::VectorXd& b);
+  void make_dual_feasible(const Eigen::VectorXd& b);
+
+  int nw_ = 0, nc_ = 0, q_ = 0, iterations_ = 0;
+  Eigen::MatrixXd L_, J0_, J_, R_;
+  Eigen::VectorXd g_, w_, d_, z_, r_, u_, y_, slack_, work_;
+  std::vector<int> active_;
+  std::vector<char> in_active_;
+  const Eigen::MatrixXd* Gt_ = nullptr;
+};
+
+}  // namespace lbmpc::detail

@@ -1,0 +1,31 @@
+#pragma once
+// Least-squares steady inputs of the references for the learned model (lbmpc-qp.md):
+//   ustar_k = pinv(Bt) (xstar_k - At xstar_k - tt).
+// With Bt of full column rank (the usual case) pinv(Bt) = (Bt'Bt)^-1 Bt', which needs no
+// allocation; a rank-deficient Bt takes the (allocating) complete orthogonal decomposition.
+#include <Eigen/Dense>
+
+namespace lbmpc::detail {
+
+// `BtBt` (m x m), `llt` and `residual` (n) are caller-owned workspace sized at setup.
+template <class MatAt, class MatBt, class VecTt, class MatBB, class Llt, class VecR, class TrajU>
+void steady_inputs(const MatAt& At, const MatBt& Bt, const VecTt& tt, const Eigen::MatrixXd& xstar,
+                   MatBB& BtBt, Llt& llt, VecR&& residual, TrajU& ustar) {
+  BtBt.noalias() = Bt.transpose() * Bt;
+  llt.compute(BtBt);
+  const auto diag = llt.matrixLLT().diagonal();
+  const bool full_rank = llt.info() == Eigen::Success && diag.minCoeff() > 1e-7 * diag.maxCoeff();
+  for (Eigen::Index k = 0; k < xstar.cols(); ++k) {
+    residual = xstar.col(k) - tt;
+    residual.noalias() -= At * xstar.col(k);
+    if (full_rank) {
+      ustar.col(k).noalias() = Bt.transpose() * residual;
+      llt.solveInPlace(ustar.col(k));
+    } else {
+      ustar.col(k) = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(Bt).solve(
+          Eigen::VectorXd(residual));
+    }
+  }
+}
+
+}  // namespace lbmpc::detail
