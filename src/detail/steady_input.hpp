@@ -8,8 +8,8 @@
 namespace lbmpc::detail {
 
 // `BtBt` (m x m), `llt` and `residual` (n) are caller-owned workspace sized at setup.
-template <class MatAt, class MatBt, class VecTt, class MatBB, class Llt, class VecR, class TrajU>
-void steady_inputs(const MatAt& At, const MatBt& Bt, const VecTt& tt, const Eigen::MatrixXd& xstar,
+template <class MatAt, class MatBt, class VecTt, class TrajN, class MatBB, class Llt, class VecR, class TrajU>
+void steady_inputs(const MatAt& At, const MatBt& Bt, const VecTt& tt, const TrajN& xstar,
                    MatBB& BtBt, Llt& llt, VecR&& residual, TrajU& ustar) {
   BtBt.noalias() = Bt.transpose() * Bt;
   llt.compute(BtBt);

@@ -1,24 +1,36 @@
 // solve() and update() allocate nothing: every heap allocation (malloc and operator new) is counted over 1000-step closed
 // loops (hover with a varying oracle, and steps) in every warm-start mode, for the fixed-size
-// (quadrotor) and the dynamic-size engines.
+// (quadrotor) and the dynamic-size engines of the sparse solver, and for the dense active-set solver.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "lbmpc/quadrotor.hpp"
-#include "lbmpc/sparse_ipm.hpp"
+#include "lbmpc/solver.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/reference_cases.hpp"
 
 namespace lbmpc {
 namespace {
 
-std::size_t closed_loop_allocations(const Problem& p, StepData step, WarmStart mode, bool steps_reference,
-                                    int* failures) {
-  IpmSettings settings;
-  settings.warm_start = mode;
-  SparseIpmSolver solver;
-  EXPECT_TRUE(solver.setup(p, settings).ok());
+SolverOptions ipm_options(WarmStart mode) {
+  SolverOptions options;
+  options.ipm.warm_start = mode;
+  return options;
+}
+
+SolverOptions active_set_options(ActiveSetWarmStart mode) {
+  SolverOptions options;
+  options.kind = SolverKind::DenseActiveSet;
+  options.active_set.warm_start = mode;
+  return options;
+}
+
+std::size_t closed_loop_allocations(const Problem& p, StepData step, const SolverOptions& options,
+                                    bool steps_reference, int* failures) {
+  std::unique_ptr<QpSolver> solver_ptr;
+  EXPECT_TRUE(make_solver(p, options, solver_ptr).ok());
+  QpSolver& solver = *solver_ptr;
   Eigen::VectorXd x = step.x_hat, next = x;
   Eigen::VectorXd hold = step.xstar.col(0), left = hold;
   if (steps_reference) left(4) = -1.0;
@@ -62,7 +74,7 @@ TEST(NoAllocation, QuadrotorClosedLoop) {
   step.set_constant_reference(quadrotor::hover_state(-1.0));
   for (WarmStart mode : {WarmStart::Cold, WarmStart::Shifted, WarmStart::Previous}) {
     int failures = 0;
-    EXPECT_EQ(closed_loop_allocations(p, step, mode, true, &failures), 0u) << static_cast<int>(mode);
+    EXPECT_EQ(closed_loop_allocations(p, step, ipm_options(mode), true, &failures), 0u) << static_cast<int>(mode);
     EXPECT_EQ(failures, 0);
   }
 }
@@ -72,9 +84,32 @@ TEST(NoAllocation, DynamicSizeClosedLoop) {
   StepData step = test::random_step(p, 8);
   for (WarmStart mode : {WarmStart::Cold, WarmStart::Shifted}) {
     int failures = 0;
-    EXPECT_EQ(closed_loop_allocations(p, step, mode, false, &failures), 0u) << static_cast<int>(mode);
+    EXPECT_EQ(closed_loop_allocations(p, step, ipm_options(mode), false, &failures), 0u) << static_cast<int>(mode);
     EXPECT_EQ(failures, 0);
   }
+}
+
+TEST(NoAllocation, DenseActiveSetClosedLoop) {
+  // The steps reference makes the working set change; N = 40 makes the dense vectors longer than
+  // small-size stack buffers would cover.
+  for (int N : {15, 40}) {
+    const Problem p = quadrotor::problem(N);
+    StepData step = StepData::zeros(p.dims);
+    quadrotor::set_constant_oracle(step);
+    step.x_hat = quadrotor::hover_state(-1.0);
+    step.set_constant_reference(quadrotor::hover_state(-1.0));
+    for (ActiveSetWarmStart mode : {ActiveSetWarmStart::Cold, ActiveSetWarmStart::Previous, ActiveSetWarmStart::Shifted}) {
+      int failures = 0;
+      EXPECT_EQ(closed_loop_allocations(p, step, active_set_options(mode), true, &failures), 0u)
+          << "N = " << N << ", mode " << static_cast<int>(mode);
+      EXPECT_EQ(failures, 0);
+    }
+  }
+  const Problem p = test::random_loose_problem(5, 2, 8, 3, 7);
+  int failures = 0;
+  EXPECT_EQ(closed_loop_allocations(p, test::random_step(p, 8), active_set_options(ActiveSetWarmStart::Previous),
+                                    false, &failures), 0u);
+  EXPECT_EQ(failures, 0);
 }
 
 }  // namespace
