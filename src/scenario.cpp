@@ -6,7 +6,7 @@
 #include <numeric>
 
 #include "lbmpc/quadrotor.hpp"
-#include "lbmpc/sparse_ipm.hpp"
+#include "lbmpc/solver.hpp"
 
 namespace lbmpc {
 
@@ -43,10 +43,28 @@ TimingStats timing_stats(const std::vector<double>& values) {
 }
 
 ScenarioResult run_scenario(const ScenarioSettings& settings) {
+  return run_scenario_with(settings, {settings.solver}).front();
+}
+
+std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
+                                              const std::vector<SolverOptions>& solvers) {
   if (settings.steps < 1) throw InputError("steps: must be >= 1");
+  if (solvers.empty()) throw InputError("solvers: at least one solver is needed");
   const Problem problem = quadrotor::problem(settings.N);
-  SparseIpmSolver solver;
-  throw_if_error(solver.setup(problem, settings.ipm));
+  std::vector<std::unique_ptr<QpSolver>> qp(solvers.size());
+  std::vector<ScenarioResult> results(solvers.size());
+  for (std::size_t s = 0; s < solvers.size(); ++s) {
+    throw_if_error(make_solver(problem, solvers[s], qp[s]));
+    ScenarioResult& r = results[s];
+    r.solver = solvers[s].kind;
+    r.N = settings.N;
+    r.steps = settings.steps;
+    r.solve_us.reserve(settings.steps);
+    r.iterations.reserve(settings.steps);
+    r.status.reserve(settings.steps);
+    r.u0.reserve(settings.steps);
+    r.x.reserve(settings.steps);
+  }
 
   StepData step = StepData::zeros(problem.dims);
   quadrotor::set_constant_oracle(step);
@@ -57,44 +75,46 @@ ScenarioResult run_scenario(const ScenarioSettings& settings) {
   left(4) = -1.0;  // y = -1: 1 m left in north-east-down axes
   Eigen::VectorXd next(x.size());
 
-  ScenarioResult r;
-  r.N = settings.N;
-  r.steps = settings.steps;
-  r.solve_us.reserve(settings.steps);
-  r.iterations.reserve(settings.steps);
-  r.status.reserve(settings.steps);
-  r.u0.reserve(settings.steps);
-  r.x.reserve(settings.steps);
   for (int k = 0; k < settings.steps; ++k) {
     if (settings.oracle == OracleMode::Varying)
       quadrotor::set_constant_oracle(step, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
     const bool go_left = steps_scenario && (k / 80) % 2 == 0;
     step.set_constant_reference(go_left ? left : hold);
     step.x_hat = x;
-    throw_if_error(solver.update(step));
-    const SolveStatus status = solver.solve();
-    const SolveInfo& info = solver.info();
-    r.solve_us.push_back(info.solve_time_us);
-    r.iterations.push_back(info.iterations);
-    r.status.push_back(status);
-    if (status != SolveStatus::Solved) ++r.failures;
-    const auto u0 = solver.solution().u.col(0);
-    r.x.push_back(x);
-    r.u0.push_back(u0);
+    for (std::size_t s = 0; s < solvers.size(); ++s) {
+      throw_if_error(qp[s]->update(step));
+      const SolveStatus status = qp[s]->solve();
+      const SolveInfo& info = qp[s]->info();
+      ScenarioResult& r = results[s];
+      r.solve_us.push_back(info.solve_time_us);
+      r.iterations.push_back(info.iterations);
+      r.status.push_back(status);
+      if (status != SolveStatus::Solved) ++r.failures;
+      r.x.push_back(x);
+      r.u0.push_back(qp[s]->solution().u.col(0));
+      if (s > 0 && status == SolveStatus::Solved && results[0].status.back() == SolveStatus::Solved)
+        r.max_u0_difference =
+            std::max(r.max_u0_difference, (r.u0.back() - results[0].u0.back()).cwiseAbs().maxCoeff());
+    }
+    const Eigen::VectorXd& u0 = results[0].u0.back();
     next.noalias() = problem.A * x;
     next.noalias() += problem.B * u0;
     next += problem.s;
     x.swap(next);
+    if (settings.on_step) settings.on_step(k + 1);
   }
-  const TimingStats t = timing_stats(r.solve_us);
-  r.median_us = t.median;
-  r.mean_us = t.mean;
-  r.p99_us = t.p99;
-  r.max_us = t.max;
-  r.mean_iterations =
-      std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(settings.steps);
-  r.final_z = x(8);
-  return r;
+  for (ScenarioResult& r : results) {
+    const TimingStats t = timing_stats(r.solve_us);
+    r.median_us = t.median;
+    r.mean_us = t.mean;
+    r.p99_us = t.p99;
+    r.max_us = t.max;
+    r.mean_iterations =
+        std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(settings.steps);
+    r.max_iterations = *std::max_element(r.iterations.begin(), r.iterations.end());
+    r.final_z = x(8);
+  }
+  return results;
 }
 
 }  // namespace lbmpc

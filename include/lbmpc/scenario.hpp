@@ -9,7 +9,10 @@
 
 #include <Eigen/Dense>
 
+#include <functional>
+
 #include "lbmpc/settings.hpp"
+#include "lbmpc/solver.hpp"
 #include "lbmpc/status.hpp"
 
 namespace lbmpc {
@@ -36,20 +39,26 @@ struct ScenarioSettings {
   OracleMode oracle = OracleMode::Constant; ///< oracle behaviour
   int N = 30;                            ///< horizon, >= 1
   int steps = 1000;                      ///< closed-loop steps, >= 1
-  IpmSettings ipm;                       ///< settings of the sparse solver
+  SolverOptions solver;                  ///< solver driving the loop (and its settings)
+  /// Called after every step with the number of steps done (progress display); may be empty.
+  std::function<void(int)> on_step;
 };
 
 /// Per-run statistics and per-step records.
 struct ScenarioResult {
+  SolverKind solver = SolverKind::SparseIpm; ///< which solver
   int N = 0;                       ///< horizon
   int steps = 0;                   ///< steps run
   double median_us = 0;            ///< median solve time, microseconds
   double mean_us = 0;              ///< mean solve time
   double p99_us = 0;               ///< 99th percentile solve time (nearest rank)
   double max_us = 0;               ///< largest solve time
-  double mean_iterations = 0;      ///< mean interior-point iterations per solve
+  double mean_iterations = 0;      ///< mean iterations per solve
+  int max_iterations = 0;          ///< largest iterations of one solve
   int failures = 0;                ///< solves whose status was not Solved
   double final_z = 0;              ///< altitude state x(8) after the last step
+  /// Largest |u0 - u0 of the driving solver| (max-norm) over the steps both solved; 0 for the driver.
+  double max_u0_difference = 0;
   std::vector<double> solve_us;    ///< solve time of every step
   std::vector<int> iterations;     ///< iterations of every step
   std::vector<SolveStatus> status; ///< status of every step
@@ -57,8 +66,14 @@ struct ScenarioResult {
   std::vector<Eigen::VectorXd> x;  ///< state before every step
 };
 
-/// Runs the closed loop with the sparse interior-point solver. Throws InputError on bad settings.
+/// Runs the closed loop with `settings.solver`. Throws InputError on bad settings.
 ScenarioResult run_scenario(const ScenarioSettings& settings);
+
+/// Runs the closed loop once with every solver of `solvers` solving every step's QP; the first
+/// solver's u0 drives the plant, so all solve the same states and their u0 can be compared.
+/// `settings.solver` is ignored. One result per solver, in order. Throws InputError.
+std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
+                                              const std::vector<SolverOptions>& solvers);
 
 /// Median, mean, p99 (nearest rank) and max of `values` (which it sorts a copy of).
 struct TimingStats {

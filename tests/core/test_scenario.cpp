@@ -49,8 +49,33 @@ TEST(Scenario, VaryingOracleRunsClean) {
   s.oracle = OracleMode::Varying;
   s.N = 5;
   s.steps = 200;
-  s.ipm.warm_start = WarmStart::Shifted;
+  s.solver.ipm.warm_start = WarmStart::Shifted;
   EXPECT_EQ(run_scenario(s).failures, 0);
+}
+
+TEST(Scenario, AllSolversAgreeOnEveryStepOfTheStepsLoop) {
+  ScenarioSettings s;
+  s.scenario = Scenario::Steps;
+  s.oracle = OracleMode::Varying;
+  s.N = 10;
+  s.steps = 240;
+  std::vector<SolverOptions> solvers;
+  for (SolverKind kind : kAllSolverKinds) solvers.push_back(SolverOptions{kind, {}, {}});
+  const auto results = run_scenario_with(s, solvers);
+  ASSERT_EQ(results.size(), solvers.size());
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    EXPECT_EQ(results[i].solver, solvers[i].kind);
+    EXPECT_EQ(results[i].failures, 0) << to_string(results[i].solver);
+    EXPECT_LT(results[i].max_u0_difference, 1e-6) << to_string(results[i].solver);
+    EXPECT_GE(results[i].max_iterations, results[i].mean_iterations);
+    EXPECT_EQ(results[i].x[200], results[0].x[200]);  // all solved the same states
+  }
+  EXPECT_EQ(results[0].max_u0_difference, 0.0);
+  // The dense solver driving the loop alone gives the same trajectory.
+  s.solver.kind = SolverKind::DenseActiveSet;
+  const ScenarioResult dense = run_scenario(s);
+  EXPECT_EQ(dense.solver, SolverKind::DenseActiveSet);
+  EXPECT_LT((dense.x.back() - results[0].x.back()).cwiseAbs().maxCoeff(), 1e-6);
 }
 
 TEST(Scenario, TimingStatsUseNearestRank) {
