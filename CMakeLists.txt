@@ -19,7 +19,7 @@ find_package(nlohmann_json 3.10 REQUIRED)
 
 # The compile flags are recorded in the binary so benchmark output can say how it was built.
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _lbmpc_bt)
-set(LBMPC_BUILD_FLAGS "${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_lbmpc_bt}}")
+set(LBMPC_BUILD_FLAGS "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_lbmpc_bt}}")
 if(LBMPC_NATIVE)
   string(APPEND LBMPC_BUILD_FLAGS " -march=native")
 endif()
@@ -37,6 +37,7 @@ add_library(lbmpc
   src/status.cpp
   src/sparse_ipm.cpp
   src/solver.cpp
+  src/build_info.cpp
   src/dense/condensed_qp.cpp
   src/dense/goldfarb_idnani.cpp
   src/dense/dense_active_set.cpp
@@ -63,6 +64,8 @@ endif()
 # Small products (the stage blocks) are much faster coefficient-wise than through Eigen's GEMM
 # kernels, whose packing overhead dominates below ~20 x 20. Either path gives the same results.
 target_compile_definitions(lbmpc PRIVATE LBMPC_BUILD_FLAGS="${LBMPC_BUILD_FLAGS}"
+  LBMPC_BUILD_COMPILER="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}"
+  LBMPC_BUILD_TYPE="${CMAKE_BUILD_TYPE}" LBMPC_VERSION="${PROJECT_VERSION}"
   EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
 set_target_properties(lbmpc PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
@@ -72,11 +75,20 @@ if(LBMPC_BUILD_CLI)
     apps/cli/main.cpp
     apps/cli/cmd_solve.cpp
     apps/cli/cmd_convert.cpp
-    apps/cli/cmd_scenario.cpp)
+    apps/cli/cmd_scenario.cpp
+    apps/cli/cmd_bench.cpp
+    apps/cli/cmd_tune.cpp
+    apps/cli/solver_flags.cpp
+    apps/cli/report.cpp)
   target_include_directories(lbmpc_cli PRIVATE apps/cli)
   set_target_properties(lbmpc_cli PROPERTIES OUTPUT_NAME lbmpc)
   target_link_libraries(lbmpc_cli PRIVATE lbmpc CLI11::CLI11 nlohmann_json::nlohmann_json)
   target_compile_options(lbmpc_cli PRIVATE -Wall -Wextra)
+  # `lbmpc bench` runs the plot script: installed copy first, else the source tree's.
+  include(GNUInstallDirs)
+  target_compile_definitions(lbmpc_cli PRIVATE
+    LBMPC_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/lbmpc/plot_bench.py"
+    LBMPC_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/plot_bench.py")
 endif()
 
 if(LBMPC_BUILD_TESTS)
@@ -97,6 +109,7 @@ install(TARGETS lbmpc EXPORT lbmpcTargets
   INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 if(LBMPC_BUILD_CLI)
   install(TARGETS lbmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(FILES scripts/plot_bench.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lbmpc)
 endif()
 install(DIRECTORY include/lbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT lbmpcTargets NAMESPACE lbmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lbmpc)

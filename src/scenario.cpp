@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 #include <numeric>
+#include <random>
 
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/solver.hpp"
@@ -46,40 +47,33 @@ ScenarioResult run_scenario(const ScenarioSettings& settings) {
   return run_scenario_with(settings, {settings.solver}).front();
 }
 
-std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
-                                              const std::vector<SolverOptions>& solvers) {
-  if (settings.steps < 1) throw InputError("steps: must be >= 1");
+namespace {
+
+// The loop shared by the scenarios and `tune`: before step k, `prepare(k, step)` sets the oracle
+// and references; after it, the plant moves with the first solver's u0 plus `disturb(x)`.
+template <class Prepare, class Disturb>
+std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eigen::VectorXd x, int steps,
+                                     const std::vector<SolverOptions>& solvers, Prepare&& prepare,
+                                     Disturb&& disturb, const std::function<void(int)>& on_step) {
+  if (steps < 1) throw InputError("steps: must be >= 1");
   if (solvers.empty()) throw InputError("solvers: at least one solver is needed");
-  const Problem problem = quadrotor::problem(settings.N);
   std::vector<std::unique_ptr<QpSolver>> qp(solvers.size());
   std::vector<ScenarioResult> results(solvers.size());
   for (std::size_t s = 0; s < solvers.size(); ++s) {
     throw_if_error(make_solver(problem, solvers[s], qp[s]));
     ScenarioResult& r = results[s];
     r.solver = solvers[s].kind;
-    r.N = settings.N;
-    r.steps = settings.steps;
-    r.solve_us.reserve(settings.steps);
-    r.iterations.reserve(settings.steps);
-    r.status.reserve(settings.steps);
-    r.u0.reserve(settings.steps);
-    r.x.reserve(settings.steps);
+    r.N = problem.dims.N;
+    r.steps = steps;
+    r.solve_us.reserve(steps);
+    r.iterations.reserve(steps);
+    r.status.reserve(steps);
+    r.u0.reserve(steps);
+    r.x.reserve(steps);
   }
-
-  StepData step = StepData::zeros(problem.dims);
-  quadrotor::set_constant_oracle(step);
-  const bool steps_scenario = settings.scenario == Scenario::Steps;
-  Eigen::VectorXd x = quadrotor::hover_state(steps_scenario ? -1.0 : -2.0);
-  const Eigen::VectorXd hold = quadrotor::hover_state(-1.0);
-  Eigen::VectorXd left = hold;
-  left(4) = -1.0;  // y = -1: 1 m left in north-east-down axes
   Eigen::VectorXd next(x.size());
-
-  for (int k = 0; k < settings.steps; ++k) {
-    if (settings.oracle == OracleMode::Varying)
-      quadrotor::set_constant_oracle(step, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
-    const bool go_left = steps_scenario && (k / 80) % 2 == 0;
-    step.set_constant_reference(go_left ? left : hold);
+  for (int k = 0; k < steps; ++k) {
+    prepare(k, step);
     step.x_hat = x;
     for (std::size_t s = 0; s < solvers.size(); ++s) {
       throw_if_error(qp[s]->update(step));
@@ -96,12 +90,12 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
         r.max_u0_difference =
             std::max(r.max_u0_difference, (r.u0.back() - results[0].u0.back()).cwiseAbs().maxCoeff());
     }
-    const Eigen::VectorXd& u0 = results[0].u0.back();
     next.noalias() = problem.A * x;
-    next.noalias() += problem.B * u0;
+    next.noalias() += problem.B * results[0].u0.back();
     next += problem.s;
+    disturb(next);
     x.swap(next);
-    if (settings.on_step) settings.on_step(k + 1);
+    if (on_step) on_step(k + 1);
   }
   for (ScenarioResult& r : results) {
     const TimingStats t = timing_stats(r.solve_us);
@@ -110,11 +104,49 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
     r.p99_us = t.p99;
     r.max_us = t.max;
     r.mean_iterations =
-        std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(settings.steps);
+        std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(steps);
     r.max_iterations = *std::max_element(r.iterations.begin(), r.iterations.end());
-    r.final_z = x(8);
+    r.final_z = x.size() > 8 ? x(8) : 0.0;
   }
   return results;
+}
+
+}  // namespace
+
+std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
+                                              const std::vector<SolverOptions>& solvers) {
+  const Problem problem = quadrotor::problem(settings.N);
+  StepData step = StepData::zeros(problem.dims);
+  quadrotor::set_constant_oracle(step);
+  const bool steps_scenario = settings.scenario == Scenario::Steps;
+  const Eigen::VectorXd hold = quadrotor::hover_state(-1.0);
+  Eigen::VectorXd left = hold;
+  left(4) = -1.0;  // y = -1: 1 m left in north-east-down axes
+  const auto prepare = [&](int k, StepData& data) {
+    if (settings.oracle == OracleMode::Varying)
+      quadrotor::set_constant_oracle(data, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
+    const bool go_left = steps_scenario && (k / 80) % 2 == 0;
+    data.set_constant_reference(go_left ? left : hold);
+  };
+  return run_loop(problem, step, quadrotor::hover_state(steps_scenario ? -1.0 : -2.0), settings.steps, solvers,
+                  prepare, [](Eigen::VectorXd&) {}, settings.on_step);
+}
+
+std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepData& step,
+                                            const ClosedLoopSettings& settings,
+                                            const std::vector<SolverOptions>& solvers) {
+  throw_if_error(problem.validate());
+  throw_if_error(step.validate(problem.dims));
+  if (!(std::isfinite(settings.disturbance) && settings.disturbance >= 0))
+    throw InputError("disturbance: must be finite and >= 0");
+  std::mt19937 rng(settings.seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  const auto disturb = [&](Eigen::VectorXd& x) {
+    if (settings.disturbance > 0)
+      for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += settings.disturbance * normal(rng);
+  };
+  return run_loop(problem, step, step.x_hat, settings.steps, solvers, [](int, StepData&) {}, disturb,
+                  settings.on_step);
 }
 
 }  // namespace lbmpc

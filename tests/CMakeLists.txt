@@ -26,6 +26,10 @@ lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp support/alloc_c
 lbmpc_add_test(test_scenario core/test_scenario.cpp)
 lbmpc_add_test(test_io io/test_json_io.cpp io/test_bin_io.cpp)
 
+# The benchmark plot script (needs Debian's python3-matplotlib).
+add_test(NAME plot_bench COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/scripts)
+set_tests_properties(plot_bench PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=1")
+
 if(LBMPC_BUILD_CLI)
   # The CLI as users run it (needs Debian's python3-pytest and python3-numpy).
   add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py)

@@ -6,12 +6,14 @@
 
 #include "commands.hpp"
 #include "lbmpc/scenario.hpp"
+#include "solver_flags.hpp"
 
 namespace lbmpc::cli {
 
 Action add_scenario(CLI::App& app) {
   struct Options {
-    std::string scenario = "hover", oracle = "constant", warm_start = "cold";
+    std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm";
+    SolverFlags flags;
     int N = 30, steps = 1000;
     bool json = false;
   };
@@ -22,8 +24,8 @@ Action add_scenario(CLI::App& app) {
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
   app.add_option("--oracle", o->oracle, "constant or varying (each entry x (1 + 0.2 sin(2 pi k/100)))")
       ->check(CLI::IsMember({"constant", "varying"}));
-  app.add_option("--warm-start", o->warm_start, "cold, shifted or previous")
-      ->check(CLI::IsMember({"cold", "shifted", "previous"}));
+  app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
+  add_solver_flags(app, o->flags);
   app.add_flag("--json", o->json, "print the statistics as one JSON object");
   return [o]() {
     ScenarioSettings s;
@@ -31,15 +33,15 @@ Action add_scenario(CLI::App& app) {
     s.oracle = *oracle_mode_from_string(o->oracle);
     s.N = o->N;
     s.steps = o->steps;
-    s.ipm.warm_start = o->warm_start == "cold"      ? WarmStart::Cold
-                       : o->warm_start == "shifted" ? WarmStart::Shifted
-                                                    : WarmStart::Previous;
+    const auto kind = solver_kind_from_string(o->solver);
+    if (!kind) throw InputError("--solver: unknown solver '" + o->solver + "' (known: sparse-ipm, dense-active-set)");
+    s.solver = solver_options(*kind, o->flags);
     const ScenarioResult r = run_scenario(s);
     if (o->json) {
       nlohmann::ordered_json j;
       j["scenario"] = o->scenario;
       j["oracle"] = o->oracle;
-      j["solver"] = "sparse-ipm";
+      j["solver"] = o->solver;
       j["N"] = r.N;
       j["steps"] = r.steps;
       j["median_us"] = r.median_us;
@@ -53,7 +55,7 @@ Action add_scenario(CLI::App& app) {
       return kExitOk;
     }
     std::cout << std::fixed << std::setprecision(1);
-    std::cout << "scenario " << o->scenario << ", oracle " << o->oracle << ", solver sparse-ipm, N = " << r.N
+    std::cout << "scenario " << o->scenario << ", oracle " << o->oracle << ", solver " << o->solver << ", N = " << r.N
               << ", " << r.steps << " steps\n"
               << "solve time (us): median " << r.median_us << ", mean " << r.mean_us << ", p99 " << r.p99_us
               << ", max " << r.max_us << "\n"

@@ -4,32 +4,38 @@
 
 #include "commands.hpp"
 #include "lbmpc/io.hpp"
-#include "lbmpc/sparse_ipm.hpp"
+#include "lbmpc/solver.hpp"
+#include "solver_flags.hpp"
 
 namespace lbmpc::cli {
 
 Action add_solve(CLI::App& app) {
   struct Options {
-    std::string problem, step;
-    int max_iterations = IpmSettings{}.max_iterations;
-    double eps = -1;
+    std::string problem, step, solver = "sparse-ipm";
+    int max_iterations = 0;
+    double eps = 0;
   };
   auto o = std::make_shared<Options>();
   app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md)")->required();
   app.add_option("STEP", o->step, "step file (JSON): x_hat, oracle, references")->required();
-  app.add_option("--max-iterations", o->max_iterations, "iteration cap")->check(CLI::PositiveNumber);
-  app.add_option("--eps", o->eps, "sets eps_primal, eps_dual and eps_mu (default: the solver's)");
+  app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
+  app.add_option("--max-iterations", o->max_iterations, "iteration cap (default: the solver's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--eps", o->eps, "sets eps_primal, eps_dual (and eps_mu) (default: the solver's)")
+      ->check(CLI::PositiveNumber);
   return [o]() {
     const Problem problem = read_problem_file(o->problem);
     const StepData step = read_step_file(o->step, problem.dims);
-    IpmSettings settings;
-    settings.max_iterations = o->max_iterations;
-    if (o->eps > 0) settings.eps_primal = settings.eps_dual = settings.eps_mu = o->eps;
-    SparseIpmSolver solver;
-    throw_if_error(solver.setup(problem, settings));
-    throw_if_error(solver.update(step));
-    solver.solve();
-    std::cout << solution_to_json(solver.solution(), solver.info());
+    const auto kind = solver_kind_from_string(o->solver);
+    if (!kind) throw InputError("--solver: unknown solver '" + o->solver + "' (known: sparse-ipm, dense-active-set)");
+    SolverFlags flags;
+    flags.max_iterations = o->max_iterations;
+    flags.eps = o->eps;
+    std::unique_ptr<QpSolver> solver;
+    throw_if_error(make_solver(problem, solver_options(*kind, flags), solver));
+    throw_if_error(solver->update(step));
+    solver->solve();
+    std::cout << solution_to_json(solver->solution(), solver->info());
     return kExitOk;
   };
 }

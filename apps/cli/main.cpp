@@ -8,7 +8,7 @@
 
 int main(int argc, char** argv) {
   using namespace lbmpc::cli;
-  CLI::App app{"lbmpc - learning-based MPC: solve QP-LBMPC problems, convert files, run the paper's scenarios"};
+  CLI::App app{"lbmpc - learning-based MPC: solve QP-LBMPC problems, convert files, run the paper's scenarios, benchmark and choose solvers"};
   app.require_subcommand(1);
   std::map<const CLI::App*, Action> actions;
   CLI::App* solve = app.add_subcommand("solve", "Solve one problem + step and print the solution as JSON");
@@ -17,6 +17,10 @@ int main(int argc, char** argv) {
   actions[convert] = add_convert(*convert);
   CLI::App* scenario = app.add_subcommand("scenario", "Run a reference closed loop on the built-in quadrotor");
   actions[scenario] = add_scenario(*scenario);
+  CLI::App* bench = app.add_subcommand("bench", "Benchmark solvers over horizons on a reference closed loop (results, tables, plots)");
+  actions[bench] = add_bench(*bench);
+  CLI::App* tune = app.add_subcommand("tune", "Benchmark every solver on your problem and say which is fastest");
+  actions[tune] = add_tune(*tune);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

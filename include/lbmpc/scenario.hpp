@@ -75,6 +75,20 @@ ScenarioResult run_scenario(const ScenarioSettings& settings);
 std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
                                               const std::vector<SolverOptions>& solvers);
 
+/// A closed loop on any problem, as `lbmpc tune` runs it: x_hat = x every step, oracle and
+/// references as in `step`, plant x+ = A x + B u0 + s + w with w Gaussian (standard deviation
+/// `disturbance` per state, fixed `seed`). The first solver drives the plant.
+struct ClosedLoopSettings {
+  int steps = 200;             ///< closed-loop steps, >= 1
+  double disturbance = 0;      ///< standard deviation of the additive plant noise per state, >= 0
+  unsigned seed = 1;           ///< seed of the noise
+  std::function<void(int)> on_step;  ///< progress callback (steps done); may be empty
+};
+/// Runs that loop with every solver of `solvers`; one result per solver. Throws InputError.
+std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepData& step,
+                                            const ClosedLoopSettings& settings,
+                                            const std::vector<SolverOptions>& solvers);
+
 /// Median, mean, p99 (nearest rank) and max of `values` (which it sorts a copy of).
 struct TimingStats {
   double median = 0, mean = 0, p99 = 0, max = 0;

@@ -28,6 +28,8 @@ void GoldfarbIdnani::resize(int num_variables, int num_constraints) {
   slack_.setZero(nc_);
   active_.assign(nw_, 0);
   in_active_.assign(nc_, 0);
+  in_warm_.assign(nc_, 0);
+  factors_reusable_ = false;
   q_ = 0;
   iterations_ = 0;
 }
@@ -36,21 +38,35 @@ bool GoldfarbIdnani::factor(const Eigen::MatrixXd& H) {
   L_ = H;
   if (!cholesky_in_place(L_)) return false;
   inverse_transpose_lower(L_, J0_);
+  factors_reusable_ = false;
   return true;
 }
 
 void GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b,
                            const std::vector<int>& warm, int num_warm) {
   Gt_ = &Gt;
-  for (int i = 0; i < q_; ++i) in_active_[active_[i]] = 0;
-  q_ = 0;
   iterations_ = 0;
   g_ = g;
-  J_ = J0_;
+  if (factors_reusable_ && reuse_streak_ < kRefreshAfter) {
+    // Update the factors of the last working set into those of `warm`.
+    ++reuse_streak_;
+    for (int i = 0; i < num_warm; ++i)
+      if (warm[i] >= 0 && warm[i] < nc_) in_warm_[warm[i]] = 1;
+    for (int position = q_ - 1; position >= 0; --position)
+      if (!in_warm_[active_[position]]) drop_row(position);
+    for (int i = 0; i < num_warm; ++i)
+      if (warm[i] >= 0 && warm[i] < nc_) in_warm_[warm[i]] = 0;
+  } else {
+    reuse_streak_ = 0;
+    for (int i = 0; i < q_; ++i) in_active_[active_[i]] = 0;
+    q_ = 0;
+    J_ = J0_;
+  }
   for (int i = 0; i < num_warm && q_ < nw_; ++i) {
     const int row = warm[i];
     if (row >= 0 && row < nc_ && !in_active_[row]) add_row(row);
   }
+  factors_reusable_ = true;
   solve_on_active_set(b);
   make_dual_feasible(b);
 }

@@ -27,9 +27,12 @@ class GoldfarbIdnani {
   // Factors H (SPD). False when H is not numerically positive definite.
   bool factor(const Eigen::MatrixXd& H);
 
-  // Starts from the unconstrained optimum, factoring in the rows `warm` (indices into G, any order,
-  // duplicates and dependent rows skipped), then makes the start dual feasible. Counts one
-  // iteration per dropped row.
+  // Starts with the rows `warm` (indices into G, any order, duplicates and dependent rows skipped)
+  // factored in as equalities, then makes the start dual feasible (one iteration per row dropped
+  // for a negative multiplier). The factors J, R left by the last solve are kept and only
+  // the rows that differ are dropped or added when H has not been refactored since, unless the
+  // factors have been updated in place for `kRefreshAfter` solves (rounding accumulates); otherwise
+  // they are rebuilt from L^{-T}.
   void start(const Eigen::VectorXd& g, const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b,
              const std::vector<int>& warm, int num_warm);
   // The same active set with a new gradient (H unchanged): recomputes the iterate and restores
@@ -59,7 +62,10 @@ class GoldfarbIdnani {
   Eigen::MatrixXd L_, J0_, J_, R_;
   Eigen::VectorXd g_, w_, d_, z_, r_, u_, y_, slack_, work_;
   std::vector<int> active_;
-  std::vector<char> in_active_;
+  std::vector<char> in_active_, in_warm_;
+  bool factors_reusable_ = false;  // J, R match the current H and active rows
+  int reuse_streak_ = 0;
+  static constexpr int kRefreshAfter = 100;
   const Eigen::MatrixXd* Gt_ = nullptr;
 };
 

@@ -33,11 +33,15 @@ def rel(a, b):
     return np.linalg.norm(a - b) / max(1.0, np.linalg.norm(b))
 
 
+SOLVERS = ["sparse-ipm", "dense-active-set"]
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_random_*.json")) +
                                         glob.glob(os.path.join(DATA, "ref_quad_*.json"))))
-def test_solve_matches_reference(path, tmp_path):
+def test_solve_matches_reference(path, solver, tmp_path):
     problem, step, expected = split_case(path, tmp_path)
-    out = json.loads(run("solve", problem, step).stdout)
+    out = json.loads(run("solve", problem, step, "--solver", solver).stdout)
     for key in SOLUTION_KEYS:
         assert key in out, key
     assert out["status"] == "solved"
@@ -48,10 +52,11 @@ def test_solve_matches_reference(path, tmp_path):
     assert abs(out["objective"] - expected["objective"]) <= 1e-6 * max(1.0, abs(expected["objective"]))
 
 
+@pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_infeasible_*.json"))))
-def test_infeasible_is_a_status_not_an_error(path, tmp_path):
+def test_infeasible_is_a_status_not_an_error(path, solver, tmp_path):
     problem, step, _ = split_case(path, tmp_path)
-    proc = run("solve", problem, step)
+    proc = run("solve", problem, step, "--solver", solver)
     assert json.loads(proc.stdout)["status"] == "primal_infeasible"
 
 
@@ -122,3 +127,80 @@ def test_scenario_text_and_bad_options():
     assert "median" in text and "failures 0" in text
     assert run("scenario", "loop", check=False).returncode == 1
     assert run("scenario", "hover", "--N", "0", check=False).returncode == 1
+
+
+def test_bench_writes_every_output_and_the_solvers_agree(tmp_path):
+    out = tmp_path / "bench"
+    proc = run("bench", "--solvers", "all", "--horizons", "5,30", "--steps", "200", "--out", str(out))
+    assert "N =   30" in proc.stderr  # the progress bar
+    results = json.load(open(out / "results.json"))
+    for key in ["scenario", "oracle", "steps", "deadline_us", "build", "machine", "max_u0_difference", "results"]:
+        assert key in results, key
+    assert results["build"]["flags"] and results["machine"]["logical_cores"] >= 1
+    rows = {(r["solver"], r["N"]): r for r in results["results"]}
+    assert set(rows) == {(s, N) for s in SOLVERS for N in (5, 30)}
+    for r in rows.values():
+        assert r["failures"] == 0
+        assert r["max_u0_difference"] < 1e-6
+        assert 0 < r["median_us"] <= r["p99_us"] <= r["max_us"]
+        assert r["max_iterations"] >= r["mean_iterations"]
+    assert results["max_u0_difference"] < 1e-6
+    # one CSV row per solve, and the u0 columns agree across solvers step by step
+    lines = open(out / "solves.csv").read().strip().splitlines()
+    assert lines[0] == "solver,N,step,iterations,solve_us,status,u0_0,u0_1,u0_2"
+    assert len(lines) == 1 + 2 * 2 * 200
+    u0 = {}
+    for line in lines[1:]:
+        f = line.split(",")
+        assert f[5] == "solved"
+        u0[(f[0], int(f[1]), int(f[2]))] = np.array(f[6:], float)
+    for N in (5, 30):
+        for k in range(200):
+            assert np.abs(u0[("sparse-ipm", N, k)] - u0[("dense-active-set", N, k)]).max() < 1e-6
+    table = open(out / "table.md").read()
+    assert "| N | sparse-ipm | dense-active-set |" in table
+    assert "| 30 |" in table
+    for png in ["time_vs_N.png", "solve_time_histogram.png"]:
+        assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png
+    assert "slope sparse-ipm" in proc.stdout
+
+
+def test_bench_skips_solvers_above_the_limit(tmp_path):
+    proc = run("bench", "--solvers", "dense-active-set,sparse-ipm", "--horizons", "5,10", "--steps", "5",
+               "--skip-above-us", "0.001", "--no-plot", "--quiet", "--out", str(tmp_path))
+    results = json.load(open(tmp_path / "results.json"))
+    assert {r["N"] for r in results["results"]} == {5}
+    assert {(s["solver"], s["N"]) for s in results["skipped"]} == {("dense-active-set", 10), ("sparse-ipm", 10)}
+    assert "not run at N = 10" in open(tmp_path / "table.md").read()
+    assert not (tmp_path / "time_vs_N.png").exists()
+    assert proc.stderr == ""
+
+
+def test_bench_bad_options_give_one_line(tmp_path):
+    one_line_error(run("bench", "--solvers", "qpoases", "--out", str(tmp_path), check=False), "--solvers", "qpoases")
+    one_line_error(run("bench", "--horizons", "5,x", "--out", str(tmp_path), check=False), "--horizons", "x")
+    one_line_error(run("bench", "--horizons", "0", "--out", str(tmp_path), check=False), "--horizons")
+    one_line_error(run("bench", "--steps", "10", check=False), "--out")
+
+
+def test_tune_reports_and_chooses(tmp_path):
+    problem, step, _ = split_case(os.path.join(DATA, "ref_quad_left_N5.json"), tmp_path)
+    out = json.loads(run("tune", problem, "--step", step, "--steps", "50", "--disturbance", "0.01",
+                         "--deadline-us", "1e6", "--json").stdout)
+    assert {r["solver"] for r in out["results"]} == set(SOLVERS)
+    for r in out["results"]:
+        assert r["failures"] == 0 and r["meets_deadline"] and r["max_u0_difference"] < 1e-6
+    fastest = min(out["results"], key=lambda r: r["median_us"])
+    assert out["fastest_median"] == fastest["solver"]
+    assert out["fastest_p99_within_deadline"] in SOLVERS
+    # an impossible deadline: nobody meets it, and the text report says so
+    text = run("tune", problem, "--step", step, "--steps", "20", "--deadline-us", "0.001").stdout
+    assert "none meets" in text and "fastest at the median:" in text
+    one_line_error(run("tune", problem, "--solvers", "nope", check=False), "--solvers", "nope")
+    one_line_error(run("tune", str(tmp_path / "missing.json"), check=False), "missing.json")
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_scenario_runs_every_solver(solver):
+    out = json.loads(run("scenario", "steps", "--N", "10", "--steps", "100", "--solver", solver, "--json").stdout)
+    assert out["solver"] == solver and out["failures"] == 0

@@ -1,0 +1,100 @@
+// lbmpc tune: benchmark every solver on the user's own problem and say which to use.
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "lbmpc/io.hpp"
+#include "report.hpp"
+#include "solver_flags.hpp"
+
+namespace lbmpc::cli {
+
+Action add_tune(CLI::App& app) {
+  struct Options {
+    std::string problem, step, solvers = "all";
+    int steps = 200;
+    unsigned seed = 1;
+    double deadline_us = 25000, disturbance = 0;
+    bool json = false;
+    SolverFlags flags;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md)")->required();
+  app.add_option("--step", o->step, "step file (JSON) with the start state, oracle and references (default: zeros)");
+  app.add_option("--deadline-us", o->deadline_us, "solve-time budget per step, microseconds")->check(CLI::PositiveNumber);
+  app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
+  app.add_option("--disturbance", o->disturbance, "std. deviation of additive plant noise per state (excites the constraints)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", o->seed, "seed of the plant noise");
+  app.add_option("--solvers", o->solvers, "comma-separated solvers, or all (" + solver_names_help() + ")");
+  app.add_flag("--json", o->json, "print the figures and the choice as one JSON object");
+  add_solver_flags(app, o->flags);
+  return [o]() {
+    const Problem problem = read_problem_file(o->problem);
+    const StepData step = o->step.empty() ? StepData::zeros(problem.dims) : read_step_file(o->step, problem.dims);
+    std::vector<SolverOptions> solvers;
+    for (SolverKind kind : parse_solver_list(o->solvers)) solvers.push_back(solver_options(kind, o->flags));
+    ClosedLoopSettings loop;
+    loop.steps = o->steps;
+    loop.disturbance = o->disturbance;
+    loop.seed = o->seed;
+    const std::vector<ScenarioResult> results = run_closed_loop(problem, step, loop, solvers);
+
+    // Fastest at the median (among solvers without failures), and fastest at p99 among those
+    // whose p99 meets the deadline.
+    const ScenarioResult* best_median = nullptr;
+    const ScenarioResult* best_p99 = nullptr;
+    for (const auto& r : results) {
+      if (r.failures > 0) continue;
+      if (!best_median || r.median_us < best_median->median_us) best_median = &r;
+      if (r.p99_us <= o->deadline_us && (!best_p99 || r.p99_us < best_p99->p99_us)) best_p99 = &r;
+    }
+    if (o->json) {
+      nlohmann::ordered_json j;
+      j["problem"] = o->problem;
+      j["N"] = problem.dims.N;
+      j["steps"] = o->steps;
+      j["deadline_us"] = o->deadline_us;
+      j["results"] = nlohmann::ordered_json::array();
+      for (const auto& r : results) {
+        auto rj = result_json(r);
+        rj["meets_deadline"] = r.failures == 0 && r.p99_us <= o->deadline_us;
+        j["results"].push_back(rj);
+      }
+      j["fastest_median"] = best_median ? nlohmann::ordered_json(std::string(to_string(best_median->solver))) : nullptr;
+      j["fastest_p99_within_deadline"] =
+          best_p99 ? nlohmann::ordered_json(std::string(to_string(best_p99->solver))) : nullptr;
+      j["build"] = build_json();
+      j["machine"] = machine_json();
+      std::cout << j.dump() << "\n";
+      return kExitOk;
+    }
+    std::cout << "closed loop of " << o->steps << " steps on " << o->problem << " (N = " << problem.dims.N
+              << "), deadline " << o->deadline_us << " us\n";
+    std::cout << std::left << std::setw(18) << "solver" << std::right << std::setw(12) << "median us" << std::setw(12)
+              << "p99 us" << std::setw(12) << "max us" << std::setw(10) << "mean it." << std::setw(10) << "failures"
+              << std::setw(12) << "max |du0|" << "  deadline\n";
+    for (const auto& r : results) {
+      std::cout << std::left << std::setw(18) << to_string(r.solver) << std::right << std::fixed << std::setprecision(1)
+                << std::setw(12) << r.median_us << std::setw(12) << r.p99_us << std::setw(12) << r.max_us
+                << std::setprecision(2) << std::setw(10) << r.mean_iterations << std::setw(10) << r.failures
+                << std::scientific << std::setprecision(1) << std::setw(12) << r.max_u0_difference << std::fixed
+                << "  " << (r.failures == 0 && r.p99_us <= o->deadline_us ? "met" : "missed") << "\n";
+    }
+    std::cout << std::setprecision(1);
+    if (best_median)
+      std::cout << "fastest at the median: " << to_string(best_median->solver) << " (" << best_median->median_us << " us)\n";
+    else
+      std::cout << "fastest at the median: none (every solver failed at least once)\n";
+    if (best_p99)
+      std::cout << "fastest at p99 within the deadline: " << to_string(best_p99->solver) << " (" << best_p99->p99_us
+                << " us)\n";
+    else
+      std::cout << "fastest at p99 within the deadline: none meets " << o->deadline_us << " us without failures\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace lbmpc::cli

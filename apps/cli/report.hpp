@@ -1,0 +1,41 @@
+#pragma once
+// Benchmark reports: results.json, solves.csv, table.md and the plots (scripts/plot_bench.py).
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "lbmpc/scenario.hpp"
+
+namespace lbmpc::cli {
+
+/// A solver not run at a horizon, and why.
+struct Skipped {
+  SolverKind solver;
+  int N;
+  std::string reason;
+};
+
+/// What the benchmark ran, for the report headers.
+struct BenchMeta {
+  std::string scenario, oracle;
+  int steps = 0;
+  double deadline_us = 25000;
+};
+
+/// {"compiler", "flags", "build_type", "version"} of the library build.
+nlohmann::ordered_json build_json();
+/// {"cpu", "logical_cores", "os"} of this machine.
+nlohmann::ordered_json machine_json();
+/// The statistics of one run (no per-step data).
+nlohmann::ordered_json result_json(const ScenarioResult& r);
+
+void write_results_json(const std::string& path, const BenchMeta& meta, const std::vector<ScenarioResult>& results,
+                        const std::vector<Skipped>& skipped);
+void write_solves_csv(const std::string& path, const std::vector<ScenarioResult>& results);
+/// Markdown tables shaped like the paper's Tables I and II: rows N, one column per solver.
+std::string markdown_tables(const BenchMeta& meta, const std::vector<ScenarioResult>& results,
+                            const std::vector<Skipped>& skipped);
+/// Runs the plot script on `dir`; returns its exit status (-1 when no script or python3 was found).
+int run_plot_script(const std::string& dir, double deadline_us);
+
+}  // namespace lbmpc::cli

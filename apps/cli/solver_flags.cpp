@@ -1,0 +1,84 @@
+#include "solver_flags.hpp"
+
+#include <charconv>
+
+#include "lbmpc/error.hpp"
+
+namespace lbmpc::cli {
+
+void add_solver_flags(CLI::App& app, SolverFlags& flags) {
+  app.add_option("--warm-start", flags.warm_start,
+                 "cold, shifted or previous (default: each solver's; sparse-ipm cold, dense-active-set previous)")
+      ->check(CLI::IsMember({"cold", "shifted", "previous"}));
+  app.add_option("--max-iterations", flags.max_iterations, "iteration cap (default: each solver's)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--eps", flags.eps, "tolerances eps_primal = eps_dual (= eps_mu) (default: each solver's)")
+      ->check(CLI::PositiveNumber);
+}
+
+SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
+  SolverOptions o;
+  o.kind = kind;
+  if (flags.max_iterations > 0) o.ipm.max_iterations = o.active_set.max_iterations = flags.max_iterations;
+  if (flags.eps > 0) {
+    o.ipm.eps_primal = o.ipm.eps_dual = o.ipm.eps_mu = flags.eps;
+    o.active_set.eps_primal = o.active_set.eps_dual = flags.eps;
+  }
+  if (flags.warm_start == "cold") {
+    o.ipm.warm_start = WarmStart::Cold;
+    o.active_set.warm_start = ActiveSetWarmStart::Cold;
+  } else if (flags.warm_start == "shifted") {
+    o.ipm.warm_start = WarmStart::Shifted;
+    o.active_set.warm_start = ActiveSetWarmStart::Shifted;
+  } else if (flags.warm_start == "previous") {
+    o.ipm.warm_start = WarmStart::Previous;
+    o.active_set.warm_start = ActiveSetWarmStart::Previous;
+  }
+  throw_if_error(o.ipm.validate());
+  throw_if_error(o.active_set.validate());
+  return o;
+}
+
+std::string solver_names_help() {
+  std::string names = "all";
+  for (SolverKind kind : kAllSolverKinds) names += ", " + std::string(to_string(kind));
+  return names;
+}
+
+namespace {
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> parts;
+  std::size_t begin = 0;
+  for (;;) {
+    const std::size_t comma = list.find(',', begin);
+    parts.push_back(list.substr(begin, comma == std::string::npos ? std::string::npos : comma - begin));
+    if (comma == std::string::npos) return parts;
+    begin = comma + 1;
+  }
+}
+}  // namespace
+
+std::vector<SolverKind> parse_solver_list(const std::string& list) {
+  if (list == "all") return {std::begin(kAllSolverKinds), std::end(kAllSolverKinds)};
+  std::vector<SolverKind> kinds;
+  for (const std::string& name : split(list)) {
+    const auto kind = solver_kind_from_string(name);
+    if (!kind) throw InputError("--solvers: unknown solver '" + name + "' (known: " + solver_names_help() + ")");
+    kinds.push_back(*kind);
+  }
+  return kinds;
+}
+
+std::vector<int> parse_positive_list(const std::string& list, const std::string& field) {
+  std::vector<int> values;
+  for (const std::string& item : split(list)) {
+    int v = 0;
+    const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), v);
+    if (ec != std::errc() || end != item.data() + item.size() || v < 1)
+      throw InputError(field + ": '" + item + "' is not an integer >= 1");
+    values.push_back(v);
+  }
+  return values;
+}
+
+}  // namespace lbmpc::cli

@@ -1,0 +1,28 @@
+#pragma once
+// Command-line flags shared by the subcommands that run solvers (solve, scenario, bench, tune).
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "lbmpc/solver.hpp"
+
+namespace lbmpc::cli {
+
+struct SolverFlags {
+  std::string warm_start;  // empty: each solver's default
+  int max_iterations = 0;  // 0: each solver's default
+  double eps = 0;          // 0: each solver's default
+};
+
+/// Registers --warm-start, --max-iterations and --eps on `app`.
+void add_solver_flags(CLI::App& app, SolverFlags& flags);
+/// The options of solver `kind` with the flags applied. Throws InputError.
+SolverOptions solver_options(SolverKind kind, const SolverFlags& flags);
+/// "all" or a comma-separated list of solver names; throws InputError naming an unknown one.
+std::vector<SolverKind> parse_solver_list(const std::string& list);
+/// A comma-separated list of integers >= 1; throws InputError naming `field` and the bad entry.
+std::vector<int> parse_positive_list(const std::string& list, const std::string& field);
+/// Help text listing the solver names.
+std::string solver_names_help();
+
+}  // namespace lbmpc::cli
