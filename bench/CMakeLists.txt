@@ -1,3 +1,3 @@
 find_package(benchmark REQUIRED)
-add_executable(bench_sparse_ipm bench_sparse_ipm.cpp)
-target_link_libraries(bench_sparse_ipm PRIVATE lbmpc benchmark::benchmark_main)
+add_executable(bench_solvers bench_solvers.cpp)
+target_link_libraries(bench_solvers PRIVATE lbmpc benchmark::benchmark_main)
