@@ -22,7 +22,7 @@ Action add_bench(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("--scenario", o->scenario, "hover or steps (lbmpc-qp.md)")->check(CLI::IsMember({"hover", "steps"}));
   app.add_option("--oracle", o->oracle, "constant or varying")->check(CLI::IsMember({"constant", "varying"}));
-  app.add_option("--solvers", o->solvers, "comma-separated solvers, or all (" + solver_names_help() + ")");
+  app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
   app.add_option("--horizons", o->horizons, "comma-separated horizons N");
   app.add_option("--steps", o->steps, "closed-loop steps per horizon")->check(CLI::Range(1, 100000000));
   app.add_option("--out", o->out, "output directory (created)")->required();

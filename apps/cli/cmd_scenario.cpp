@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "lbmpc/scenario.hpp"
+#include "report.hpp"
 #include "solver_flags.hpp"
 
 namespace lbmpc::cli {
@@ -33,23 +34,11 @@ Action add_scenario(CLI::App& app) {
     s.oracle = *oracle_mode_from_string(o->oracle);
     s.N = o->N;
     s.steps = o->steps;
-    const auto kind = solver_kind_from_string(o->solver);
-    if (!kind) throw InputError("--solver: unknown solver '" + o->solver + "' (known: sparse-ipm, dense-active-set)");
-    s.solver = solver_options(*kind, o->flags);
+    s.solver = solver_options(parse_solver(o->solver), o->flags);
     const ScenarioResult r = run_scenario(s);
     if (o->json) {
-      nlohmann::ordered_json j;
-      j["scenario"] = o->scenario;
-      j["oracle"] = o->oracle;
-      j["solver"] = o->solver;
-      j["N"] = r.N;
-      j["steps"] = r.steps;
-      j["median_us"] = r.median_us;
-      j["mean_us"] = r.mean_us;
-      j["p99_us"] = r.p99_us;
-      j["max_us"] = r.max_us;
-      j["mean_iterations"] = r.mean_iterations;
-      j["failures"] = r.failures;
+      nlohmann::ordered_json j = {{"scenario", o->scenario}, {"oracle", o->oracle}};
+      j.update(result_json(r));
       j["final_z"] = r.final_z;
       std::cout << j.dump() << "\n";
       return kExitOk;

@@ -26,13 +26,11 @@ Action add_solve(CLI::App& app) {
   return [o]() {
     const Problem problem = read_problem_file(o->problem);
     const StepData step = read_step_file(o->step, problem.dims);
-    const auto kind = solver_kind_from_string(o->solver);
-    if (!kind) throw InputError("--solver: unknown solver '" + o->solver + "' (known: sparse-ipm, dense-active-set)");
     SolverFlags flags;
     flags.max_iterations = o->max_iterations;
     flags.eps = o->eps;
     std::unique_ptr<QpSolver> solver;
-    throw_if_error(make_solver(problem, solver_options(*kind, flags), solver));
+    throw_if_error(make_solver(problem, solver_options(parse_solver(o->solver), flags), solver));
     throw_if_error(solver->update(step));
     solver->solve();
     std::cout << solution_to_json(solver->solution(), solver->info());

@@ -28,7 +28,7 @@ Action add_tune(CLI::App& app) {
   app.add_option("--disturbance", o->disturbance, "std. deviation of additive plant noise per state (excites the constraints)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", o->seed, "seed of the plant noise");
-  app.add_option("--solvers", o->solvers, "comma-separated solvers, or all (" + solver_names_help() + ")");
+  app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
   app.add_flag("--json", o->json, "print the figures and the choice as one JSON object");
   add_solver_flags(app, o->flags);
   return [o]() {

@@ -39,9 +39,9 @@ SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
   return o;
 }
 
-std::string solver_names_help() {
-  std::string names = "all";
-  for (SolverKind kind : kAllSolverKinds) names += ", " + std::string(to_string(kind));
+std::string solver_names() {
+  std::string names;
+  for (SolverKind kind : kAllSolverKinds) names += (names.empty() ? "" : ", ") + std::string(to_string(kind));
   return names;
 }
 
@@ -58,12 +58,18 @@ std::vector<std::string> split(const std::string& list) {
 }
 }  // namespace
 
+SolverKind parse_solver(const std::string& name) {
+  const auto kind = solver_kind_from_string(name);
+  if (!kind) throw InputError("--solver: unknown solver '" + name + "' (known: " + solver_names() + ")");
+  return *kind;
+}
+
 std::vector<SolverKind> parse_solver_list(const std::string& list) {
   if (list == "all") return {std::begin(kAllSolverKinds), std::end(kAllSolverKinds)};
   std::vector<SolverKind> kinds;
   for (const std::string& name : split(list)) {
     const auto kind = solver_kind_from_string(name);
-    if (!kind) throw InputError("--solvers: unknown solver '" + name + "' (known: " + solver_names_help() + ")");
+    if (!kind) throw InputError("--solvers: unknown solver '" + name + "' (known: " + solver_names() + ", or all)");
     kinds.push_back(*kind);
   }
   return kinds;

@@ -18,11 +18,13 @@ struct SolverFlags {
 void add_solver_flags(CLI::App& app, SolverFlags& flags);
 /// The options of solver `kind` with the flags applied. Throws InputError.
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags);
+/// The solver named `name` (option --solver); throws InputError listing the known names.
+SolverKind parse_solver(const std::string& name);
 /// "all" or a comma-separated list of solver names; throws InputError naming an unknown one.
 std::vector<SolverKind> parse_solver_list(const std::string& list);
 /// A comma-separated list of integers >= 1; throws InputError naming `field` and the bad entry.
 std::vector<int> parse_positive_list(const std::string& list, const std::string& field);
-/// Help text listing the solver names.
-std::string solver_names_help();
+/// The solver names, comma-separated.
+std::string solver_names();
 
 }  // namespace lbmpc::cli
