@@ -37,6 +37,7 @@ add_library(lbmpc
   src/status.cpp
   src/sparse_ipm.cpp
   src/solver.cpp
+  src/safe_controller.cpp
   src/build_info.cpp
   src/dense/condensed_qp.cpp
   src/dense/goldfarb_idnani.cpp
@@ -78,6 +79,7 @@ if(LBMPC_BUILD_CLI)
     apps/cli/cmd_scenario.cpp
     apps/cli/cmd_bench.cpp
     apps/cli/cmd_tune.cpp
+    apps/cli/cmd_soak.cpp
     apps/cli/solver_flags.cpp
     apps/cli/report.cpp)
   target_include_directories(lbmpc_cli PRIVATE apps/cli)

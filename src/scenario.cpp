@@ -53,47 +53,60 @@ namespace {
 // and references; after it, the plant moves with the first solver's u0 plus `disturb(x)`.
 template <class Prepare, class Disturb>
 std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eigen::VectorXd x, int steps,
-                                     const std::vector<SolverOptions>& solvers, Prepare&& prepare,
-                                     Disturb&& disturb, const std::function<void(int)>& on_step) {
+                                     const std::vector<SolverOptions>& solvers, const SafeControllerSettings& safety,
+                                     Prepare&& prepare, Disturb&& disturb, const std::function<void(int)>& on_step) {
   if (steps < 1) throw InputError("steps: must be >= 1");
   if (solvers.empty()) throw InputError("solvers: at least one solver is needed");
-  std::vector<std::unique_ptr<QpSolver>> qp(solvers.size());
+  std::vector<SafeController> controllers(solvers.size());
   std::vector<ScenarioResult> results(solvers.size());
   for (std::size_t s = 0; s < solvers.size(); ++s) {
-    throw_if_error(make_solver(problem, solvers[s], qp[s]));
+    throw_if_error(controllers[s].setup(problem, solvers[s], safety));
     ScenarioResult& r = results[s];
     r.solver = solvers[s].kind;
     r.N = problem.dims.N;
     r.steps = steps;
+    for (auto* v : {&r.u0, &r.applied, &r.x}) v->reserve(steps);
     r.solve_us.reserve(steps);
     r.iterations.reserve(steps);
     r.status.reserve(steps);
-    r.u0.reserve(steps);
-    r.x.reserve(steps);
+    r.source.reserve(steps);
   }
+  const Eigen::MatrixXd& Fu = problem.stages[0].Fu;
+  const Eigen::VectorXd& fu = problem.stages[0].fu;
   Eigen::VectorXd next(x.size());
   for (int k = 0; k < steps; ++k) {
     prepare(k, step);
     step.x_hat = x;
     for (std::size_t s = 0; s < solvers.size(); ++s) {
-      throw_if_error(qp[s]->update(step));
-      const SolveStatus status = qp[s]->solve();
-      const SolveInfo& info = qp[s]->info();
+      SafeController& controller = controllers[s];
+      throw_if_error(controller.update(step));
+      const ControlSource source = controller.compute();
+      const SolveInfo& info = controller.solver().info();
       ScenarioResult& r = results[s];
       r.solve_us.push_back(info.solve_time_us);
       r.iterations.push_back(info.iterations);
-      r.status.push_back(status);
-      if (status != SolveStatus::Solved) ++r.failures;
+      r.status.push_back(info.status);
+      r.source.push_back(source);
+      if (info.status != SolveStatus::Solved) ++r.failures;
+      if (source != ControlSource::Solver) ++r.fallbacks;
+      if (controller.projected()) ++r.projections;
+      const Eigen::VectorXd& u = controller.input();
+      for (Eigen::Index i = 0; i < Fu.rows(); ++i)
+        if (!(Fu.row(i).dot(u) - fu(i) <= 1e-9 * (1.0 + std::abs(fu(i))))) {
+          ++r.input_violations;
+          break;
+        }
       r.x.push_back(x);
-      r.u0.push_back(qp[s]->solution().u.col(0));
-      if (s > 0 && status == SolveStatus::Solved && results[0].status.back() == SolveStatus::Solved)
+      r.u0.push_back(controller.solver().solution().u.col(0));
+      r.applied.push_back(u);
+      if (s > 0 && info.status == SolveStatus::Solved && results[0].status.back() == SolveStatus::Solved)
         r.max_u0_difference =
             std::max(r.max_u0_difference, (r.u0.back() - results[0].u0.back()).cwiseAbs().maxCoeff());
     }
     next.noalias() = problem.A * x;
-    next.noalias() += problem.B * results[0].u0.back();
+    next.noalias() += problem.B * controllers[0].input();
     next += problem.s;
-    disturb(next);
+    disturb(k, next);
     x.swap(next);
     if (on_step) on_step(k + 1);
   }
@@ -129,7 +142,7 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
     data.set_constant_reference(go_left ? left : hold);
   };
   return run_loop(problem, step, quadrotor::hover_state(steps_scenario ? -1.0 : -2.0), settings.steps, solvers,
-                  prepare, [](Eigen::VectorXd&) {}, settings.on_step);
+                  settings.safety, prepare, [](int, Eigen::VectorXd&) {}, settings.on_step);
 }
 
 std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepData& step,
@@ -141,12 +154,41 @@ std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepDa
     throw InputError("disturbance: must be finite and >= 0");
   std::mt19937 rng(settings.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const auto disturb = [&](Eigen::VectorXd& x) {
+  const auto disturb = [&](int, Eigen::VectorXd& x) {
     if (settings.disturbance > 0)
       for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += settings.disturbance * normal(rng);
   };
-  return run_loop(problem, step, step.x_hat, settings.steps, solvers, [](int, StepData&) {}, disturb,
-                  settings.on_step);
+  return run_loop(problem, step, step.x_hat, settings.steps, solvers, settings.safety, [](int, StepData&) {},
+                  disturb, settings.on_step);
+}
+
+ScenarioResult run_soak(const SoakSettings& settings) {
+  if (!(std::isfinite(settings.disturbance_fraction) && settings.disturbance_fraction >= 0 &&
+        settings.disturbance_fraction <= 1))
+    throw InputError("disturbance_fraction: must be in [0, 1]");
+  if (settings.hold_steps < 1) throw InputError("hold_steps: must be >= 1");
+  const Problem problem = quadrotor::problem(settings.N);
+  StepData step = StepData::zeros(problem.dims);
+  std::mt19937 rng(settings.seed);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  // The model-mismatch box W of quadrotor.md, per state.
+  const double w[] = {0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1};
+  Eigen::VectorXd target = quadrotor::hover_state(-1.0);
+  const auto prepare = [&](int k, StepData& data) {
+    quadrotor::set_constant_oracle(data, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
+    if (k % settings.hold_steps == 0 && k > 0) {
+      target = quadrotor::hover_state(-1.5 + unit(rng));
+      target(0) = 1.5 * unit(rng);
+      target(4) = 2.0 * unit(rng);
+    }
+    data.set_constant_reference(target);
+  };
+  const auto disturb = [&](int, Eigen::VectorXd& x) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += settings.disturbance_fraction * w[i] * unit(rng);
+  };
+  return run_loop(problem, step, quadrotor::hover_state(-1.0), settings.steps, {settings.solver}, settings.safety,
+                  prepare, disturb, settings.on_step)
+      .front();
 }
 
 }  // namespace lbmpc

@@ -10,6 +10,8 @@ bool positive_finite(double v) { return std::isfinite(v) && v > 0; }
 
 Error IpmSettings::validate() const {
   if (max_iterations < 1) return Error::settings("settings.max_iterations: must be >= 1");
+  if (!(std::isfinite(time_limit_us) && time_limit_us >= 0))
+    return Error::settings("settings.time_limit_us: must be finite and >= 0");
   if (!positive_finite(eps_dual)) return Error::settings("settings.eps_dual: must be finite and > 0");
   if (!positive_finite(eps_primal)) return Error::settings("settings.eps_primal: must be finite and > 0");
   if (!positive_finite(eps_mu)) return Error::settings("settings.eps_mu: must be finite and > 0");
@@ -26,6 +28,8 @@ Error IpmSettings::validate() const {
 
 Error ActiveSetSettings::validate() const {
   if (max_iterations < 1) return Error::settings("settings.max_iterations: must be >= 1");
+  if (!(std::isfinite(time_limit_us) && time_limit_us >= 0))
+    return Error::settings("settings.time_limit_us: must be finite and >= 0");
   if (!positive_finite(eps_primal)) return Error::settings("settings.eps_primal: must be finite and > 0");
   if (!positive_finite(eps_dual)) return Error::settings("settings.eps_dual: must be finite and > 0");
   if (!(std::isfinite(theta_regularization) && theta_regularization > 0 && theta_regularization <= 1))

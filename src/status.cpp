@@ -10,7 +10,7 @@ constexpr std::array<std::pair<SolveStatus, std::string_view>, 6> kNames{{
     {SolveStatus::Solved, "solved"},
     {SolveStatus::MaxIterations, "max_iterations"},
     {SolveStatus::PrimalInfeasible, "primal_infeasible"},
-    {SolveStatus::DualInfeasible, "dual_infeasible"},
+    {SolveStatus::TimeLimit, "time_limit"},
     {SolveStatus::NumericalFailure, "numerical_failure"},
 }};
 }  // namespace

@@ -1,7 +1,7 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(lbmpc_test_support STATIC support/reference_cases.cpp)
+add_library(lbmpc_test_support STATIC support/reference_cases.cpp support/crafted_problems.cpp)
 target_link_libraries(lbmpc_test_support PUBLIC lbmpc GTest::gtest GTest::gmock nlohmann_json::nlohmann_json)
 target_include_directories(lbmpc_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(lbmpc_test_support PUBLIC
@@ -20,6 +20,8 @@ lbmpc_add_test(test_sparse_ipm solvers/test_sparse_ipm.cpp)
 lbmpc_add_test(test_sparse_ipm_references solvers/test_sparse_ipm_references.cpp)
 lbmpc_add_test(test_dense_active_set solvers/test_dense_active_set.cpp)
 lbmpc_add_test(test_condensed_qp dense/test_condensed_qp.cpp)
+lbmpc_add_test(test_reliability solvers/test_reliability.cpp)
+lbmpc_add_test(test_safe_controller core/test_safe_controller.cpp)
 # The counting allocator replaces malloc for the whole process: only this executable links it
 # (it cannot coexist with AddressSanitizer's own allocator).
 lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp support/alloc_counter.cpp)
@@ -36,3 +38,4 @@ if(LBMPC_BUILD_CLI)
   set_tests_properties(cli PROPERTIES ENVIRONMENT
     "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;PYTHONDONTWRITEBYTECODE=1")
 endif()
+

@@ -21,6 +21,8 @@ int main(int argc, char** argv) {
   actions[bench] = add_bench(*bench);
   CLI::App* tune = app.add_subcommand("tune", "Benchmark every solver on your problem and say which is fastest");
   actions[tune] = add_tune(*tune);
+  CLI::App* soak = app.add_subcommand("soak", "Long randomised closed loop with noise and fallbacks (reliability)");
+  actions[soak] = add_soak(*soak);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -14,6 +14,9 @@ void add_solver_flags(CLI::App& app, SolverFlags& flags) {
       ->check(CLI::PositiveNumber);
   app.add_option("--eps", flags.eps, "tolerances eps_primal = eps_dual (= eps_mu) (default: each solver's)")
       ->check(CLI::PositiveNumber);
+  app.add_option("--time-limit-us", flags.time_limit_us,
+                 "wall-clock budget per solve in microseconds, checked every iteration (default: none)")
+      ->check(CLI::NonNegativeNumber);
 }
 
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
@@ -24,6 +27,7 @@ SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
     o.ipm.eps_primal = o.ipm.eps_dual = o.ipm.eps_mu = flags.eps;
     o.active_set.eps_primal = o.active_set.eps_dual = flags.eps;
   }
+  o.ipm.time_limit_us = o.active_set.time_limit_us = flags.time_limit_us;
   if (flags.warm_start == "cold") {
     o.ipm.warm_start = WarmStart::Cold;
     o.active_set.warm_start = ActiveSetWarmStart::Cold;

@@ -12,9 +12,10 @@ struct SolverFlags {
   std::string warm_start;  // empty: each solver's default
   int max_iterations = 0;  // 0: each solver's default
   double eps = 0;          // 0: each solver's default
+  double time_limit_us = 0;  // 0: none
 };
 
-/// Registers --warm-start, --max-iterations and --eps on `app`.
+/// Registers --warm-start, --max-iterations, --eps and --time-limit-us on `app`.
 void add_solver_flags(CLI::App& app, SolverFlags& flags);
 /// The options of solver `kind` with the flags applied. Throws InputError.
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags);

@@ -11,6 +11,7 @@
 
 #include <functional>
 
+#include "lbmpc/safe_controller.hpp"
 #include "lbmpc/settings.hpp"
 #include "lbmpc/solver.hpp"
 #include "lbmpc/status.hpp"
@@ -40,6 +41,7 @@ struct ScenarioSettings {
   int N = 30;                            ///< horizon, >= 1
   int steps = 1000;                      ///< closed-loop steps, >= 1
   SolverOptions solver;                  ///< solver driving the loop (and its settings)
+  SafeControllerSettings safety;         ///< fallback policy when a solve fails
   /// Called after every step with the number of steps done (progress display); may be empty.
   std::function<void(int)> on_step;
 };
@@ -56,21 +58,29 @@ struct ScenarioResult {
   double mean_iterations = 0;      ///< mean iterations per solve
   int max_iterations = 0;          ///< largest iterations of one solve
   int failures = 0;                ///< solves whose status was not Solved
+  int fallbacks = 0;               ///< steps whose input came from the fallback (= failures)
+  int projections = 0;             ///< steps whose input had to be projected onto Fu[0] u <= fu[0]
+  /// Applied inputs violating Fu[0] u <= fu[0] by more than 1e-9 (1 + |fu|), checked
+  /// independently of the controller: must be 0.
+  int input_violations = 0;
   double final_z = 0;              ///< altitude state x(8) after the last step
   /// Largest |u0 - u0 of the driving solver| (max-norm) over the steps both solved; 0 for the driver.
   double max_u0_difference = 0;
   std::vector<double> solve_us;    ///< solve time of every step
   std::vector<int> iterations;     ///< iterations of every step
   std::vector<SolveStatus> status; ///< status of every step
-  std::vector<Eigen::VectorXd> u0; ///< applied input of every step
+  std::vector<Eigen::VectorXd> u0; ///< the solver's u0 of every step (last iterate on failure)
+  std::vector<Eigen::VectorXd> applied; ///< the input applied (the controller's safe input)
+  std::vector<ControlSource> source;    ///< where each applied input came from
   std::vector<Eigen::VectorXd> x;  ///< state before every step
 };
 
 /// Runs the closed loop with `settings.solver`. Throws InputError on bad settings.
 ScenarioResult run_scenario(const ScenarioSettings& settings);
 
-/// Runs the closed loop once with every solver of `solvers` solving every step's QP; the first
-/// solver's u0 drives the plant, so all solve the same states and their u0 can be compared.
+/// Runs the closed loop once with every solver of `solvers` solving every step's QP, each inside a
+/// `SafeController`; the first one's input drives the plant, so all solve the same states and
+/// their u0 can be compared.
 /// `settings.solver` is ignored. One result per solver, in order. Throws InputError.
 std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
                                               const std::vector<SolverOptions>& solvers);
@@ -82,12 +92,31 @@ struct ClosedLoopSettings {
   int steps = 200;             ///< closed-loop steps, >= 1
   double disturbance = 0;      ///< standard deviation of the additive plant noise per state, >= 0
   unsigned seed = 1;           ///< seed of the noise
+  SafeControllerSettings safety;  ///< fallback policy when a solve fails
   std::function<void(int)> on_step;  ///< progress callback (steps done); may be empty
 };
 /// Runs that loop with every solver of `solvers`; one result per solver. Throws InputError.
 std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepData& step,
                                             const ClosedLoopSettings& settings,
                                             const std::vector<SolverOptions>& solvers);
+
+/// The long randomised closed loop of the reliability checks, on the built-in quadrotor: the
+/// oracle changes every step (the varying oracle of lbmpc-qp.md), the reference jumps to a random
+/// hover point every `hold_steps` steps (x in [-1.5, 1.5], y in [-2, 2], z in [-2.5, -0.5] m), and
+/// the plant is the nominal model plus noise drawn uniformly from `disturbance_fraction` times the
+/// model-mismatch box W of quadrotor.md, the disturbance the constraints are robustified for.
+struct SoakSettings {
+  int N = 30;                       ///< horizon, >= 1
+  int steps = 100000;               ///< closed-loop steps, >= 1
+  SolverOptions solver;             ///< solver and its settings
+  SafeControllerSettings safety;    ///< fallback policy
+  double disturbance_fraction = 0.5;  ///< noise bound as a fraction of W, in [0, 1]
+  int hold_steps = 80;              ///< steps between reference jumps, >= 1
+  unsigned seed = 1;                ///< seed of references and noise
+  std::function<void(int)> on_step; ///< progress callback; may be empty
+};
+/// Runs the soak; throws InputError on bad settings.
+ScenarioResult run_soak(const SoakSettings& settings);
 
 /// Median, mean, p99 (nearest rank) and max of `values` (which it sorts a copy of).
 struct TimingStats {

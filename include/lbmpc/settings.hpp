@@ -24,6 +24,10 @@ enum class ColdStart {
 struct IpmSettings {
   /// Iteration cap; `solve()` returns MaxIterations when reached. Default 50, range >= 1.
   int max_iterations = 50;
+  /// Wall-clock budget of one `solve()` in microseconds, checked after every iteration (so a solve
+  /// overruns it by at most one iteration); on expiry `solve()` returns TimeLimit with the best
+  /// iterate so far (smallest KKT error relative to the tolerances). 0 (default): no limit.
+  double time_limit_us = 0;
   /// Stationarity tolerance (max-norm), relative to 1 + the largest of the cost gradient, H w and
   /// G'lambda + E'pi. Default 1e-9.
   double eps_dual = 1e-9;
@@ -72,6 +76,10 @@ struct ActiveSetSettings {
   /// Cap on working-set changes (rows added plus rows dropped) per solve; `solve()` returns
   /// MaxIterations when reached. Default 1000, range >= 1.
   int max_iterations = 1000;
+  /// Wall-clock budget of one `solve()` in microseconds, including condensing and factoring,
+  /// checked after every working-set change; on expiry `solve()` returns TimeLimit with the last
+  /// iterate (dual feasible, not yet primal feasible). 0 (default): no limit.
+  double time_limit_us = 0;
   /// A row G_i w <= b_i counts as satisfied when G_i w - b_i <= eps_primal (1 + |b_i|). Default 1e-9.
   double eps_primal = 1e-9;
   /// theta has no cost, so the dense Hessian is singular in theta. The solver adds the proximal

@@ -11,12 +11,17 @@ enum class SolveStatus {
   NotRun,            ///< no solve yet since setup/update
   Solved,            ///< all residuals below the tolerances
   MaxIterations,     ///< iteration cap reached; the solution is the last iterate
-  PrimalInfeasible,  ///< a Farkas certificate was found: no (c, theta) satisfies the constraints
-  DualInfeasible,    ///< objective unbounded below (impossible with SPD weights; kept for completeness)
+  PrimalInfeasible,  ///< proven: no (c, theta) satisfies the constraints (a Farkas certificate for
+                     ///< the interior point, an unreachable violated row for the active set).
+                     ///< There is no "dual infeasible" status: validated weights (Qt, Qtf, R SPD)
+                     ///< make the cost bounded below, so the QP can never be unbounded.
+  TimeLimit,         ///< the wall-clock budget (settings `time_limit_us`) ran out; the best iterate
+                     ///< is returned with its residuals
   NumericalFailure,  ///< a factorisation failed or the iterates became non-finite
 };
 
-/// "solved", "max_iterations", "primal_infeasible", "dual_infeasible", "numerical_failure", "not_run".
+/// "solved", "max_iterations", "primal_infeasible", "time_limit", "numerical_failure",
+/// "not_run".
 std::string_view to_string(SolveStatus status);
 /// Inverse of `to_string`; empty for an unknown name.
 std::optional<SolveStatus> solve_status_from_string(std::string_view name);

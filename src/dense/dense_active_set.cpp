@@ -147,13 +147,22 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
     g_reg.tail(m) = -rho * theta_ref;
     const double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
     gi.start(g_reg, Gt, b, warm, num_warm);
+    const auto deadline =
+        settings.time_limit_us > 0
+            ? start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                          std::chrono::duration<double, std::micro>(settings.time_limit_us))
+            : std::chrono::steady_clock::time_point::max();
     for (int round = 0;; ++round) {
-      status = gi.run(Gt, b, row_norm, tolerance, settings.max_iterations);
+      status = gi.run(Gt, b, row_norm, tolerance, settings.max_iterations, deadline);
       if (status != SolveStatus::Solved) break;
       dual_residual = rho * (gi.w().tail(m) - theta_ref).cwiseAbs().maxCoeff();
       if (dual_residual <= settings.eps_dual * dual_scale) break;
       if (round + 1 >= settings.max_theta_rounds) {
         status = SolveStatus::MaxIterations;
+        break;
+      }
+      if (std::chrono::steady_clock::now() >= deadline) {
+        status = SolveStatus::TimeLimit;
         break;
       }
       theta_ref = gi.w().tail(m);

@@ -170,7 +170,8 @@ void GoldfarbIdnani::make_dual_feasible(const Eigen::VectorXd& b) {
 
 SolveStatus GoldfarbIdnani::run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b,
                                 const Eigen::VectorXd& row_norm, const Eigen::VectorXd& tolerance,
-                                int iteration_budget) {
+                                int iteration_budget, std::chrono::steady_clock::time_point deadline) {
+  const bool timed = deadline != std::chrono::steady_clock::time_point::max();
   Gt_ = &Gt;
   for (;;) {
     slack_ = b;
@@ -193,6 +194,7 @@ SolveStatus GoldfarbIdnani::run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd
     double multiplier_p = 0;
     for (;;) {
       if (iterations_ >= iteration_budget) return SolveStatus::MaxIterations;
+      if (timed && iterations_ > 0 && std::chrono::steady_clock::now() >= deadline) return SolveStatus::TimeLimit;
       d_.noalias() = J_.transpose() * Gt.col(p);
       d_ *= -1.0;
       const int free = nw_ - q_;

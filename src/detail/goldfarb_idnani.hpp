@@ -14,6 +14,7 @@
 // negative multipliers are dropped one at a time, which yields a dual feasible start.
 // All storage is sized by resize(); nothing else allocates.
 #include <Eigen/Dense>
+#include <chrono>
 #include <vector>
 
 #include "lbmpc/status.hpp"
@@ -39,10 +40,13 @@ class GoldfarbIdnani {
   // dual feasibility.
   void change_gradient(const Eigen::VectorXd& g, const Eigen::VectorXd& b);
 
-  // Main loop until every row holds to `tolerance[i]`, or `iteration_budget` adds and drops were
-  // made in total since start(). Gt = G' (columns are the rows' normals), row_norm = |G_i|.
+  // Main loop until every row holds to `tolerance[i]` (Solved), or `iteration_budget` adds and
+  // drops were made in total since start() (MaxIterations), or, checked after every add or drop,
+  // the clock passed `deadline` (TimeLimit; time_point::max() for none).
+  // Gt = G' (columns are the rows' normals), row_norm = |G_i|.
   SolveStatus run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b, const Eigen::VectorXd& row_norm,
-                  const Eigen::VectorXd& tolerance, int iteration_budget);
+                  const Eigen::VectorXd& tolerance, int iteration_budget,
+                  std::chrono::steady_clock::time_point deadline);
 
   [[nodiscard]] const Eigen::VectorXd& w() const { return w_; }
   [[nodiscard]] const Eigen::VectorXd& slack() const { return slack_; }  // b - G w after run()

@@ -122,6 +122,13 @@ class IpmEngine final : public IpmEngineBase {
   TrajZ prev_pi_;
   VecU prev_theta_;
   Vec prev_lam_;
+  // best iterate of the current solve (smallest scaled KKT error), returned on MaxIterations/TimeLimit
+  TrajU best_u_;
+  TrajZ best_pi_;
+  VecU best_theta_;
+  Vec best_s_, best_lam_;
+  double best_error_ = 0;
+  int best_iteration_ = -1;
 
   // --- residuals ---
   TrajU ru_;
@@ -168,6 +175,8 @@ class IpmEngine final : public IpmEngineBase {
   double max_step(const Direction& dir) const;
   bool certificate_of_infeasibility(double eps) const;
   void fill_solution();
+  void remember_if_best(double kkt_error, int iteration);
+  void restore_best();
   double objective();
 
   // the learned (xt) and nominal (xb) halves of a stacked state

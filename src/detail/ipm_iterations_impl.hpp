@@ -199,6 +199,33 @@ void IpmEngine<NX, NU>::fill_solution() {
 }
 
 template <int NX, int NU>
+void IpmEngine<NX, NU>::remember_if_best(double kkt_error, int iteration) {
+  if (best_iteration_ >= 0 && kkt_error >= best_error_) return;
+  best_error_ = kkt_error;
+  best_iteration_ = iteration;
+  best_u_ = u_;
+  best_pi_ = pi_;
+  best_theta_ = theta_;
+  best_s_ = s_;
+  best_lam_ = lam_;
+}
+
+// Back to the remembered iterate, with its residuals in info_.
+template <int NX, int NU>
+void IpmEngine<NX, NU>::restore_best() {
+  u_ = best_u_;
+  pi_ = best_pi_;
+  theta_ = best_theta_;
+  s_ = best_s_;
+  lam_ = best_lam_;
+  simulate_states();
+  compute_residuals();
+  info_.primal_residual = ipm_detail::inf_norm(rin_);
+  info_.dual_residual = std::max({ipm_detail::inf_norm(ru_), ipm_detail::inf_norm(rz_), ipm_detail::inf_norm(rtheta_)});
+  info_.complementarity = s_.dot(lam_) / nc_;
+}
+
+template <int NX, int NU>
 SolveStatus IpmEngine<NX, NU>::solve() noexcept {
   using ipm_detail::inf_norm;
   const auto t0 = std::chrono::steady_clock::now();
@@ -207,6 +234,12 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
   SolveStatus status = SolveStatus::MaxIterations;
   int it = 0;
   double mu_start = 0;
+  best_iteration_ = -1;
+  const auto past_time_limit = [&] {
+    return settings.time_limit_us > 0 &&
+           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() >=
+               settings.time_limit_us;
+  };
   if (settings.warm_start != WarmStart::Cold && have_previous) {
     warm_point();
   } else if (!initial_point()) {
@@ -232,6 +265,11 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
       break;
     }
     if (it == 0) mu_start = mu;
+    // Scaled KKT error: each criterion relative to its own tolerance.
+    remember_if_best(std::max({info_.primal_residual / (settings.eps_primal * primal_scale_),
+                               info_.dual_residual / (settings.eps_dual * dual_scale),
+                               mu * nc_ / (settings.eps_mu * (1.0 + std::abs(quad_value_ + objective_constant_)))}),
+                     it);
     if (it > 0 && certificate_of_infeasibility(settings.eps_infeasible)) {
       status = SolveStatus::PrimalInfeasible;
       break;
@@ -245,6 +283,10 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
     }
     if (it >= settings.max_iterations) {
       status = SolveStatus::MaxIterations;
+      break;
+    }
+    if (it > 0 && past_time_limit()) {  // checked once per iteration: overrun at most one iteration
+      status = SolveStatus::TimeLimit;
       break;
     }
 
@@ -284,6 +326,9 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
   }
   info_.iterations = it;
   info_.status = status;
+  if ((status == SolveStatus::MaxIterations || status == SolveStatus::TimeLimit) && best_iteration_ >= 0 &&
+      best_iteration_ != it)
+    restore_best();
   fill_solution();
   if (status == SolveStatus::Solved) {
     prev_u_ = u_;

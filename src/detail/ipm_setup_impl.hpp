@@ -72,6 +72,11 @@ IpmEngine<NX, NU>::IpmEngine(const Problem& p, const IpmSettings& new_settings) 
   prev_pi_.setZero(n2_, N_ + 1);
   prev_theta_.setZero(m_);
   prev_lam_.setZero(nc_);
+  best_u_.setZero(m_, N_);
+  best_pi_.setZero(n2_, N_ + 1);
+  best_theta_.setZero(m_);
+  best_s_.setZero(nc_);
+  best_lam_.setZero(nc_);
 
   ru_.setZero(m_, N_);
   rz_.setZero(n2_, N_ + 1);

@@ -27,7 +27,7 @@ TEST(IpmSettings, OutOfRangeFieldsAreNamed) {
 
 TEST(SolveStatus, NamesRoundTrip) {
   for (SolveStatus st : {SolveStatus::NotRun, SolveStatus::Solved, SolveStatus::MaxIterations,
-                         SolveStatus::PrimalInfeasible, SolveStatus::DualInfeasible, SolveStatus::NumericalFailure})
+                         SolveStatus::PrimalInfeasible, SolveStatus::TimeLimit, SolveStatus::NumericalFailure})
     EXPECT_EQ(solve_status_from_string(to_string(st)), st);
   EXPECT_FALSE(solve_status_from_string("nonsense").has_value());
   EXPECT_EQ(to_string(SolveStatus::PrimalInfeasible), "primal_infeasible");

@@ -6,7 +6,11 @@
 #include <cmath>
 
 #include "lbmpc/quadrotor.hpp"
+#include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/safe_controller.hpp"
 #include "lbmpc/solver.hpp"
+#include "lbmpc/sparse_ipm.hpp"
+#include "support/crafted_problems.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/reference_cases.hpp"
 
@@ -110,6 +114,46 @@ TEST(NoAllocation, DenseActiveSetClosedLoop) {
   EXPECT_EQ(closed_loop_allocations(p, test::random_step(p, 8), active_set_options(ActiveSetWarmStart::Previous),
                                     false, &failures), 0u);
   EXPECT_EQ(failures, 0);
+}
+
+TEST(NoAllocation, SafeControllerWithFailuresAndProjections) {
+  // Two of every three solves hit an iteration cap of 1, so the fallback runs; the estimate jumps
+  // far outside the velocity box every 50 steps, so the projection runs too.
+  for (SolverKind kind : kAllSolverKinds) {
+    const Problem p = test::double_integrator(20);
+    SolverOptions options;
+    options.kind = kind;
+    SafeController controller;
+    ASSERT_TRUE(controller.setup(p, options).ok());
+    IpmSettings ipm_ok, ipm_fail;
+    ipm_fail.max_iterations = 1;
+    ActiveSetSettings as_ok, as_fail;
+    as_fail.max_iterations = 1;
+    as_fail.warm_start = ActiveSetWarmStart::Cold;  // warm, one working-set change often suffices
+    StepData step = test::double_integrator_step(p, -2, 1, 1.5);
+    Eigen::VectorXd x = step.x_hat, next = x;
+    int fallbacks = 0, projections = 0;
+    test::start_counting_allocations();
+    for (int k = 0; k < 1000; ++k) {
+      const bool fail = k % 3 != 0;
+      if (kind == SolverKind::SparseIpm)
+        (void)dynamic_cast<SparseIpmSolver&>(controller.solver()).update_settings(fail ? ipm_fail : ipm_ok);
+      else
+        (void)dynamic_cast<DenseActiveSetSolver&>(controller.solver()).update_settings(fail ? as_fail : as_ok);
+      step.x_hat = x;
+      if (k % 50 == 49) step.x_hat(1) = 40;
+      if (!controller.update(step).ok()) break;
+      if (controller.compute() != ControlSource::Solver) ++fallbacks;
+      if (controller.projected()) ++projections;
+      next.noalias() = p.A * x;
+      next.noalias() += p.B * controller.input();
+      next += p.s;
+      x.swap(next);
+    }
+    EXPECT_EQ(test::stop_counting_allocations(), 0u) << to_string(kind);
+    EXPECT_GE(fallbacks, 20) << to_string(kind);  // the dense solver often needs no working-set change
+    EXPECT_GT(projections, 10) << to_string(kind);
+  }
 }
 
 }  // namespace

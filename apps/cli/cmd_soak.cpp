@@ -1,0 +1,83 @@
+// lbmpc soak: the long randomised closed loop of the reliability checks (scenario.hpp, run_soak).
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "commands.hpp"
+#include "report.hpp"
+#include "solver_flags.hpp"
+
+namespace lbmpc::cli {
+
+Action add_soak(CLI::App& app) {
+  struct Options {
+    std::string solver = "sparse-ipm", fallback = "shifted-plan";
+    int N = 30, steps = 100000, hold = 80;
+    unsigned seed = 1;
+    double disturbance = 0.5;
+    bool json = false, quiet = false;
+    SolverFlags flags;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
+  app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
+  app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
+  app.add_option("--fallback", o->fallback, "shifted-plan or nominal-feedback")
+      ->check(CLI::IsMember({"shifted-plan", "nominal-feedback"}));
+  app.add_option("--disturbance", o->disturbance, "plant noise bound as a fraction of the box W of quadrotor.md")
+      ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--hold", o->hold, "steps between random reference jumps")->check(CLI::Range(1, 100000000));
+  app.add_option("--seed", o->seed, "seed of references and noise");
+  app.add_flag("--json", o->json, "print the figures as one JSON object");
+  app.add_flag("--quiet", o->quiet, "no progress on stderr");
+  add_solver_flags(app, o->flags);
+  return [o]() {
+    SoakSettings s;
+    s.N = o->N;
+    s.steps = o->steps;
+    s.solver = solver_options(parse_solver(o->solver), o->flags);
+    s.safety.policy = *fallback_policy_from_string(o->fallback);
+    s.disturbance_fraction = o->disturbance;
+    s.hold_steps = o->hold;
+    s.seed = o->seed;
+    if (!o->quiet) {
+      const int stride = std::max(1, o->steps / 100);
+      s.on_step = [o, stride](int done) {
+        if (done % stride == 0 || done == o->steps)
+          std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
+      };
+    }
+    const ScenarioResult r = run_soak(s);
+    std::map<std::string, int> statuses;
+    for (SolveStatus st : r.status) ++statuses[std::string(to_string(st))];
+    if (o->json) {
+      nlohmann::ordered_json j = result_json(r);
+      j["fallback"] = o->fallback;
+      j["disturbance"] = o->disturbance;
+      j["seed"] = o->seed;
+      j["fallbacks"] = r.fallbacks;
+      j["projections"] = r.projections;
+      j["input_violations"] = r.input_violations;
+      j["statuses"] = statuses;
+      j["build"] = build_json();
+      j["machine"] = machine_json();
+      std::cout << j.dump() << "\n";
+      return kExitOk;
+    }
+    std::cout << std::fixed << std::setprecision(1) << "soak: " << r.steps << " steps, solver " << o->solver
+              << ", N = " << r.N << ", fallback " << o->fallback << ", disturbance " << o->disturbance << " W\n"
+              << "failed solves " << r.failures << ", fallback inputs " << r.fallbacks << ", projected inputs "
+              << r.projections << ", input-constraint violations " << r.input_violations << "\n"
+              << "solve time (us): median " << r.median_us << ", p99 " << r.p99_us << " (" << std::setprecision(2)
+              << r.p99_us / r.median_us << "x median), max " << std::setprecision(1) << r.max_us << " ("
+              << std::setprecision(2) << r.max_us / r.median_us << "x median)\n";
+    std::cout << "statuses:";
+    for (const auto& [name, count] : statuses) std::cout << " " << name << " " << count;
+    std::cout << "\n";
+    return kExitOk;
+  };
+}
+
+}  // namespace lbmpc::cli
