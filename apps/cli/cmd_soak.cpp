@@ -57,9 +57,7 @@ Action add_soak(CLI::App& app) {
       j["fallback"] = o->fallback;
       j["disturbance"] = o->disturbance;
       j["seed"] = o->seed;
-      j["fallbacks"] = r.fallbacks;
       j["projections"] = r.projections;
-      j["input_violations"] = r.input_violations;
       j["statuses"] = statuses;
       j["build"] = build_json();
       j["machine"] = machine_json();

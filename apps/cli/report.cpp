@@ -57,6 +57,8 @@ nlohmann::ordered_json result_json(const ScenarioResult& r) {
   j["mean_iterations"] = r.mean_iterations;
   j["max_iterations"] = r.max_iterations;
   j["failures"] = r.failures;
+  j["fallbacks"] = r.fallbacks;
+  j["input_violations"] = r.input_violations;
   j["max_u0_difference"] = r.max_u0_difference;
   return j;
 }

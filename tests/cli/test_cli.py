@@ -204,3 +204,29 @@ def test_tune_reports_and_chooses(tmp_path):
 def test_scenario_runs_every_solver(solver):
     out = json.loads(run("scenario", "steps", "--N", "10", "--steps", "100", "--solver", solver, "--json").stdout)
     assert out["solver"] == solver and out["failures"] == 0
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_soak_runs_clean(solver):
+    out = json.loads(run("soak", "--N", "10", "--steps", "1500", "--solver", solver, "--quiet", "--json").stdout)
+    assert out["steps"] == 1500 and out["solver"] == solver
+    assert out["failures"] == 0 and out["fallbacks"] == 0 and out["input_violations"] == 0
+    assert out["statuses"] == {"solved": 1500}
+    assert out["median_us"] <= out["p99_us"] <= out["max_us"]
+
+
+def test_soak_with_an_impossible_time_limit_falls_back_safely():
+    out = json.loads(run("soak", "--N", "10", "--steps", "200", "--time-limit-us", "0.001", "--fallback",
+                         "nominal-feedback", "--quiet", "--json").stdout)
+    assert out["failures"] == 200 and out["fallbacks"] == 200
+    assert out["input_violations"] == 0
+    assert out["statuses"] == {"time_limit": 200}
+    text = run("soak", "--N", "5", "--steps", "20", "--quiet").stdout
+    assert "input-constraint violations 0" in text
+
+
+def test_soak_bad_options():
+    one_line_error(run("soak", "--disturbance", "2", check=False), "--disturbance")
+    one_line_error(run("soak", "--fallback", "pray", check=False), "--fallback")
+    one_line_error(run("soak", "--solver", "nope", check=False), "--solver", "nope")
+    one_line_error(run("soak", "--time-limit-us", "-1", check=False), "--time-limit-us")
