@@ -11,6 +11,7 @@ endif()
 option(LBMPC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(LBMPC_BUILD_CLI "Build the lbmpc command-line tool" ON)
 option(LBMPC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
+option(LBMPC_BUILD_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
 option(LBMPC_NATIVE "Compile with -march=native (faster, not portable)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -94,7 +95,12 @@ if(LBMPC_BUILD_CLI)
 endif()
 
 if(LBMPC_BUILD_TESTS)
-  enable_testing()
+  enable_testing()  # before any add_test, the Python module's included
+endif()
+if(LBMPC_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
+if(LBMPC_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 

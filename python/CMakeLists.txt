@@ -1,0 +1,39 @@
+# The Python module `lbmpc` (pybind11 from Debian's pybind11-dev), built for Debian's /usr/bin/python3.
+# The package lands in <build>/python/lbmpc (add <build>/python to PYTHONPATH to use it in-tree)
+# and is installed to LBMPC_PYTHON_INSTALL_DIR, which Debian's python3 searches for /usr/local.
+# Debian's interpreter (which has numpy, pytest, matplotlib), not a pyenv or venv one first on PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 2.6 CONFIG REQUIRED)
+
+pybind11_add_module(lbmpc_python
+  src/module.cpp
+  src/bind_problem.cpp
+  src/bind_solvers.cpp
+  src/bind_tools.cpp)
+target_link_libraries(lbmpc_python PRIVATE lbmpc)
+set_target_properties(lbmpc_python PROPERTIES
+  OUTPUT_NAME _lbmpc
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lbmpc)
+target_compile_options(lbmpc_python PRIVATE -Wall -Wextra)
+
+# The pure-Python part of the package beside the extension.
+set(_lbmpc_py_files __init__.py)
+foreach(f ${_lbmpc_py_files})
+  configure_file(lbmpc/${f} ${CMAKE_BINARY_DIR}/python/lbmpc/${f} COPYONLY)
+endforeach()
+
+set(LBMPC_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where `cmake --install` puts the Python package, relative to the prefix")
+install(TARGETS lbmpc_python LIBRARY DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
+install(FILES lbmpc/__init__.py DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
+
+if(LBMPC_BUILD_TESTS AND LBMPC_BUILD_CLI)
+  # The module as users import it (needs Debian's python3-pytest and python3-numpy).
+  add_test(NAME python COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${PROJECT_SOURCE_DIR}/tests/python)
+  set_tests_properties(python PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data;PYTHONDONTWRITEBYTECODE=1")
+endif()

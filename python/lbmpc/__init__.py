@@ -1,0 +1,20 @@
+"""lbmpc: learning-based model predictive control (QP-LBMPC) in Python.
+
+The C++ toolkit's names, as in the C++ headers (docs/api.md, docs/python.md):
+
+- data: Dimensions, Problem (stages, terminal), StepData, Solution, SolveInfo, SolveStatus
+- solvers: SparseIpmSolver (IpmSettings), DenseActiveSetSolver (ActiveSetSettings), the common
+  QpSolver interface, SolverKind, SolverOptions, make_solver
+- safety: SafeController, SafeControllerSettings, FallbackPolicy, ControlSource
+- files: problem_from_json, problem_to_json, step_from_json, step_to_json, read_problem_file,
+  read_step_file, save_problem_file, save_step_file, read_bin_problem, solution_to_json
+- tools: quadrotor (problem, set_constant_oracle, hover_state), run_scenario, run_scenario_with,
+  run_closed_loop, run_soak and their settings, Condenser, build_info
+
+Matrices are NumPy arrays. A field of Problem or StepData is a view of the C++ storage
+(``p.A[0, 1] = 2`` writes through); assigning a whole array checks its shape and raises
+ValueError naming the field. Bad data (NaN, non-SPD weights) raises ValueError at solver setup or
+update. solve() releases the GIL.
+"""
+from ._lbmpc import *  # noqa: F401,F403
+from ._lbmpc import __version__, quadrotor  # noqa: F401

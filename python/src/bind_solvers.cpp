@@ -1,0 +1,139 @@
+// Solvers, their settings, the common interface, and the safe controller. solve() and compute()
+// release the GIL, so other Python threads run while a solve is in progress.
+#include "bindings.hpp"
+#include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/safe_controller.hpp"
+#include "lbmpc/sparse_ipm.hpp"
+
+namespace lbmpc::python {
+
+namespace {
+
+template <class Settings>
+py::class_<Settings> settings_class(py::module_& m, const char* name, const char* doc) {
+  py::class_<Settings> c(m, name, doc);
+  c.def(py::init<>()).def("validate", [](const Settings& s) { raise_if_error(s.validate()); },
+                          "raises ValueError naming the field");
+  return c;
+}
+
+// Constructor with optional immediate setup, and the setup/update_settings/settings members.
+template <class Solver, class Settings>
+void solver_members(py::class_<Solver, QpSolver>& c) {
+  c.def(py::init<>())
+      .def(py::init([](const Problem& p, const Settings& s) {
+             auto solver = std::make_unique<Solver>();
+             raise_if_error(solver->setup(p, s));
+             return solver;
+           }),
+           py::arg("problem"), py::arg("settings") = Settings{}, "set up at once (validates, allocates)")
+      .def("setup", [](Solver& self, const Problem& p, const Settings& s) { raise_if_error(self.setup(p, s)); },
+           py::arg("problem"), py::arg("settings") = Settings{})
+      .def("update_settings", [](Solver& self, const Settings& s) { raise_if_error(self.update_settings(s)); })
+      .def_property_readonly("settings", &Solver::settings);
+}
+
+}  // namespace
+
+void bind_solvers(py::module_& m) {
+  py::enum_<WarmStart>(m, "WarmStart", "starting point of the sparse solver")
+      .value("Cold", WarmStart::Cold)
+      .value("Shifted", WarmStart::Shifted)
+      .value("Previous", WarmStart::Previous);
+  py::enum_<ColdStart>(m, "ColdStart").value("Centred", ColdStart::Centred).value("Mehrotra", ColdStart::Mehrotra);
+  py::enum_<ActiveSetWarmStart>(m, "ActiveSetWarmStart", "starting working set of the dense solver")
+      .value("Cold", ActiveSetWarmStart::Cold)
+      .value("Previous", ActiveSetWarmStart::Previous)
+      .value("Shifted", ActiveSetWarmStart::Shifted);
+  py::enum_<SolverKind>(m, "SolverKind")
+      .value("SparseIpm", SolverKind::SparseIpm)
+      .value("DenseActiveSet", SolverKind::DenseActiveSet)
+      .def("__str__", [](SolverKind k) { return std::string(to_string(k)); });
+
+  settings_class<IpmSettings>(m, "IpmSettings", "Settings of SparseIpmSolver (settings.hpp documents every field)")
+      .def_readwrite("max_iterations", &IpmSettings::max_iterations)
+      .def_readwrite("time_limit_us", &IpmSettings::time_limit_us)
+      .def_readwrite("eps_dual", &IpmSettings::eps_dual)
+      .def_readwrite("eps_primal", &IpmSettings::eps_primal)
+      .def_readwrite("eps_mu", &IpmSettings::eps_mu)
+      .def_readwrite("step_fraction", &IpmSettings::step_fraction)
+      .def_readwrite("regularization", &IpmSettings::regularization)
+      .def_readwrite("warm_start", &IpmSettings::warm_start)
+      .def_readwrite("cold_start", &IpmSettings::cold_start)
+      .def_readwrite("warm_start_margin", &IpmSettings::warm_start_margin)
+      .def_readwrite("eps_infeasible", &IpmSettings::eps_infeasible);
+  settings_class<ActiveSetSettings>(m, "ActiveSetSettings", "Settings of DenseActiveSetSolver (settings.hpp)")
+      .def_readwrite("max_iterations", &ActiveSetSettings::max_iterations)
+      .def_readwrite("time_limit_us", &ActiveSetSettings::time_limit_us)
+      .def_readwrite("eps_primal", &ActiveSetSettings::eps_primal)
+      .def_readwrite("theta_regularization", &ActiveSetSettings::theta_regularization)
+      .def_readwrite("eps_dual", &ActiveSetSettings::eps_dual)
+      .def_readwrite("max_theta_rounds", &ActiveSetSettings::max_theta_rounds)
+      .def_readwrite("warm_start", &ActiveSetSettings::warm_start);
+
+  py::class_<QpSolver>(m, "QpSolver", "What every solver does each control step.")
+      .def_property_readonly("kind", &QpSolver::kind)
+      .def("update", [](QpSolver& s, const StepData& step) { raise_if_error(s.update(step)); }, py::arg("step"),
+           "validates and copies the step (ValueError naming the field)")
+      .def("solve", &QpSolver::solve, py::call_guard<py::gil_scoped_release>(),
+           "solves the QP of the last update; releases the GIL; returns the SolveStatus")
+      .def_property_readonly("solution", &QpSolver::solution, "Solution of the last solve (a copy)")
+      .def_property_readonly("info", &QpSolver::info, "SolveInfo of the last solve (a copy)")
+      .def("reset_warm_start", &QpSolver::reset_warm_start);
+
+  py::class_<SparseIpmSolver, QpSolver> sparse(m, "SparseIpmSolver", "Riccati-based Mehrotra interior point");
+  solver_members<SparseIpmSolver, IpmSettings>(sparse);
+  py::class_<DenseActiveSetSolver, QpSolver> dense(m, "DenseActiveSetSolver",
+                                                   "Goldfarb-Idnani active set on the condensed QP");
+  solver_members<DenseActiveSetSolver, ActiveSetSettings>(dense);
+  dense.def_property_readonly("num_active", &DenseActiveSetSolver::num_active);
+
+  py::class_<SolverOptions>(m, "SolverOptions", "Which solver, and the settings of each")
+      .def(py::init<>())
+      .def(py::init([](SolverKind k) {
+             SolverOptions o;
+             o.kind = k;
+             return o;
+           }),
+           py::arg("kind"))
+      .def_readwrite("kind", &SolverOptions::kind)
+      .def_readwrite("ipm", &SolverOptions::ipm)
+      .def_readwrite("active_set", &SolverOptions::active_set);
+  m.def(
+      "make_solver",
+      [](const Problem& p, const SolverOptions& o) {
+        std::unique_ptr<QpSolver> solver;
+        raise_if_error(make_solver(p, o, solver));
+        return solver;
+      },
+      py::arg("problem"), py::arg("options") = SolverOptions{}, "a set-up solver of options.kind");
+
+  py::enum_<FallbackPolicy>(m, "FallbackPolicy")
+      .value("ShiftedPlan", FallbackPolicy::ShiftedPlan)
+      .value("NominalFeedback", FallbackPolicy::NominalFeedback);
+  py::enum_<ControlSource>(m, "ControlSource")
+      .value("Solver", ControlSource::Solver)
+      .value("ShiftedPlan", ControlSource::ShiftedPlan)
+      .value("NominalFeedback", ControlSource::NominalFeedback);
+  settings_class<SafeControllerSettings>(m, "SafeControllerSettings", "Fallback policy of SafeController")
+      .def_readwrite("policy", &SafeControllerSettings::policy)
+      .def_readwrite("input_tolerance", &SafeControllerSettings::input_tolerance);
+  py::class_<SafeController>(m, "SafeController", "A solver with a safe fallback input (safe_controller.hpp)")
+      .def(py::init([](const Problem& p, const SolverOptions& o, const SafeControllerSettings& s) {
+             auto c = std::make_unique<SafeController>();
+             raise_if_error(c->setup(p, o, s));
+             return c;
+           }),
+           py::arg("problem"), py::arg("options") = SolverOptions{}, py::arg("settings") = SafeControllerSettings{})
+      .def("update", [](SafeController& c, const StepData& s) { raise_if_error(c.update(s)); }, py::arg("step"))
+      .def("compute", &SafeController::compute, py::call_guard<py::gil_scoped_release>(),
+           "solves and chooses the input; returns its ControlSource")
+      .def_property_readonly("input", &SafeController::input, "the input to apply (a copy)")
+      .def_property_readonly("source", &SafeController::source)
+      .def_property_readonly("projected", &SafeController::projected)
+      .def_property_readonly("steps_since_solution", &SafeController::steps_since_solution)
+      .def_property_readonly("solver", py::overload_cast<>(&SafeController::solver),
+                             py::return_value_policy::reference_internal);
+}
+
+}  // namespace lbmpc::python

@@ -1,0 +1,147 @@
+// Files, the built-in quadrotor, the closed loops (scenarios, soak), condensing and build info.
+#include <pybind11/numpy.h>
+
+#include <fstream>
+
+#include "bindings.hpp"
+#include "lbmpc/build_info.hpp"
+#include "lbmpc/condensed_qp.hpp"
+#include "lbmpc/io.hpp"
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/scenario.hpp"
+
+namespace lbmpc::python {
+
+namespace {
+
+// steps x size array from per-step vectors.
+py::array_t<double> stack(const std::vector<Eigen::VectorXd>& rows) {
+  const py::ssize_t cols = rows.empty() ? 0 : rows.front().size();
+  py::array_t<double> out({static_cast<py::ssize_t>(rows.size()), cols});
+  auto a = out.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < static_cast<py::ssize_t>(rows.size()); ++i)
+    for (py::ssize_t k = 0; k < cols; ++k) a(i, k) = rows[i](k);
+  return out;
+}
+
+}  // namespace
+
+void bind_tools(py::module_& m) {
+  m.def("problem_from_json", &problem_from_json, py::arg("text"), "parses and validates a problem (ValueError)");
+  m.def("problem_to_json", &problem_to_json, py::arg("problem"));
+  m.def("step_from_json", &step_from_json, py::arg("text"), py::arg("dims"));
+  m.def("step_to_json", &step_to_json, py::arg("step"));
+  m.def("solution_to_json", &solution_to_json, py::arg("solution"), py::arg("info"),
+        "the object `lbmpc solve` prints");
+  m.def("read_problem_file", &read_problem_file, py::arg("path"));
+  m.def("read_step_file", &read_step_file, py::arg("path"), py::arg("dims"));
+  m.def(
+      "read_bin_problem", [](const std::string& path, const Dimensions& d) { return read_bin_problem(path, d); },
+      py::arg("path"), py::arg("dims"), "the original LBmpcIPM .bin format (dimensions given)");
+  m.def(
+      "save_problem_file",
+      [](const Problem& p, const std::string& path) {
+        std::ofstream out(path);
+        if (!out) throw py::value_error(path + ": cannot write");
+        out << problem_to_json(p);
+      },
+      py::arg("problem"), py::arg("path"));
+  m.def(
+      "save_step_file",
+      [](const StepData& s, const std::string& path) {
+        std::ofstream out(path);
+        if (!out) throw py::value_error(path + ": cannot write");
+        out << step_to_json(s);
+      },
+      py::arg("step"), py::arg("path"));
+
+  py::module_ quad = m.def_submodule("quadrotor", "The paper's quadrotor (quad_N5.bin, compiled in)");
+  quad.def("problem", &quadrotor::problem, py::arg("N"), "the instance with horizon N");
+  quad.def("set_constant_oracle", &quadrotor::set_constant_oracle, py::arg("step"), py::arg("factor") = 1.0,
+           "the constant oracle of lbmpc-qp.md, every entry times factor");
+  quad.def("hover_state", &quadrotor::hover_state, py::arg("z"), "hover at altitude z (negative up)");
+
+  py::enum_<Scenario>(m, "Scenario").value("Hover", Scenario::Hover).value("Steps", Scenario::Steps);
+  py::enum_<OracleMode>(m, "OracleMode").value("Constant", OracleMode::Constant).value("Varying", OracleMode::Varying);
+  py::class_<ScenarioSettings>(m, "ScenarioSettings", "A reference closed loop of lbmpc-qp.md")
+      .def(py::init<>())
+      .def_readwrite("scenario", &ScenarioSettings::scenario)
+      .def_readwrite("oracle", &ScenarioSettings::oracle)
+      .def_readwrite("N", &ScenarioSettings::N)
+      .def_readwrite("steps", &ScenarioSettings::steps)
+      .def_readwrite("solver", &ScenarioSettings::solver)
+      .def_readwrite("safety", &ScenarioSettings::safety);
+  py::class_<ClosedLoopSettings>(m, "ClosedLoopSettings", "A closed loop on any problem (nominal plant + noise)")
+      .def(py::init<>())
+      .def_readwrite("steps", &ClosedLoopSettings::steps)
+      .def_readwrite("disturbance", &ClosedLoopSettings::disturbance)
+      .def_readwrite("seed", &ClosedLoopSettings::seed)
+      .def_readwrite("safety", &ClosedLoopSettings::safety);
+  py::class_<SoakSettings>(m, "SoakSettings", "The randomised soak loop (scenario.hpp)")
+      .def(py::init<>())
+      .def_readwrite("N", &SoakSettings::N)
+      .def_readwrite("steps", &SoakSettings::steps)
+      .def_readwrite("solver", &SoakSettings::solver)
+      .def_readwrite("safety", &SoakSettings::safety)
+      .def_readwrite("disturbance_fraction", &SoakSettings::disturbance_fraction)
+      .def_readwrite("hold_steps", &SoakSettings::hold_steps)
+      .def_readwrite("seed", &SoakSettings::seed);
+  py::class_<ScenarioResult>(m, "ScenarioResult", "Statistics and per-step records of a closed loop")
+      .def_readonly("solver", &ScenarioResult::solver)
+      .def_readonly("N", &ScenarioResult::N)
+      .def_readonly("steps", &ScenarioResult::steps)
+      .def_readonly("median_us", &ScenarioResult::median_us)
+      .def_readonly("mean_us", &ScenarioResult::mean_us)
+      .def_readonly("p99_us", &ScenarioResult::p99_us)
+      .def_readonly("max_us", &ScenarioResult::max_us)
+      .def_readonly("mean_iterations", &ScenarioResult::mean_iterations)
+      .def_readonly("max_iterations", &ScenarioResult::max_iterations)
+      .def_readonly("failures", &ScenarioResult::failures)
+      .def_readonly("fallbacks", &ScenarioResult::fallbacks)
+      .def_readonly("projections", &ScenarioResult::projections)
+      .def_readonly("input_violations", &ScenarioResult::input_violations)
+      .def_readonly("final_z", &ScenarioResult::final_z)
+      .def_readonly("max_u0_difference", &ScenarioResult::max_u0_difference)
+      .def_property_readonly("solve_us", [](const ScenarioResult& r) { return py::array_t<double>(py::cast(r.solve_us)); })
+      .def_property_readonly("iterations", [](const ScenarioResult& r) { return py::array_t<int>(py::cast(r.iterations)); })
+      .def_readonly("status", &ScenarioResult::status)
+      .def_readonly("source", &ScenarioResult::source)
+      .def_property_readonly("u0", [](const ScenarioResult& r) { return stack(r.u0); }, "steps x m, the solver's u0")
+      .def_property_readonly("applied", [](const ScenarioResult& r) { return stack(r.applied); }, "steps x m")
+      .def_property_readonly("x", [](const ScenarioResult& r) { return stack(r.x); }, "steps x n, state before each step");
+  const auto run_guard = py::call_guard<py::gil_scoped_release>();
+  m.def("run_scenario", &run_scenario, py::arg("settings"), run_guard);
+  m.def("run_scenario_with", &run_scenario_with, py::arg("settings"), py::arg("solvers"), run_guard,
+        "every solver solves every step; the first drives the plant");
+  m.def("run_closed_loop", &run_closed_loop, py::arg("problem"), py::arg("step"), py::arg("settings"),
+        py::arg("solvers"), run_guard);
+  m.def("run_soak", &run_soak, py::arg("settings"), run_guard);
+
+  py::class_<Condenser>(m, "Condenser", "The dense QP in w = [c; theta]: 0.5 w'Hw + g'w + constant, G w <= b")
+      .def(py::init([](const Problem& p) {
+             auto c = std::make_unique<Condenser>();
+             raise_if_error(c->setup(p));
+             return c;
+           }),
+           py::arg("problem"))
+      .def("update", [](Condenser& c, const StepData& s) { raise_if_error(c.update(s)); }, py::arg("step"))
+      .def_property_readonly("H", &Condenser::H)
+      .def_property_readonly("g", &Condenser::g)
+      .def_property_readonly("constant", &Condenser::constant)
+      .def_property_readonly("G", &Condenser::G)
+      .def_property_readonly("b", &Condenser::b)
+      .def_property_readonly("hessian_changed", &Condenser::hessian_changed);
+
+  m.def("build_info", [] {
+    const BuildInfo b = build_info();
+    py::dict d;
+    d["compiler"] = std::string(b.compiler);
+    d["flags"] = std::string(b.flags);
+    d["build_type"] = std::string(b.build_type);
+    d["version"] = std::string(b.version);
+    return d;
+  });
+  m.attr("__version__") = std::string(build_info().version);
+}
+
+}  // namespace lbmpc::python

@@ -1,0 +1,183 @@
+"""The Python module as users import it: the same answers as the CLI on the same files, ValueError
+for bad data, the GIL released during solves, closed loops. Run by ctest with PYTHONPATH set to the
+in-tree package, LBMPC_CLI to the binary and LBMPC_TEST_DATA to tests/data."""
+import glob
+import json
+import os
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import lbmpc
+
+CLI = os.environ.get("LBMPC_CLI", "lbmpc")
+DATA = os.environ.get("LBMPC_TEST_DATA", os.path.join(os.path.dirname(__file__), "..", "data"))
+SOLVERS = [lbmpc.SparseIpmSolver, lbmpc.DenseActiveSetSolver]
+CLI_NAMES = {lbmpc.SparseIpmSolver: "sparse-ipm", lbmpc.DenseActiveSetSolver: "dense-active-set"}
+
+
+def split_case(path, tmp_path):
+    case = json.load(open(path))
+    problem, step = tmp_path / "problem.json", tmp_path / "step.json"
+    problem.write_text(json.dumps(case["problem"]))
+    step.write_text(json.dumps(case["step"]))
+    return str(problem), str(step), case["expected"]
+
+
+def hover_step(problem, z=-2.0):
+    step = lbmpc.StepData(problem.dims)
+    lbmpc.quadrotor.set_constant_oracle(step)
+    step.x_hat = lbmpc.quadrotor.hover_state(z)
+    step.set_constant_reference(lbmpc.quadrotor.hover_state(-1.0))
+    return step
+
+
+@pytest.mark.parametrize("solver_class", SOLVERS)
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_quad_*_N5.json")) +
+                                        glob.glob(os.path.join(DATA, "ref_random_0[0-4].json"))))
+def test_python_and_cli_give_the_same_solution(path, solver_class, tmp_path):
+    problem_file, step_file, expected = split_case(path, tmp_path)
+    problem = lbmpc.read_problem_file(problem_file)
+    step = lbmpc.read_step_file(step_file, problem.dims)
+    solver = solver_class(problem)
+    solver.update(step)
+    assert solver.solve() == lbmpc.SolveStatus.Solved
+    sol = solver.solution
+    cli = json.loads(subprocess.run([CLI, "solve", problem_file, step_file, "--solver", CLI_NAMES[solver_class]],
+                                    capture_output=True, text=True, check=True).stdout)
+    assert np.abs(sol.u0 - np.array(cli["u0"])).max() <= 1e-12 * (1 + np.abs(sol.u0).max())
+    assert np.abs(sol.c.T - np.array(cli["c"])).max() <= 1e-12 * (1 + np.abs(sol.c).max())
+    assert abs(sol.objective - cli["objective"]) <= 1e-12 * (1 + abs(sol.objective))
+    # and the reference (cvxopt)
+    assert np.linalg.norm(sol.u0 - expected["u0"]) <= 1e-6 * max(1, np.linalg.norm(expected["u0"]))
+    assert sol.u.shape == (problem.dims.m, problem.dims.N) and sol.xt.shape == (problem.dims.n, problem.dims.N)
+
+
+def test_bad_shapes_and_values_raise_value_error_naming_the_field():
+    p = lbmpc.quadrotor.problem(5)
+    with pytest.raises(ValueError, match=r"^A: expected 10 x 10, got 3 x 3"):
+        p.A = np.zeros((3, 3))
+    with pytest.raises(ValueError, match=r"Fx: expected 20 x 10"):
+        p.stages[2].Fx = np.zeros((20, 9))
+    step = lbmpc.StepData(p.dims)
+    with pytest.raises(ValueError, match=r"x_hat"):
+        step.x_hat = np.zeros(4)
+    solver = lbmpc.SparseIpmSolver(p)
+    step.x_hat[3] = np.nan  # a view: writes through
+    with pytest.raises(ValueError, match=r"step\.x_hat\[3\]"):
+        solver.update(step)
+    bad = lbmpc.quadrotor.problem(5)
+    bad.R[0, 0] = -1.0
+    for cls in SOLVERS:
+        with pytest.raises(ValueError, match=r"\bR\b"):
+            cls(bad)
+    bad = lbmpc.quadrotor.problem(5)
+    bad.stages[1].fx[0] = np.inf
+    with pytest.raises(ValueError, match=r"stages\[1\]\.fx"):
+        lbmpc.make_solver(bad)
+    settings = lbmpc.IpmSettings()
+    settings.eps_dual = -1
+    with pytest.raises(ValueError, match="eps_dual"):
+        lbmpc.SparseIpmSolver(p, settings)
+    with pytest.raises(RuntimeError, match="setup"):
+        lbmpc.SparseIpmSolver().update(lbmpc.StepData(p.dims))
+    with pytest.raises(ValueError, match="format"):
+        lbmpc.problem_from_json('{"not": "a problem"}')
+
+
+def test_views_write_through_and_stages_are_references():
+    p = lbmpc.quadrotor.problem(5)
+    p.A[0, 1] = 0.5
+    p.stages[3].fu[0] = 0.1
+    p.terminal.f_xTheta[0] = 7.0
+    assert p.A[0, 1] == 0.5 and p.stages[3].fu[0] == 0.1 and p.terminal.f_xTheta[0] == 7.0
+    assert len(p.stages) == 5 and p.dims.N == 5 and p.dims.total_inequalities() == 5 * 26 + 36
+
+
+def test_solve_releases_the_gil():
+    # A long dense solve (N = 200, cold, oracle changed so everything is recomputed) in a thread;
+    # the main thread must keep running Python while it is in progress.
+    p = lbmpc.quadrotor.problem(200)
+    settings = lbmpc.ActiveSetSettings()
+    settings.warm_start = lbmpc.ActiveSetWarmStart.Cold
+    solver = lbmpc.DenseActiveSetSolver(p, settings)
+    solver.update(hover_step(p))
+    window = {}
+
+    def work():
+        window["start"] = time.perf_counter()
+        solver.solve()
+        window["end"] = time.perf_counter()
+
+    worker = threading.Thread(target=work)
+    ticks = []
+    worker.start()
+    while worker.is_alive():
+        ticks.append(time.perf_counter())
+    worker.join()
+    assert solver.info.status == lbmpc.SolveStatus.Solved
+    during = [t for t in ticks if window["start"] < t < window["end"]]
+    assert window["end"] - window["start"] > 0.005  # long enough to tell
+    assert len(during) > 100, (len(during), window["end"] - window["start"])
+
+
+def test_a_closed_loop_in_python_matches_run_scenario():
+    N, steps = 10, 120
+    p = lbmpc.quadrotor.problem(N)
+    controller = lbmpc.SafeController(p)
+    step = lbmpc.StepData(p.dims)
+    x = lbmpc.quadrotor.hover_state(-1.0)
+    left, hold = lbmpc.quadrotor.hover_state(-1.0), lbmpc.quadrotor.hover_state(-1.0)
+    left[4] = -1.0
+    xs = []
+    for k in range(steps):
+        lbmpc.quadrotor.set_constant_oracle(step, 1.0 + 0.2 * np.sin(2 * np.pi * k / 100))
+        step.set_constant_reference(left if (k // 80) % 2 == 0 else hold)
+        step.x_hat = x
+        controller.update(step)
+        assert controller.compute() == lbmpc.ControlSource.Solver
+        xs.append(x.copy())
+        x = p.A @ x + p.B @ controller.input + p.s
+    settings = lbmpc.ScenarioSettings()
+    settings.scenario, settings.oracle, settings.N, settings.steps = lbmpc.Scenario.Steps, lbmpc.OracleMode.Varying, N, steps
+    r = lbmpc.run_scenario(settings)
+    assert r.failures == 0 and r.input_violations == 0
+    assert r.x.shape == (steps, 10) and r.u0.shape == (steps, 3) and r.solve_us.shape == (steps,)
+    assert np.abs(r.x - np.array(xs)).max() < 1e-9
+    assert abs(xs[79][4] + 1.0) < 0.1  # 1 m left by step 79
+
+
+def test_solver_interface_scenarios_and_soak():
+    for kind in [lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet]:
+        solver = lbmpc.make_solver(lbmpc.quadrotor.problem(5), lbmpc.SolverOptions(kind))
+        assert solver.kind == kind
+    settings = lbmpc.ScenarioSettings()
+    settings.N, settings.steps = 5, 50
+    results = lbmpc.run_scenario_with(settings, [lbmpc.SolverOptions(lbmpc.SolverKind.SparseIpm),
+                                                 lbmpc.SolverOptions(lbmpc.SolverKind.DenseActiveSet)])
+    assert [r.solver for r in results] == [lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet]
+    assert results[1].max_u0_difference < 1e-6
+    soak = lbmpc.SoakSettings()
+    soak.N, soak.steps = 10, 300
+    r = lbmpc.run_soak(soak)
+    assert r.failures == 0 and r.input_violations == 0 and len(r.status) == 300
+
+
+def test_files_round_trip_and_condenser(tmp_path):
+    p = lbmpc.quadrotor.problem(5)
+    step = hover_step(p)
+    lbmpc.save_problem_file(p, str(tmp_path / "p.json"))
+    lbmpc.save_step_file(step, str(tmp_path / "s.json"))
+    q = lbmpc.read_problem_file(str(tmp_path / "p.json"))
+    s = lbmpc.read_step_file(str(tmp_path / "s.json"), q.dims)
+    assert np.array_equal(q.A, p.A) and np.array_equal(s.L, step.L)
+    c = lbmpc.Condenser(q)
+    c.update(s)
+    nw = 5 * 3 + 3
+    assert c.H.shape == (nw, nw) and c.G.shape == (q.dims.total_inequalities(), nw)
+    assert np.allclose(c.H, c.H.T) and c.hessian_changed
+    with pytest.raises(ValueError, match="missing.json"):
+        lbmpc.read_problem_file(str(tmp_path / "missing.json"))
