@@ -102,6 +102,8 @@ if(LBMPC_BUILD_PYTHON)
 endif()
 if(LBMPC_BUILD_TESTS)
   add_subdirectory(tests)
+  add_subdirectory(tests/packaging)  # find_package(lbmpc) from an installed tree
+  add_subdirectory(examples)         # every example is also a test
 endif()
 
 if(LBMPC_BUILD_BENCHMARKS)
@@ -113,8 +115,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS lbmpc EXPORT lbmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 if(LBMPC_BUILD_CLI)
   install(TARGETS lbmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   install(FILES scripts/plot_bench.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lbmpc)

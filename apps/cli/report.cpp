@@ -168,6 +168,10 @@ int run_plot_script(const std::string& dir, double deadline_us) {
   namespace fs = std::filesystem;
   std::vector<std::string> candidates;
   if (const char* env = std::getenv("LBMPC_PLOT_SCRIPT")) candidates.emplace_back(env);
+  // Installed beside this executable (any prefix), then the configured prefix, then the source tree.
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) candidates.push_back((exe.parent_path() / ".." / "share" / "lbmpc" / "plot_bench.py").string());
   candidates.emplace_back(LBMPC_PLOT_SCRIPT_INSTALLED);
   candidates.emplace_back(LBMPC_PLOT_SCRIPT_SOURCE);
   std::string script;

@@ -114,14 +114,16 @@ void bind_problem(py::module_& m) {
       .def_readonly("objective", &Solution::objective, "cost including constant terms")
       .def_property_readonly("u0", &Solution::u0, "the input to apply now");
 
-  py::enum_<SolveStatus>(m, "SolveStatus", "Outcome of solve()")
-      .value("NotRun", SolveStatus::NotRun)
+  py::enum_<SolveStatus> status(m, "SolveStatus", "Outcome of solve(); str() gives the CLI/JSON name");
+  status.value("NotRun", SolveStatus::NotRun)
       .value("Solved", SolveStatus::Solved)
       .value("MaxIterations", SolveStatus::MaxIterations)
       .value("PrimalInfeasible", SolveStatus::PrimalInfeasible)
       .value("TimeLimit", SolveStatus::TimeLimit)
-      .value("NumericalFailure", SolveStatus::NumericalFailure)
-      .def("__str__", [](SolveStatus s) { return std::string(to_string(s)); });
+      .value("NumericalFailure", SolveStatus::NumericalFailure);
+  // enum_ defines __str__ itself; .def() would not replace it (pybind11 2.10), assigning does.
+  status.attr("__str__") = py::cpp_function([](SolveStatus s) { return std::string(to_string(s)); },
+                                            py::name("__str__"), py::is_method(status));
 
   py::class_<SolveInfo>(m, "SolveInfo", "Figures of the last solve.")
       .def_readonly("status", &SolveInfo::status)

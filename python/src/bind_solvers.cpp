@@ -45,10 +45,10 @@ void bind_solvers(py::module_& m) {
       .value("Cold", ActiveSetWarmStart::Cold)
       .value("Previous", ActiveSetWarmStart::Previous)
       .value("Shifted", ActiveSetWarmStart::Shifted);
-  py::enum_<SolverKind>(m, "SolverKind")
-      .value("SparseIpm", SolverKind::SparseIpm)
-      .value("DenseActiveSet", SolverKind::DenseActiveSet)
-      .def("__str__", [](SolverKind k) { return std::string(to_string(k)); });
+  py::enum_<SolverKind> kind(m, "SolverKind", "str() gives the CLI name");
+  kind.value("SparseIpm", SolverKind::SparseIpm).value("DenseActiveSet", SolverKind::DenseActiveSet);
+  kind.attr("__str__") = py::cpp_function([](SolverKind k) { return std::string(to_string(k)); },
+                                          py::name("__str__"), py::is_method(kind));
 
   settings_class<IpmSettings>(m, "IpmSettings", "Settings of SparseIpmSolver (settings.hpp documents every field)")
       .def_readwrite("max_iterations", &IpmSettings::max_iterations)

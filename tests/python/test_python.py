@@ -150,6 +150,11 @@ def test_a_closed_loop_in_python_matches_run_scenario():
     assert abs(xs[79][4] + 1.0) < 0.1  # 1 m left by step 79
 
 
+def test_enums_print_their_cli_names():
+    assert str(lbmpc.SolveStatus.Solved) == "solved" and lbmpc.SolveStatus.TimeLimit.name == "TimeLimit"
+    assert str(lbmpc.SolverKind.DenseActiveSet) == "dense-active-set"
+
+
 def test_solver_interface_scenarios_and_soak():
     for kind in [lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet]:
         solver = lbmpc.make_solver(lbmpc.quadrotor.problem(5), lbmpc.SolverOptions(kind))
