@@ -8,7 +8,8 @@ endif()
 find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(pybind11 2.6 CONFIG REQUIRED)
 
-pybind11_add_module(lbmpc_python
+# NO_EXTRAS: no LTO, whose serial link step is slow on 2 cores; the module only forwards calls.
+pybind11_add_module(lbmpc_python NO_EXTRAS
   src/module.cpp
   src/bind_problem.cpp
   src/bind_solvers.cpp
