@@ -39,3 +39,20 @@ if(LBMPC_BUILD_CLI)
     "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;PYTHONDONTWRITEBYTECODE=1")
 endif()
 
+# The fuzz seeds and every input the fuzzers found, replayed through the readers (docs/testing.md).
+lbmpc_add_test(test_fuzz_regressions io/test_fuzz_regressions.cpp)
+
+if(LBMPC_BUILD_CLI)
+  # Malformed options and files: exit code 1 and one line on stderr naming the option or field.
+  add_test(NAME cli_bad_input COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_bad_input.py)
+  set_tests_properties(cli_bad_input PROPERTIES ENVIRONMENT
+    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;PYTHONDONTWRITEBYTECODE=1")
+endif()
+
+# Under AddressSanitizer (scripts/sanitize.sh) the counting allocator replaces malloc beside
+# ASan's: test_no_allocation crashes, already in its post-build test discovery. Leave it out of
+# the build; ctest then lists it as test_no_allocation_NOT_BUILT, which sanitize.sh excludes.
+if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
+  set_target_properties(test_no_allocation PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()

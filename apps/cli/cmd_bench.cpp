@@ -28,15 +28,17 @@ Action add_bench(CLI::App& app) {
   app.add_option("--out", o->out, "output directory (created)")->required();
   app.add_option("--skip-above-us", o->skip_above_us,
                  "a solver whose median exceeds this at one horizon is not run at longer ones")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--deadline-us", o->deadline_us, "deadline drawn in the plots (the paper's 25 ms)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_flag("--no-plot", o->no_plot, "skip the PNG plots");
   app.add_flag("--quiet", o->quiet, "no progress bar");
   add_solver_flags(app, o->flags);
   return [o]() {
     const std::vector<SolverKind> kinds = parse_solver_list(o->solvers);
     std::vector<int> horizons = parse_positive_list(o->horizons, "--horizons");
+    for (int N : horizons)
+      if (N > 100000) throw InputError("--horizons: " + std::to_string(N) + " is above 100000");
     std::sort(horizons.begin(), horizons.end());
     horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
     std::error_code ec;

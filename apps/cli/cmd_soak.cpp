@@ -27,7 +27,7 @@ Action add_soak(CLI::App& app) {
   app.add_option("--fallback", o->fallback, "shifted-plan or nominal-feedback")
       ->check(CLI::IsMember({"shifted-plan", "nominal-feedback"}));
   app.add_option("--disturbance", o->disturbance, "plant noise bound as a fraction of the box W of quadrotor.md")
-      ->check(CLI::Range(0.0, 1.0));
+      ->check(kFinite)->check(CLI::Range(0.0, 1.0));
   app.add_option("--hold", o->hold, "steps between random reference jumps")->check(CLI::Range(1, 100000000));
   app.add_option("--seed", o->seed, "seed of references and noise");
   app.add_flag("--json", o->json, "print the figures as one JSON object");

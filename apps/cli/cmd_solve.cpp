@@ -20,9 +20,9 @@ Action add_solve(CLI::App& app) {
   app.add_option("STEP", o->step, "step file (JSON): x_hat, oracle, references")->required();
   app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
   app.add_option("--max-iterations", o->max_iterations, "iteration cap (default: the solver's)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--eps", o->eps, "sets eps_primal, eps_dual (and eps_mu) (default: the solver's)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite)->check(CLI::PositiveNumber);
   return [o]() {
     const Problem problem = read_problem_file(o->problem);
     const StepData step = read_step_file(o->step, problem.dims);

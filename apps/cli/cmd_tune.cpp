@@ -23,10 +23,10 @@ Action add_tune(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md)")->required();
   app.add_option("--step", o->step, "step file (JSON) with the start state, oracle and references (default: zeros)");
-  app.add_option("--deadline-us", o->deadline_us, "solve-time budget per step, microseconds")->check(CLI::PositiveNumber);
+  app.add_option("--deadline-us", o->deadline_us, "solve-time budget per step, microseconds")->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
   app.add_option("--disturbance", o->disturbance, "std. deviation of additive plant noise per state (excites the constraints)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kFinite)->check(CLI::Range(0.0, 1e3));
   app.add_option("--seed", o->seed, "seed of the plant noise");
   app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
   app.add_flag("--json", o->json, "print the figures and the choice as one JSON object");

@@ -1,5 +1,7 @@
 // lbmpc: command-line front end (docs/cli.md).
+#include <algorithm>
 #include <exception>
+#include <new>
 #include <iostream>
 #include <map>
 
@@ -23,6 +25,13 @@ int main(int argc, char** argv) {
   actions[tune] = add_tune(*tune);
   CLI::App* soak = app.add_subcommand("soak", "Long randomised closed loop with noise and fallbacks (reliability)");
   actions[soak] = add_soak(*soak);
+  // CLI11 would answer an unknown command with "A subcommand is required"; name it instead.
+  if (argc > 1 && argv[1][0] != '-' && actions.end() == std::find_if(actions.begin(), actions.end(), [&](const auto& a) {
+        return a.first->get_name() == argv[1];
+      })) {
+    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak)\n";
+    return kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -37,6 +46,9 @@ int main(int argc, char** argv) {
     if (!sub->parsed()) continue;
     try {
       return action();
+    } catch (const std::bad_alloc&) {
+      std::cerr << "lbmpc " << sub->get_name() << ": out of memory: the problem is too large for this machine\n";
+      return kExitBadInput;
     } catch (const lbmpc::InputError& e) {
       std::cerr << "lbmpc " << sub->get_name() << ": " << e.what() << "\n";
       return kExitBadInput;

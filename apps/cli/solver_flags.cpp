@@ -1,22 +1,36 @@
 #include "solver_flags.hpp"
 
 #include <charconv>
+#include <cmath>
 
 #include "lbmpc/error.hpp"
 
 namespace lbmpc::cli {
+
+const CLI::Validator kFinite(
+    [](std::string& text) -> std::string {
+      try {
+        std::size_t used = 0;
+        const double v = std::stod(text, &used);
+        if (std::isfinite(v)) return {};
+      } catch (const std::exception&) {
+        return {};  // not a number at all: the option's own conversion reports it
+      }
+      return "must be a finite number, got " + text;
+    },
+    "FINITE");
 
 void add_solver_flags(CLI::App& app, SolverFlags& flags) {
   app.add_option("--warm-start", flags.warm_start,
                  "cold, shifted or previous (default: each solver's; sparse-ipm cold, dense-active-set previous)")
       ->check(CLI::IsMember({"cold", "shifted", "previous"}));
   app.add_option("--max-iterations", flags.max_iterations, "iteration cap (default: each solver's)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--eps", flags.eps, "tolerances eps_primal = eps_dual (= eps_mu) (default: each solver's)")
-      ->check(CLI::PositiveNumber);
+      ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--time-limit-us", flags.time_limit_us,
                  "wall-clock budget per solve in microseconds, checked every iteration (default: none)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kFinite)->check(CLI::NonNegativeNumber);
 }
 
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {

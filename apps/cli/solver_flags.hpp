@@ -15,6 +15,9 @@ struct SolverFlags {
   double time_limit_us = 0;  // 0: none
 };
 
+/// Rejects NaN and +-Inf (CLI11's PositiveNumber and Range let NaN through).
+extern const CLI::Validator kFinite;
+
 /// Registers --warm-start, --max-iterations, --eps and --time-limit-us on `app`.
 void add_solver_flags(CLI::App& app, SolverFlags& flags);
 /// The options of solver `kind` with the flags applied. Throws InputError.

@@ -30,9 +30,11 @@ struct Error {
 };
 
 /// Thrown by the file readers and by `throw_if_error`; `what()` is the one-line message.
+/// Its message is always one line of printable ASCII: control and non-ASCII bytes that came from
+/// the input (a key with a newline, binary garbage) are written as \xNN.
 class InputError : public std::runtime_error {
  public:
-  explicit InputError(const std::string& message) : std::runtime_error(message) {}
+  explicit InputError(const std::string& message);
 };
 
 /// Converts a failed `Error` into an `InputError` exception (for code that prefers exceptions).

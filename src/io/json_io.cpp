@@ -28,6 +28,7 @@ constexpr std::int64_t kMaxDimension = 100000;
 // allocate (8 bytes per entry).
 constexpr std::int64_t kMaxExpandedEntries = 100'000'000;
 
+// InputError keeps the message one line of printable ASCII whatever bytes the input quoted.
 [[noreturn]] void fail(const std::string& message) { throw InputError(message); }
 
 std::string index_path(const std::string& path, std::size_t i) {
@@ -105,24 +106,6 @@ class PathTracker {
   std::vector<Frame> frames_;
 };
 
-// nlohmann quotes the offending input in its messages; keep the message one line of ASCII even
-// when that input is binary garbage.
-std::string one_line(const std::string& s) {
-  static constexpr char kHex[] = "0123456789abcdef";
-  std::string out;
-  for (const char ch : s) {
-    const auto c = static_cast<unsigned char>(ch);
-    if (c >= 0x20 && c < 0x7f) {
-      out += ch;
-    } else {
-      out += "\\x";
-      out += kHex[c >> 4];
-      out += kHex[c & 0xf];
-    }
-  }
-  return out;
-}
-
 // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..." -> the part
 // after the last location prefix, which is the useful bit.
 std::string strip_nlohmann_prefix(std::string msg) {
@@ -149,7 +132,7 @@ json parse_text(const std::string& text, const std::string& root) {
     }
     if (tracker.what_.empty()) tracker.what_ = original.what();
     if (tracker.id_ == 406)  // number overflow: a finite JSON literal that does not fit a double
-      fail(root + tracker.path_ + ": not a finite number ('" + one_line(tracker.token_) + "')");
+      fail(root + tracker.path_ + ": not a finite number ('" + tracker.token_ + "')");
     std::size_t line = 1, column = 1;
     const std::size_t end = std::min(tracker.position_, text.size());
     for (std::size_t i = 0; i + 1 < end; ++i) {
@@ -163,7 +146,7 @@ json parse_text(const std::string& text, const std::string& root) {
     std::string where = "line " + std::to_string(line) + ", column " + std::to_string(column);
     if (!tracker.path_.empty()) where += ", near " + root + tracker.path_;
     fail(root + ": invalid JSON at byte " + std::to_string(tracker.position_) + " (" + where +
-         "): " + one_line(strip_nlohmann_prefix(tracker.what_)));
+         "): " + strip_nlohmann_prefix(tracker.what_));
   }
 }
 
@@ -408,7 +391,7 @@ Problem problem_from_json(const std::string& text) {
     return p;
   } catch (const json::exception& e) {
     // Only reachable through a bug above (a get<> on an unchecked type); still one line, not a crash.
-    fail(root + ": " + one_line(strip_nlohmann_prefix(e.what())));
+    fail(root + ": " + strip_nlohmann_prefix(e.what()));
   }
 }
 
@@ -469,7 +452,7 @@ StepData step_from_json(const std::string& text, const Dimensions& dims) {
       fail(e.message.rfind(root, 0) == 0 ? e.message : root + "." + e.message);
     return s;
   } catch (const json::exception& e) {
-    fail(root + ": " + one_line(strip_nlohmann_prefix(e.what())));
+    fail(root + ": " + strip_nlohmann_prefix(e.what()));
   }
 }
 

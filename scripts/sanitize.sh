@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Builds the test suite with AddressSanitizer + UndefinedBehaviorSanitizer (gcc) in build-asan/ and
+# runs it (docs/testing.md). Any sanitizer report fails the test that triggered it.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+# No Python module: an ASan-instrumented extension cannot load into the uninstrumented python3.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLBMPC_BUILD_TESTS=ON -DLBMPC_BUILD_PYTHON=OFF \
+  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
+cmake --build build-asan -j2
+# The NoAllocation tests replace malloc with a counting allocator, which cannot coexist with
+# ASan's; tests/CMakeLists.txt does not build them here, so ctest sees test_no_allocation_NOT_BUILT
+# instead. The pytest tests (cli, cli_bad_input, plot_bench) run the sanitized lbmpc binary.
+# ASan's own exit code is 1, the same as the CLI's "bad input", so the CLI tests would not notice
+# a report on an error path; exitcode=86 makes every report a distinct, failing exit code.
+export ASAN_OPTIONS="detect_leaks=1:exitcode=86"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
+# packaging builds an uninstrumented consumer against the installed (instrumented) library.
+ctest --test-dir build-asan --output-on-failure -j2 -E "NoAllocation|test_no_allocation_NOT_BUILT|packaging"
