@@ -5,8 +5,10 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 # No Python module: an ASan-instrumented extension cannot load into the uninstrumented python3.
-cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLBMPC_BUILD_TESTS=ON -DLBMPC_BUILD_PYTHON=OFF \
-  -DCMAKE_CXX_FLAGS="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
+# -O1 without debug info: RelWithDebInfo (-O2 -g) took over 3 GB and minutes per translation unit
+# under ASan on the 2-core machine; -O1 keeps the build to a few minutes and still catches UB.
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=None -DLBMPC_BUILD_TESTS=ON -DLBMPC_BUILD_PYTHON=OFF \
+  -DCMAKE_CXX_FLAGS="-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
 # The NoAllocation tests replace malloc with a counting allocator, which cannot coexist with
 # ASan's; tests/CMakeLists.txt does not build them here, so ctest sees test_no_allocation_NOT_BUILT
