@@ -13,7 +13,7 @@ Action add_solve(CLI::App& app) {
   struct Options {
     std::string problem, step, solver = "sparse-ipm";
     int max_iterations = 0;
-    double eps = 0;
+    double eps = 0, time_limit_us = 0;
   };
   auto o = std::make_shared<Options>();
   app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md)")->required();
@@ -23,12 +23,15 @@ Action add_solve(CLI::App& app) {
       ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--eps", o->eps, "sets eps_primal, eps_dual (and eps_mu) (default: the solver's)")
       ->check(kFinite)->check(CLI::PositiveNumber);
+  app.add_option("--time-limit-us", o->time_limit_us, "wall-clock budget of the solve in microseconds (default: none)")
+      ->check(kFinite)->check(CLI::NonNegativeNumber);
   return [o]() {
     const Problem problem = read_problem_file(o->problem);
     const StepData step = read_step_file(o->step, problem.dims);
     SolverFlags flags;
     flags.max_iterations = o->max_iterations;
     flags.eps = o->eps;
+    flags.time_limit_us = o->time_limit_us;
     std::unique_ptr<QpSolver> solver;
     throw_if_error(make_solver(problem, solver_options(parse_solver(o->solver), flags), solver));
     throw_if_error(solver->update(step));

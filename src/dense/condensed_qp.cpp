@@ -79,7 +79,6 @@ Error Condenser::setup(const Problem& problem) {
   xstar_.setZero(n_, N_);
   ustar_.setZero(m_, N_);
   BtBt_.setZero(m_, m_);
-  BtBt_llt_ = Eigen::LLT<Eigen::MatrixXd>(m_);
   BtBt_llt_.compute(Eigen::MatrixXd::Identity(m_, m_));
   z_sim_.setZero(nz, N_ + 1);
   build_constraint_matrix();
