@@ -2,6 +2,7 @@
 // with proximal rounds on theta, whose Hessian block is zero (see ActiveSetSettings).
 #include "lbmpc/dense_active_set.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "detail/goldfarb_idnani.hpp"
@@ -26,6 +27,7 @@ class DenseActiveSetEngine {
   Eigen::VectorXd row_norm, tolerance, g_reg, theta_ref, residual;
   StepData step;
   bool have_step = false, have_previous = false, factored = false;
+  bool uniform_stages = false;  // same lu, lx at every stage: the shifted warm start applies
   double factored_regularization = 0, rho = 0;
   std::vector<int> previous_active, warm;
   int num_previous = 0, num_warm = 0;
@@ -63,6 +65,8 @@ DenseActiveSetEngine::DenseActiveSetEngine(const Problem& problem, const ActiveS
   offset_in_stage.assign(nc, 0);
   first_row_u.assign(dims.N, 0);
   first_row_x.assign(dims.N, 0);
+  uniform_stages = std::all_of(dims.lu.begin(), dims.lu.end(), [&](int v) { return v == dims.lu[0]; }) &&
+                   std::all_of(dims.lx.begin(), dims.lx.end(), [&](int v) { return v == dims.lx[0]; });
   int row = 0;
   for (int i = 0; i < dims.N; ++i) {
     first_row_u[i] = row;
@@ -100,9 +104,7 @@ Error DenseActiveSetEngine::update(const StepData& new_step) {
 void DenseActiveSetEngine::build_warm_set() {
   num_warm = 0;
   if (settings.warm_start == ActiveSetWarmStart::Cold || !have_previous) return;
-  const bool uniform = std::all_of(dims.lu.begin(), dims.lu.end(), [&](int v) { return v == dims.lu[0]; }) &&
-                       std::all_of(dims.lx.begin(), dims.lx.end(), [&](int v) { return v == dims.lx[0]; });
-  const bool shift = settings.warm_start == ActiveSetWarmStart::Shifted && uniform;
+  const bool shift = settings.warm_start == ActiveSetWarmStart::Shifted && uniform_stages;
   for (int k = 0; k < num_previous; ++k) {
     const int row = previous_active[k];
     if (!shift || stage_of_row[row] < 0) {
@@ -139,7 +141,7 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
     const Eigen::VectorXd& b = condenser.b();
     for (int i = 0; i < nc; ++i) tolerance(i) = settings.eps_primal * (1.0 + std::abs(b(i)));
     build_warm_set();
-    if (num_warm > 0 || (have_previous && settings.warm_start != ActiveSetWarmStart::Cold))
+    if (have_previous && settings.warm_start != ActiveSetWarmStart::Cold)
       theta_ref = theta_previous;
     else
       theta_ref.setZero();
