@@ -9,18 +9,7 @@ seconds="${LBMPC_FUZZ_SECONDS:-30}"
 
 # clang and its libFuzzer runtime, only if missing. Debian's default-version packages: clang ->
 # clang-14, libclang-rt-dev -> libclang-rt-14-dev (libclang_rt.fuzzer-x86_64.a) on bookworm.
-packages=(clang libclang-rt-dev)
-missing=()
-for p in "${packages[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  sudo=""
-  [ "$(id -u)" -eq 0 ] || sudo="sudo"
-  echo "installing: ${missing[*]}"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq "${missing[@]}" >/dev/null
-fi
+bash scripts/install-deps.sh clang libclang-rt-dev
 
 CC=clang CXX=clang++ cmake -S tests/fuzz -B build-fuzz >/dev/null
 cmake --build build-fuzz -j2

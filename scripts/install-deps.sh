@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # Installs the Debian packages lbmpc needs to build and test (as root, or with sudo).
+# With arguments, installs those packages instead (scripts/fuzz.sh: clang and libFuzzer).
 # Packages already present are not fetched again, so this is quick on a prepared machine.
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-pytest python3-matplotlib
           pybind11-dev python3-dev)
+[ $# -eq 0 ] || packages=("$@")
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -13,11 +13,12 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 # Optimised but with assertions on (no -DNDEBUG): Eigen's index and size asserts turn a silent
-# out-of-bounds access into a crash the fuzzer reports.
+# out-of-bounds access into a crash the fuzzer reports. -O1 -g1 (line tables only): -O2 -g under
+# ASan took over 7 minutes to build on the 2-core machine; the readers run fast enough at -O1.
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
 endif()
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g" CACHE STRING "" FORCE)
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1" CACHE STRING "" FORCE)
 
 # The library and the targets share the sanitizers; the library gets only the coverage
 # instrumentation (fuzzer-no-link), the fuzzer's main() is linked into the targets below.
@@ -28,6 +29,7 @@ string(APPEND CMAKE_CXX_FLAGS
 set(LBMPC_BUILD_TESTS OFF CACHE BOOL "" FORCE)
 set(LBMPC_BUILD_CLI OFF CACHE BOOL "" FORCE)
 set(LBMPC_BUILD_BENCHMARKS OFF CACHE BOOL "" FORCE)
+set(LBMPC_BUILD_PYTHON OFF CACHE BOOL "" FORCE)
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/../.. lbmpc EXCLUDE_FROM_ALL)
 
 foreach(target fuzz_problem_json fuzz_step_json fuzz_bin)
