@@ -49,6 +49,13 @@ add_library(lbmpc
   src/io/json_io.cpp
   src/io/bin_io.cpp
   src/scenario.cpp
+  src/learning/oracle.cpp
+  src/learning/rls_oracle.cpp
+  src/learning/ekf_oracle.cpp
+  src/sim/linear_plant.cpp
+  src/sim/quadrotor_plant.cpp
+  src/sim/simulation.cpp
+  src/sim/flight.cpp
 )
 add_library(lbmpc::lbmpc ALIAS lbmpc)
 target_include_directories(lbmpc PUBLIC
@@ -81,6 +88,7 @@ if(LBMPC_BUILD_CLI)
     apps/cli/cmd_bench.cpp
     apps/cli/cmd_tune.cpp
     apps/cli/cmd_soak.cpp
+    apps/cli/cmd_simulate.cpp
     apps/cli/solver_flags.cpp
     apps/cli/report.cpp)
   target_include_directories(lbmpc_cli PRIVATE apps/cli)
@@ -90,8 +98,8 @@ if(LBMPC_BUILD_CLI)
   # `lbmpc bench` runs the plot script: installed copy first, else the source tree's.
   include(GNUInstallDirs)
   target_compile_definitions(lbmpc_cli PRIVATE
-    LBMPC_PLOT_SCRIPT_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/lbmpc/plot_bench.py"
-    LBMPC_PLOT_SCRIPT_SOURCE="${PROJECT_SOURCE_DIR}/scripts/plot_bench.py")
+    LBMPC_SCRIPT_DIR_INSTALLED="${CMAKE_INSTALL_FULL_DATADIR}/lbmpc"
+    LBMPC_SCRIPT_DIR_SOURCE="${PROJECT_SOURCE_DIR}/scripts")
 endif()
 
 if(LBMPC_BUILD_TESTS)
@@ -118,7 +126,7 @@ install(TARGETS lbmpc EXPORT lbmpcTargets
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 if(LBMPC_BUILD_CLI)
   install(TARGETS lbmpc_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(FILES scripts/plot_bench.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lbmpc)
+  install(FILES scripts/plot_bench.py scripts/plot_sim.py DESTINATION ${CMAKE_INSTALL_DATADIR}/lbmpc)
 endif()
 install(DIRECTORY include/lbmpc DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT lbmpcTargets NAMESPACE lbmpc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lbmpc)

@@ -1,5 +1,6 @@
 #include "lbmpc/quadrotor.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "lbmpc/io.hpp"
@@ -36,6 +37,67 @@ Eigen::VectorXd hover_state(double z) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(kStates);
   x(8) = z;
   return x;
+}
+
+ParameterStructure learning_structure() {
+  const Problem nominal = problem(5);
+  const double dT = kPeriod;
+  ParameterStructure s;
+  s.n = kStates;
+  s.m = kInputs;
+  const auto entry = [&](ParameterKind kind, int row, int col, double lower, double upper, std::string name) {
+    s.parameters.push_back(LearnedParameter{kind, row, col, lower, upper, 0.0, std::move(name)});
+  };
+  const auto relative = [&](ParameterKind kind, int row, int col, double fraction) {
+    const double nominal_entry = kind == ParameterKind::A ? nominal.A(row, col) : nominal.B(row, col);
+    const double bound = fraction * std::abs(nominal_entry);
+    const std::string name = std::string(kind == ParameterKind::A ? "L_" : "M_") + std::to_string(row) + "_" +
+                             std::to_string(col);
+    entry(kind, row, col, -bound, bound, name);
+  };
+  const auto offset = [&](int row, double bound) {
+    entry(ParameterKind::Offset, row, 0, -bound, bound, "t_" + std::to_string(row));
+  };
+  offset(1, dT * 1.0);  // vx
+  relative(ParameterKind::A, 3, 2, 0.05);
+  relative(ParameterKind::A, 3, 3, 0.05);
+  relative(ParameterKind::B, 3, 0, 0.05);
+  offset(3, dT * 1.0);  // pitch rate
+  offset(5, dT * 1.0);  // vy
+  relative(ParameterKind::A, 7, 6, 0.05);
+  relative(ParameterKind::A, 7, 7, 0.05);
+  relative(ParameterKind::B, 7, 1, 0.05);
+  offset(7, dT * 1.0);  // roll rate
+  offset(8, 0.5 * dT * dT * 1.0);  // z
+  // B(9,2) < 0 (thrust pushes up, z down): a negative correction is more thrust (ground effect).
+  const double b92 = std::abs(nominal.B(9, 2));
+  entry(ParameterKind::B, 9, 2, -0.15 * b92, 0.015 * b92, "M_9_2");
+  offset(9, dT * 1.0);  // vz
+  return s;
+}
+
+Eigen::VectorXd constant_oracle_values(double factor) {
+  const ParameterStructure s = learning_structure();
+  StepData step = StepData::zeros(Dimensions::uniform(kStates, kInputs, 1, 0, 0, 0, 1));
+  set_constant_oracle(step, factor);
+  Eigen::VectorXd values(s.size());
+  for (int i = 0; i < s.size(); ++i) {
+    const LearnedParameter& p = s.parameters[static_cast<std::size_t>(i)];
+    values(i) = p.kind == ParameterKind::A ? step.L(p.row, p.col)
+                : p.kind == ParameterKind::B ? step.M(p.row, p.col)
+                                             : step.t(p.row);
+  }
+  return values;
+}
+
+const char* state_name(int index) {
+  static const char* const names[] = {"x", "vx", "pitch", "pitch_rate", "y", "vy", "roll", "roll_rate", "z", "vz"};
+  return index >= 0 && index < kStates ? names[index] : "?";
+}
+
+const char* input_name(int index) {
+  static const char* const names[] = {"pitch_cmd", "roll_cmd", "thrust"};
+  return index >= 0 && index < kInputs ? names[index] : "?";
 }
 
 }  // namespace lbmpc::quadrotor

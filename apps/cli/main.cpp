@@ -25,11 +25,15 @@ int main(int argc, char** argv) {
   actions[tune] = add_tune(*tune);
   CLI::App* soak = app.add_subcommand("soak", "Long randomised closed loop with noise and fallbacks (reliability)");
   actions[soak] = add_soak(*soak);
+  CLI::App* simulate = app.add_subcommand("simulate", "Fly the paper's experiments on a simulated quadrotor, with learning (CSV, plots)");
+  actions[simulate] = add_simulate(*simulate);
+  CLI::App* plot = app.add_subcommand("plot", "Plot the output directory of lbmpc simulate");
+  actions[plot] = add_plot(*plot);
   // CLI11 would answer an unknown command with "A subcommand is required"; name it instead.
   if (argc > 1 && argv[1][0] != '-' && actions.end() == std::find_if(actions.begin(), actions.end(), [&](const auto& a) {
         return a.first->get_name() == argv[1];
       })) {
-    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak)\n";
+    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak, simulate, plot)\n";
     return kExitBadInput;
   }
   try {

@@ -164,16 +164,16 @@ std::string markdown_tables(const BenchMeta& meta, const std::vector<ScenarioRes
   return md.str();
 }
 
-int run_plot_script(const std::string& dir, double deadline_us) {
+int run_script(const std::string& name, const char* env_override, const std::vector<std::string>& args) {
   namespace fs = std::filesystem;
   std::vector<std::string> candidates;
-  if (const char* env = std::getenv("LBMPC_PLOT_SCRIPT")) candidates.emplace_back(env);
+  if (const char* env = std::getenv(env_override)) candidates.emplace_back(env);
   // Installed beside this executable (any prefix), then the configured prefix, then the source tree.
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) candidates.push_back((exe.parent_path() / ".." / "share" / "lbmpc" / "plot_bench.py").string());
-  candidates.emplace_back(LBMPC_PLOT_SCRIPT_INSTALLED);
-  candidates.emplace_back(LBMPC_PLOT_SCRIPT_SOURCE);
+  if (!ec) candidates.push_back((exe.parent_path() / ".." / "share" / "lbmpc" / name).string());
+  candidates.push_back(std::string(LBMPC_SCRIPT_DIR_INSTALLED) + "/" + name);
+  candidates.push_back(std::string(LBMPC_SCRIPT_DIR_SOURCE) + "/" + name);
   std::string script;
   for (const auto& c : candidates)
     if (fs::exists(c)) {
@@ -189,9 +189,16 @@ int run_plot_script(const std::string& dir, double deadline_us) {
     return q + "'";
   };
   std::ostringstream cmd;
-  cmd << python << " " << quote(script) << " " << quote(dir) << " --deadline-us " << deadline_us;
+  cmd << python << " " << quote(script);
+  for (const std::string& arg : args) cmd << " " << quote(arg);
   const int rc = std::system(cmd.str().c_str());
   return rc == 0 ? 0 : (rc < 0 ? -1 : 1);
+}
+
+int run_plot_script(const std::string& dir, double deadline_us) {
+  std::ostringstream deadline;
+  deadline << deadline_us;
+  return run_script("plot_bench.py", "LBMPC_PLOT_SCRIPT", {dir, "--deadline-us", deadline.str()});
 }
 
 }  // namespace lbmpc::cli

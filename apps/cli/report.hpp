@@ -35,6 +35,9 @@ void write_solves_csv(const std::string& path, const std::vector<ScenarioResult>
 /// Markdown tables shaped like the paper's Tables I and II: rows N, one column per solver.
 std::string markdown_tables(const BenchMeta& meta, const std::vector<ScenarioResult>& results,
                             const std::vector<Skipped>& skipped);
+/// Runs the Python script `name` (from $`env_override`, the install's share/lbmpc, or the source
+/// tree's scripts/) with Debian's python3; returns its exit status (-1: no script or python3).
+int run_script(const std::string& name, const char* env_override, const std::vector<std::string>& args);
 /// Runs the plot script on `dir`; returns its exit status (-1 when no script or python3 was found).
 int run_plot_script(const std::string& dir, double deadline_us);
 

@@ -2,6 +2,7 @@
 /// \file quadrotor.hpp
 /// The built-in quadrotor instance of the paper (the data of quad_N5.bin, compiled into the
 /// library) and the reference data of its scenarios (docs/scenarios.md).
+#include "lbmpc/learning/oracle.hpp"
 #include "lbmpc/problem.hpp"
 #include "lbmpc/step_data.hpp"
 
@@ -18,5 +19,19 @@ Problem problem(int N);
 void set_constant_oracle(StepData& step, double factor = 1.0);
 /// The hover state at altitude `z` (north-east-down: z = -2 is 2 m above ground).
 Eigen::VectorXd hover_state(double z);
+
+/// What the vehicle's estimator learned (quadrotor.md): 13 entries of [L M t] — offsets of vx,
+/// pitch_rate, vy, roll_rate, z, vz; L(3,2), L(3,3), M(3,0), L(7,6), L(7,7), M(7,1); M(9,2) —
+/// with its bounds: A/B corrections within 5 % of the nominal entry, M(9,2) within 15 % (1.5 % in
+/// the positive, less-thrust direction), offsets within dT * 1 m/s^2 (velocities), dT * 1 rad/s^2
+/// (rates) and 0.5 dT^2 * 1 m/s^2 (z). Priors zero (no learning yet).
+ParameterStructure learning_structure();
+/// The constant oracle of lbmpc-qp.md (times `factor`) as values of `learning_structure()`, in
+/// its order: writing them gives the same L, M, t as `set_constant_oracle`.
+Eigen::VectorXd constant_oracle_values(double factor = 1.0);
+/// Names of the 10 states, for logs: "x", "vx", "pitch", "pitch_rate", "y", ... "vz".
+const char* state_name(int index);
+/// Names of the 3 inputs: "pitch_cmd", "roll_cmd", "thrust".
+const char* input_name(int index);
 
 }  // namespace lbmpc::quadrotor

@@ -1,0 +1,205 @@
+// lbmpc simulate: the paper's experiments on the simulated quadrotor, with learning (docs/simulation.md);
+// lbmpc plot: the PNGs of a simulate output directory (scripts/plot_sim.py).
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <string>
+
+#include "commands.hpp"
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/sim/flight.hpp"
+#include "report.hpp"
+#include "solver_flags.hpp"
+
+namespace lbmpc::cli {
+
+namespace {
+
+nlohmann::ordered_json flight_json(const SimulationLog& log, const FlightMetrics& m, const std::string& csv) {
+  nlohmann::ordered_json j;
+  j["solver"] = std::string(to_string(log.solver));
+  j["oracle"] = log.oracle;
+  j["csv"] = csv;
+  j["N"] = log.N;
+  j["steps"] = log.steps;
+  j["failures"] = log.failures;
+  j["fallbacks"] = log.fallbacks;
+  j["input_violations"] = log.input_violations;
+  j["state_violations"] = log.state_violations;
+  j["prediction_violations"] = log.prediction_violations;
+  j["solve_us"] = {{"median", log.timing.median}, {"mean", log.timing.mean}, {"p99", log.timing.p99},
+                   {"max", log.timing.max}};
+  j["steady_state_altitude_error_m"] = m.steady_state_altitude_error;
+  j["tracking_cost"] = m.tracking_cost;
+  j["segment_end_error_m"] = m.segment_end_error;
+  j["segment_min_error_m"] = m.segment_min_error;
+  j["segments_reached"] = m.segments_reached;
+  j["max_altitude_deviation_m"] = m.max_altitude_deviation;
+  j["max_position_difference_m"] = m.max_position_difference;
+  j["true_thrust_correction"] = m.true_thrust_correction;
+  j["true_hover_thrust_N"] = m.true_hover_thrust;
+  j["learned_hover_thrust_N"] = m.learned_hover_thrust;
+  j["parameter_names"] = log.parameter_names;
+  j["parameter_lower"] = std::vector<double>(log.parameter_lower.data(), log.parameter_lower.data() + log.parameter_lower.size());
+  j["parameter_upper"] = std::vector<double>(log.parameter_upper.data(), log.parameter_upper.data() + log.parameter_upper.size());
+  return j;
+}
+
+void print_flight(const SimulationLog& log, const FlightMetrics& m, bool steps_scenario) {
+  std::cout << std::fixed << std::setprecision(1) << "solver " << to_string(log.solver) << ", oracle " << log.oracle
+            << ", N = " << log.N << ", " << log.steps << " steps\n"
+            << "  solve time (us): median " << log.timing.median << ", p99 " << log.timing.p99 << ", max "
+            << log.timing.max << "\n"
+            << "  failures " << log.failures << ", fallbacks " << log.fallbacks << ", violations: input "
+            << log.input_violations << ", state (true plant) " << log.state_violations << ", prediction "
+            << log.prediction_violations << "\n"
+            << std::setprecision(4) << "  steady-state altitude error " << m.steady_state_altitude_error
+            << " m, tracking cost " << m.tracking_cost << "\n"
+            << "  hover thrust: true " << m.true_hover_thrust << " N, learned " << m.learned_hover_thrust << " N\n";
+  if (steps_scenario) {
+    double worst = 0, worst_closest = 0;
+    for (double e : m.segment_end_error) worst = std::max(worst, e);
+    for (double e : m.segment_min_error) worst_closest = std::max(worst_closest, e);
+    std::cout << "  steps reached within 5 cm (y): " << m.segments_reached << " of " << m.segment_min_error.size()
+              << " (farthest closest approach " << worst_closest << " m; largest error at a step's end " << worst
+              << " m); largest altitude deviation " << m.max_altitude_deviation << " m\n";
+  }
+}
+
+}  // namespace
+
+Action add_simulate(CLI::App& app) {
+  struct Options {
+    std::string scenario = "hover", oracle = "rls", solver = "sparse-ipm", solvers = "all", out;
+    SolverFlags flags;
+    int N = 5, steps = 0;
+    unsigned seed = 1;
+    double thrust_efficiency = QuadrotorPlantSettings{}.thrust_efficiency, drag = QuadrotorPlantSettings{}.drag;
+    double rls_forgetting = RlsSettings{}.forgetting_factor, rls_prior = RlsSettings{}.prior_weight;
+    double ekf_initial = EkfSettings{}.initial_std_fraction, ekf_walk = EkfSettings{}.random_walk_fraction;
+    double ekf_noise = EkfSettings{}.measurement_std_default;
+    bool nominal_plant = false, no_ground_effect = false, no_noise = false, no_plot = false, json = false;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--scenario", o->scenario, "hover (2 m -> 1 m, ground effect), steps (1 m left/right x 10) or compare (steps per solver)")
+      ->check(CLI::IsMember({"hover", "steps", "compare"}));
+  app.add_option("--oracle", o->oracle, "none, constant, rls or ekf")->check(CLI::IsMember({"none", "constant", "rls", "ekf"}));
+  app.add_option("--solver", o->solver, "solver flying hover and steps");
+  app.add_option("--solvers", o->solvers, "compare: comma-separated solvers, or all");
+  app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 10000));
+  app.add_option("--steps", o->steps, "periods to fly (0: the scenario's default)")->check(CLI::Range(0, 10000000));
+  app.add_option("--seed", o->seed, "seed of the plant's noise");
+  app.add_option("--thrust-efficiency", o->thrust_efficiency, "true thrust efficiency (the model assumes 0.91)")
+      ->check(CLI::PositiveNumber & kFinite);
+  app.add_option("--drag", o->drag, "linear drag on the velocities, 1/s")->check(CLI::NonNegativeNumber & kFinite);
+  app.add_option("--rls-forgetting", o->rls_forgetting, "RLS forgetting factor in (0, 1]")->check(kFinite);
+  app.add_option("--rls-prior-weight", o->rls_prior, "RLS prior weight (> 0)")->check(kFinite);
+  app.add_option("--ekf-initial-std", o->ekf_initial, "EKF initial std, fraction of each parameter's half range")->check(kFinite);
+  app.add_option("--ekf-random-walk", o->ekf_walk, "EKF random walk std per step, fraction of the half range")->check(kFinite);
+  app.add_option("--ekf-noise", o->ekf_noise, "EKF one-step residual noise std per state")->check(kFinite);
+  app.add_flag("--nominal-plant", o->nominal_plant, "fly the nominal model without noise (the reference scenarios' plant)");
+  app.add_flag("--no-ground-effect", o->no_ground_effect, "turn the ground effect off");
+  app.add_flag("--no-noise", o->no_noise, "no process or measurement noise");
+  app.add_option("--out", o->out, "output directory (log_<solver>.csv, summary.json, PNGs)")->required();
+  app.add_flag("--no-plot", o->no_plot, "skip the PNG plots");
+  app.add_flag("--json", o->json, "print summary.json to stdout instead of the text summary");
+  add_solver_flags(app, o->flags);
+  return [o]() {
+    FlightSettings s;
+    s.scenario = *flight_scenario_from_string(o->scenario);
+    s.oracle = *oracle_kind_from_string(o->oracle);
+    s.N = o->N;
+    s.steps = o->steps;
+    s.nominal_plant = o->nominal_plant;
+    s.plant.seed = o->seed;
+    s.plant.thrust_efficiency = o->thrust_efficiency;
+    s.plant.ground_effect = !o->no_ground_effect;
+    s.plant.drag = o->drag;
+    s.rls.forgetting_factor = o->rls_forgetting;
+    s.rls.prior_weight = o->rls_prior;
+    s.ekf.initial_std_fraction = o->ekf_initial;
+    s.ekf.random_walk_fraction = o->ekf_walk;
+    s.ekf.measurement_std_default = o->ekf_noise;
+    s.plant.noise = !o->no_noise;
+    s.solvers.clear();
+    if (s.scenario == FlightScenario::Compare) {
+      for (SolverKind kind : parse_solver_list(o->solvers)) s.solvers.push_back(solver_options(kind, o->flags));
+      std::set<SolverKind> unique;
+      for (const SolverOptions& so : s.solvers)
+        if (!unique.insert(so.kind).second) throw InputError("--solvers: each solver at most once");
+    } else {
+      s.solvers.push_back(solver_options(parse_solver(o->solver), o->flags));
+    }
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(o->out, ec);
+    if (ec || !fs::is_directory(o->out)) throw InputError("--out: cannot create directory '" + o->out + "'");
+
+    const FlightResult result = fly(s);
+
+    std::vector<std::string> states, inputs;
+    for (int i = 0; i < quadrotor::kStates; ++i) states.emplace_back(quadrotor::state_name(i));
+    for (int i = 0; i < quadrotor::kInputs; ++i) inputs.emplace_back(quadrotor::input_name(i));
+    nlohmann::ordered_json summary;
+    summary["scenario"] = o->scenario;
+    summary["oracle"] = o->oracle;
+    summary["N"] = o->N;
+    summary["seed"] = o->seed;
+    summary["plant"] = o->nominal_plant ? "nominal" : "quadrotor";
+    summary["period_s"] = quadrotor::kPeriod;
+    summary["deadline_us"] = 25000;
+    summary["segment_starts"] = result.segment_starts;
+    summary["flights"] = nlohmann::ordered_json::array();
+    for (std::size_t f = 0; f < result.logs.size(); ++f) {
+      const SimulationLog& log = result.logs[f];
+      const std::string csv = "log_" + std::string(to_string(log.solver)) + ".csv";
+      std::ofstream file(fs::path(o->out) / csv);
+      if (!file) throw InputError("--out: cannot write '" + (fs::path(o->out) / csv).string() + "'");
+      write_csv(log, file, states, inputs);
+      summary["flights"].push_back(flight_json(log, result.metrics[f], csv));
+    }
+    summary["build"] = build_json();
+    {
+      std::ofstream file(fs::path(o->out) / "summary.json");
+      if (!file) throw InputError("--out: cannot write summary.json in '" + o->out + "'");
+      file << summary.dump(2) << "\n";
+    }
+    if (o->json) {
+      std::cout << summary.dump() << "\n";
+    } else {
+      std::cout << "scenario " << o->scenario << " on the " << (o->nominal_plant ? "nominal" : "simulated") << " quadrotor\n";
+      for (std::size_t f = 0; f < result.logs.size(); ++f)
+        print_flight(result.logs[f], result.metrics[f], s.scenario != FlightScenario::Hover);
+      if (s.scenario == FlightScenario::Compare)
+        for (std::size_t f = 1; f < result.logs.size(); ++f)
+          std::cout << "largest position difference " << to_string(result.logs[f].solver) << " vs "
+                    << to_string(result.logs[0].solver) << ": " << result.metrics[f].max_position_difference << " m\n";
+    }
+    if (!o->no_plot) {
+      const int rc = run_script("plot_sim.py", "LBMPC_PLOT_SIM_SCRIPT", {o->out});
+      if (rc != 0)
+        std::cerr << "lbmpc simulate: warning: plots not made ("
+                  << (rc < 0 ? "plot script or python3 not found" : "plot script failed") << "); rerun with lbmpc plot "
+                  << o->out << "\n";
+    }
+    return kExitOk;
+  };
+}
+
+Action add_plot(CLI::App& app) {
+  auto dir = std::make_shared<std::string>();
+  app.add_option("DIR", *dir, "output directory of lbmpc simulate")->required();
+  return [dir]() {
+    if (!std::filesystem::exists(std::filesystem::path(*dir) / "summary.json"))
+      throw InputError("DIR: no summary.json in '" + *dir + "' (run lbmpc simulate --out DIR first)");
+    const int rc = run_script("plot_sim.py", "LBMPC_PLOT_SIM_SCRIPT", {*dir});
+    if (rc < 0) throw InputError("plot: scripts/plot_sim.py or python3 not found");
+    return rc == 0 ? kExitOk : kExitInternal;
+  };
+}
+
+}  // namespace lbmpc::cli
