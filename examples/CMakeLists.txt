@@ -2,8 +2,9 @@
 # lbmpc::lbmpc and run as a test; each Python twin is run as a test with Debian's /usr/bin/python3
 # and the in-tree package (<build>/python) when the Python module is built.
 set(_lbmpc_examples 01_single_solve 02_closed_loop 03_files)
+set(_lbmpc_cpp_only_examples 04_own_plant_and_oracle)  # no Python twin
 
-foreach(example ${_lbmpc_examples})
+foreach(example ${_lbmpc_examples} ${_lbmpc_cpp_only_examples})
   add_executable(example_${example} ${example}.cpp)
   target_link_libraries(example_${example} PRIVATE lbmpc::lbmpc)
   target_compile_options(example_${example} PRIVATE -Wall -Wextra)

@@ -56,3 +56,12 @@ endif()
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
   set_target_properties(test_no_allocation PROPERTIES EXCLUDE_FROM_ALL ON)
 endif()
+
+# Online learning and the closed-loop simulation (docs/simulation.md).
+lbmpc_add_test(test_oracles learning/test_oracles.cpp)
+lbmpc_add_test(test_simulation sim/test_simulation.cpp)
+if(LBMPC_BUILD_CLI)
+  add_test(NAME cli_simulate COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_simulate.py)
+  set_tests_properties(cli_simulate PROPERTIES ENVIRONMENT "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -7,6 +7,8 @@
 
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/learning/ekf_oracle.hpp"
+#include "lbmpc/learning/rls_oracle.hpp"
 #include "lbmpc/safe_controller.hpp"
 #include "lbmpc/solver.hpp"
 #include "lbmpc/sparse_ipm.hpp"
@@ -153,6 +155,28 @@ TEST(NoAllocation, SafeControllerWithFailuresAndProjections) {
     EXPECT_EQ(test::stop_counting_allocations(), 0u) << to_string(kind);
     EXPECT_GE(fallbacks, 20) << to_string(kind);  // the dense solver often needs no working-set change
     EXPECT_GT(projections, 10) << to_string(kind);
+  }
+}
+
+// The oracles learn every control step beside the solver: observe() and write() allocate nothing.
+TEST(NoAllocation, OraclesObserveAndWrite) {
+  const Problem problem = quadrotor::problem(5);
+  RlsOracle rls(quadrotor::learning_structure(), problem.A, problem.B, problem.s);
+  EkfOracle ekf(quadrotor::learning_structure(), problem.A, problem.B, problem.s);
+  StepData step = StepData::zeros(problem.dims);
+  Eigen::VectorXd x = quadrotor::hover_state(-1.0), next = x, u = Eigen::VectorXd::Zero(3);
+  for (Oracle* oracle : {static_cast<Oracle*>(&rls), static_cast<Oracle*>(&ekf)}) {
+    test::start_counting_allocations();
+    for (int k = 0; k < 1000; ++k) {
+      u << 0.01 * std::sin(0.1 * k), 0.02 * std::cos(0.07 * k), 14.0 + std::sin(0.05 * k);
+      next(9) = x(9) + 0.001 * std::sin(0.3 * k) + 0.02;  // drives estimates into their bounds too
+      next(2) = x(2) + 0.001 * std::cos(0.2 * k);
+      oracle->observe(Transition{x, u, next});
+      oracle->write(step);
+      x.swap(next);
+    }
+    EXPECT_EQ(test::stop_counting_allocations(), 0u) << oracle->name();
+    EXPECT_GT(oracle->clip_count(), 0) << oracle->name();
   }
 }
 

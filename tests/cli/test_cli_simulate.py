@@ -1,0 +1,95 @@
+"""`lbmpc simulate` and `lbmpc plot` as a user runs them (docs/simulation.md): the learning and
+flight checks of the closed-loop issue, on the CLI's own output files. Run by ctest with LBMPC_CLI."""
+import csv
+import json
+import os
+import subprocess
+
+import pytest
+
+CLI = os.environ.get("LBMPC_CLI", "lbmpc")
+
+
+def run(*args, check=True):
+    proc = subprocess.run([CLI, *args], capture_output=True, text=True, timeout=300)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"{args} exited {proc.returncode}: {proc.stderr}")
+    return proc
+
+
+def simulate(out, *args):
+    run("simulate", "--out", str(out), *args)
+    summary = json.load(open(out / "summary.json"))
+    return summary, summary["flights"]
+
+
+def test_hover_learning_halves_the_steady_state_altitude_error(tmp_path):
+    _, [unlearned] = simulate(tmp_path / "none", "--scenario", "hover", "--oracle", "none", "--no-plot")
+    _, [learned] = simulate(tmp_path / "rls", "--scenario", "hover", "--oracle", "rls", "--no-plot")
+    assert unlearned["steady_state_altitude_error_m"] > 0.05
+    assert learned["steady_state_altitude_error_m"] <= 0.5 * unlearned["steady_state_altitude_error_m"]
+    assert learned["tracking_cost"] < unlearned["tracking_cost"]
+    for flight in (unlearned, learned):
+        assert flight["failures"] == 0 and flight["state_violations"] == 0 and flight["input_violations"] == 0
+
+
+def test_steps_writes_the_log_and_the_plots_and_reaches_every_step(tmp_path):
+    out = tmp_path / "steps"
+    summary, [flight] = simulate(out, "--scenario", "steps")
+    for png in ("position.png", "solve_times.png", "parameters.png"):
+        assert (out / png).stat().st_size > 10000, png
+    rows = list(csv.DictReader(open(out / flight["csv"])))
+    assert len(rows) == flight["steps"] == 1800
+    assert {"x_y", "ref_y", "u_roll_cmd", "solve_us", "status", "p_M_9_2"} <= set(rows[0])
+    assert all(r["status"] == "solved" for r in rows)
+    assert flight["failures"] == 0 and flight["state_violations"] == 0 and flight["prediction_violations"] == 0
+    assert flight["segments_reached"] == 20
+    assert max(flight["segment_min_error_m"]) <= 0.05
+    # The log's own positions agree with the summary.
+    starts = summary["segment_starts"][1:] + [len(rows)]
+    for begin, end in zip(starts[:-1], starts[1:]):
+        closest = min(abs(float(r["x_y"]) - float(r["ref_y"])) for r in rows[begin:end])
+        assert closest <= 0.05
+
+
+def test_compare_flies_each_solver_and_plots_their_difference(tmp_path):
+    out = tmp_path / "compare"
+    _, flights = simulate(out, "--scenario", "compare", "--steps", "300", "--solvers", "all")
+    assert [f["solver"] for f in flights] == ["sparse-ipm", "dense-active-set"]
+    assert (out / "differences.png").stat().st_size > 10000
+    assert flights[1]["max_position_difference_m"] < 1e-3
+    # lbmpc plot redraws them from the directory alone.
+    (out / "differences.png").unlink()
+    run("plot", str(out))
+    assert (out / "differences.png").exists()
+
+
+def test_the_same_seed_gives_the_same_log(tmp_path):
+    simulate(tmp_path / "a", "--steps", "100", "--seed", "5", "--no-plot")
+    simulate(tmp_path / "b", "--steps", "100", "--seed", "5", "--no-plot")
+    simulate(tmp_path / "c", "--steps", "100", "--seed", "6", "--no-plot")
+
+    def positions(d):
+        return [(r["x_x"], r["x_y"], r["x_z"]) for r in csv.DictReader(open(d / "log_sparse-ipm.csv"))]
+
+    assert positions(tmp_path / "a") == positions(tmp_path / "b")
+    assert positions(tmp_path / "a") != positions(tmp_path / "c")
+
+
+@pytest.mark.parametrize("args,field", [
+    (["--oracle", "magic"], "--oracle"),
+    (["--scenario", "loop"], "--scenario"),
+    (["--thrust-efficiency", "nan"], "--thrust-efficiency"),
+    (["--N", "0"], "--N"),
+    (["--solvers", "sparse-ipm,sparse-ipm", "--scenario", "compare"], "--solvers"),
+    (["--rls-forgetting", "2"], "forgetting_factor"),
+])
+def test_bad_options_name_the_field(tmp_path, args, field):
+    proc = run("simulate", "--out", str(tmp_path / "x"), "--no-plot", *args, check=False)
+    assert proc.returncode == 1
+    assert field in proc.stderr and proc.stderr.count("\n") == 1, proc.stderr
+
+
+def test_plot_without_a_simulation_directory_is_bad_input(tmp_path):
+    proc = run("plot", str(tmp_path), check=False)
+    assert proc.returncode == 1 and "summary.json" in proc.stderr
