@@ -55,6 +55,7 @@ add_library(lbmpc
   src/sim/linear_plant.cpp
   src/sim/quadrotor_plant.cpp
   src/sim/simulation.cpp
+  src/sim/kalman_estimator.cpp
   src/sim/flight.cpp
 )
 add_library(lbmpc::lbmpc ALIAS lbmpc)

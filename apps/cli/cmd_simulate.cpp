@@ -74,6 +74,7 @@ void print_flight(const SimulationLog& log, const FlightMetrics& m, bool steps_s
 
 Action add_simulate(CLI::App& app) {
   struct Options {
+    std::string estimator = "none";
     std::string scenario = "hover", oracle = "rls", solver = "sparse-ipm", solvers = "all", out;
     SolverFlags flags;
     int N = 5, steps = 0;
@@ -89,6 +90,8 @@ Action add_simulate(CLI::App& app) {
       ->check(CLI::IsMember({"hover", "steps", "compare"}));
   app.add_option("--oracle", o->oracle, "none, constant, rls or ekf")->check(CLI::IsMember({"none", "constant", "rls", "ekf"}));
   app.add_option("--solver", o->solver, "solver flying hover and steps");
+  app.add_option("--estimator", o->estimator, "none (x_hat = noisy full-state measurement) or kalman (from x, pitch, y, roll, z)")
+      ->check(CLI::IsMember({"none", "kalman"}));
   app.add_option("--solvers", o->solvers, "compare: comma-separated solvers, or all");
   app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 10000));
   app.add_option("--steps", o->steps, "periods to fly (0: the scenario's default)")->check(CLI::Range(0, 10000000));
@@ -112,6 +115,7 @@ Action add_simulate(CLI::App& app) {
     FlightSettings s;
     s.scenario = *flight_scenario_from_string(o->scenario);
     s.oracle = *oracle_kind_from_string(o->oracle);
+    s.estimator = *estimator_kind_from_string(o->estimator);
     s.N = o->N;
     s.steps = o->steps;
     s.nominal_plant = o->nominal_plant;
@@ -147,6 +151,7 @@ Action add_simulate(CLI::App& app) {
     nlohmann::ordered_json summary;
     summary["scenario"] = o->scenario;
     summary["oracle"] = o->oracle;
+    summary["estimator"] = o->estimator;
     summary["N"] = o->N;
     summary["seed"] = o->seed;
     summary["plant"] = o->nominal_plant ? "nominal" : "quadrotor";

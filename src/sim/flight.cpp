@@ -20,6 +20,13 @@ std::optional<FlightScenario> flight_scenario_from_string(std::string_view name)
     if (to_string(s) == name) return s;
   return std::nullopt;
 }
+std::string_view to_string(EstimatorKind kind) { return kind == EstimatorKind::None ? "none" : "kalman"; }
+std::optional<EstimatorKind> estimator_kind_from_string(std::string_view name) {
+  if (name == "none") return EstimatorKind::None;
+  if (name == "kalman") return EstimatorKind::Kalman;
+  return std::nullopt;
+}
+
 std::string_view to_string(OracleKind kind) {
   switch (kind) {
     case OracleKind::None: return "none";
@@ -112,6 +119,23 @@ FlightResult fly(const FlightSettings& settings) {
       plant = std::make_unique<LinearPlant>(LinearPlant::nominal(problem));
     else
       plant = std::make_unique<QuadrotorPlant>(problem, settings.plant);
+    std::unique_ptr<KalmanEstimator> estimator;
+    sim.estimator = nullptr;
+    if (settings.estimator == EstimatorKind::Kalman) {
+      KalmanSettings ks;
+      ks.measured = {0, 2, 4, 6, 8};
+      ks.process_std.resize(10);
+      ks.process_std << 1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2;
+      ks.measurement_std = settings.nominal_plant ? Eigen::VectorXd::Constant(10, 1e-6)
+                                                  : QuadrotorPlant(problem, settings.plant).settings().measurement_noise_std;
+      if (!(ks.measurement_std.minCoeff() > 0)) ks.measurement_std = ks.measurement_std.cwiseMax(1e-6);
+      estimator = std::make_unique<KalmanEstimator>(problem, *oracle, ks);
+      KalmanEstimator* filter = estimator.get();
+      sim.estimator = [filter](int, const Eigen::VectorXd& y, const Eigen::VectorXd& u_prev, Eigen::VectorXd& x_hat) {
+        filter->update(u_prev, y);
+        x_hat = filter->estimate();
+      };
+    }
     if (settings.on_step) {
       const int offset = static_cast<int>(f) * result.total_steps;
       sim.on_step = [&, offset](int k) { settings.on_step(offset + k); };

@@ -83,6 +83,7 @@ def test_the_same_seed_gives_the_same_log(tmp_path):
     (["--N", "0"], "--N"),
     (["--solvers", "sparse-ipm,sparse-ipm", "--scenario", "compare"], "--solvers"),
     (["--rls-forgetting", "2"], "forgetting_factor"),
+    (["--estimator", "magic"], "--estimator"),
 ])
 def test_bad_options_name_the_field(tmp_path, args, field):
     proc = run("simulate", "--out", str(tmp_path / "x"), "--no-plot", *args, check=False)

@@ -65,6 +65,49 @@ TEST(Simulation, LearningHalvesTheSteadyStateAltitudeErrorInHover) {
   EXPECT_GT(none.steady_state_altitude_error, 0.05);  // the mismatch is real
 }
 
+TEST(Simulation, DualKalmanFilterFromPositionsAndAnglesAlsoLearnsTheHover) {
+  FlightSettings s;
+  s.estimator = EstimatorKind::Kalman;  // measures x, pitch, y, roll, z only
+  s.oracle = OracleKind::None;
+  const FlightMetrics none = fly(s).metrics[0];
+  s.oracle = OracleKind::Ekf;  // with the Kalman state filter: the vehicle's dual EKF
+  const FlightResult dual = fly(s);
+  EXPECT_LE(dual.metrics[0].steady_state_altitude_error, 0.5 * none.steady_state_altitude_error);
+  EXPECT_EQ(dual.logs[0].failures, 0);
+  EXPECT_EQ(dual.logs[0].state_violations, 0);
+  // The unmeasured vertical velocity is estimated: within 5 cm/s of the truth after the descent.
+  const SimulationLog& log = dual.logs[0];
+  for (int k = 200; k < log.steps; ++k) ASSERT_NEAR(log.x_hat(9, k), log.x_true(9, k), 0.05) << "step " << k;
+}
+
+TEST(KalmanEstimator, TracksTheStateOfTheNominalPlantFromPositionsOnly) {
+  const Problem problem = quadrotor::problem(5);
+  ConstantOracle oracle(quadrotor::learning_structure(), problem.A, problem.B, problem.s);
+  KalmanSettings ks;
+  ks.measured = {0, 4, 8};
+  ks.process_std = Eigen::VectorXd::Constant(10, 1e-4);
+  ks.measurement_std = Eigen::VectorXd::Constant(10, 1e-3);
+  KalmanEstimator filter(problem, oracle, ks);
+  LinearPlant plant(problem.A, problem.B, problem.s, Eigen::VectorXd::Constant(10, 1e-4),
+                    Eigen::VectorXd::Constant(10, 1e-3), 3);
+  Eigen::VectorXd x0 = quadrotor::hover_state(-1.0);
+  x0(1) = 0.5;  // moving: the filter must find the velocity it does not measure
+  plant.reset(x0);
+  Eigen::VectorXd y(10), u(3);
+  u << 0.0, 0.0, 14.01;
+  for (int k = 0; k < 200; ++k) {
+    plant.measure(y);
+    filter.update(u, y);
+    plant.step(u);
+  }
+  plant.measure(y);
+  filter.update(u, y);
+  EXPECT_LT((filter.estimate() - plant.state()).cwiseAbs().maxCoeff(), 0.02);
+  KalmanSettings bad = ks;
+  bad.measured = {0, 12};
+  EXPECT_NE(bad.validate(10).message.find("measured[1]"), std::string::npos);
+}
+
 TEST(Simulation, StepsReachEveryTargetWithoutFailuresOrViolations) {
   for (SolverKind kind : kAllSolverKinds) {
     FlightSettings s;

@@ -13,6 +13,7 @@
 
 #include "lbmpc/learning/ekf_oracle.hpp"
 #include "lbmpc/learning/rls_oracle.hpp"
+#include "lbmpc/sim/kalman_estimator.hpp"
 #include "lbmpc/sim/quadrotor_plant.hpp"
 #include "lbmpc/sim/simulation.hpp"
 
@@ -20,6 +21,14 @@ namespace lbmpc {
 
 /// Which experiment.
 enum class FlightScenario { Hover, Steps, Compare };
+/// How the controller gets its state.
+enum class EstimatorKind {
+  None,    ///< x_hat = the plant's measurement of every state (noise included)
+  Kalman,  ///< KalmanEstimator on the learned model from the measured x, pitch, y, roll, z only
+};
+std::string_view to_string(EstimatorKind kind);
+std::optional<EstimatorKind> estimator_kind_from_string(std::string_view name);
+
 /// Which oracle flies.
 enum class OracleKind {
   None,      ///< L = M = t = 0: the nominal model only
@@ -42,6 +51,9 @@ struct FlightSettings {
   RlsSettings rls;                                  ///< used by OracleKind::Rls
   EkfSettings ekf;                                  ///< used by OracleKind::Ekf
   QuadrotorPlantSettings plant;                     ///< the simulated vehicle (seed included)
+  /// State estimate. Kalman: measured x, pitch, y, roll, z with the plant's measurement noise;
+  /// process noise 1e-3 (positions, angles) and 1e-2 (velocities, rates) per period. Default None.
+  EstimatorKind estimator = EstimatorKind::None;
   /// true: the plant is the nominal model without noise (the reference scenarios' plant).
   bool nominal_plant = false;
   /// Periods to fly; 0: the experiment's default (hover 1000 = 25 s; steps and compare 200 of
