@@ -112,7 +112,22 @@ def main(argv):
                 axis.legend(fontsize=6)
             axis.set_title(name, fontsize=9)
             axis.tick_params(labelsize=7)
-        for j in range(len(names), rows * cols):
+        slots = list(range(len(names), rows * cols))
+        if "model_B_9_2" in summary and "M_9_2" in names and "t_9" in names and slots:
+            # The hover thrust of the learned model, 0 = (B + M)(9,2) T + (s + t)(9), against the
+            # true vehicle's: M_9_2 and t_9 are nearly collinear at hover, their combination is not.
+            axis = axes[slots[0] // cols][slots[0] % cols]
+            b, s9 = summary["model_B_9_2"], summary["model_s_9"]
+            for log, label in zip(logs, labels):
+                thrust = [-(s9 + t) / (b + m) for m, t in zip(log["p_M_9_2"], log["p_t_9"])]
+                axis.plot(log["time"], thrust, linewidth=1, label=label)
+            axis.axhline(flights[0]["true_hover_thrust_N"], color="red", linestyle="--", linewidth=0.8,
+                         label="true (level hover at the reference)")
+            axis.set_title("hover thrust of the learned model (N)", fontsize=9)
+            axis.tick_params(labelsize=7)
+            axis.legend(fontsize=6)
+            slots = slots[1:]
+        for j in slots:
             axes[j // cols][j % cols].axis("off")
         fig.suptitle("learned parameters (dotted: bounds)")
         fig.tight_layout()

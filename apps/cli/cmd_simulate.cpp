@@ -158,6 +158,11 @@ Action add_simulate(CLI::App& app) {
     summary["period_s"] = quadrotor::kPeriod;
     summary["deadline_us"] = 25000;
     summary["segment_starts"] = result.segment_starts;
+    {
+      const Problem model = quadrotor::problem(1);  // the nominal altitude model, for the plots
+      summary["model_B_9_2"] = model.B(9, 2);
+      summary["model_s_9"] = model.s(9);
+    }
     summary["flights"] = nlohmann::ordered_json::array();
     for (std::size_t f = 0; f < result.logs.size(); ++f) {
       const SimulationLog& log = result.logs[f];
