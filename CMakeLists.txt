@@ -16,6 +16,9 @@ option(LBMPC_NATIVE "Compile with -march=native (faster, not portable)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
+# GLPK (Debian's libglpk-dev) solves the LPs of the design tools; it ships no CMake config.
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+find_package(GLPK REQUIRED)
 
 
 # The compile flags are recorded in the binary so benchmark output can say how it was built.
@@ -49,13 +52,20 @@ add_library(lbmpc
   src/io/json_io.cpp
   src/io/bin_io.cpp
   src/scenario.cpp
+  src/design/lp.cpp
+  src/design/polytope.cpp
+  src/design/lqr.cpp
+  src/design/steady_state.cpp
+  src/design/terminal_set.cpp
+  src/design/spec.cpp
+  src/design/design.cpp
 )
 add_library(lbmpc::lbmpc ALIAS lbmpc)
 target_include_directories(lbmpc PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(lbmpc PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(lbmpc PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json GLPK::GLPK)
 # -Wno-restrict: GCC 12 false positive on std::string concatenation (GCC bug 105329)
 target_compile_options(lbmpc PRIVATE -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(LBMPC_NATIVE)
@@ -81,6 +91,7 @@ if(LBMPC_BUILD_CLI)
     apps/cli/cmd_bench.cpp
     apps/cli/cmd_tune.cpp
     apps/cli/cmd_soak.cpp
+    apps/cli/cmd_design.cpp
     apps/cli/solver_flags.cpp
     apps/cli/report.cpp)
   target_include_directories(lbmpc_cli PRIVATE apps/cli)
@@ -129,4 +140,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfigVersion.
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfig.cmake
   ${CMAKE_CURRENT_BINARY_DIR}/lbmpcConfigVersion.cmake
+  cmake/FindGLPK.cmake
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lbmpc)

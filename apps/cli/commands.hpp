@@ -14,6 +14,7 @@ Action add_scenario(CLI::App& app);
 Action add_bench(CLI::App& app);
 Action add_tune(CLI::App& app);
 Action add_soak(CLI::App& app);
+Action add_design(CLI::App& app);
 
 /// Exit codes: 0 success (including a well-formed problem without a solution, whose status is
 /// printed), 1 bad input or usage, 2 internal failure.

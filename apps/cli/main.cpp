@@ -25,11 +25,13 @@ int main(int argc, char** argv) {
   actions[tune] = add_tune(*tune);
   CLI::App* soak = app.add_subcommand("soak", "Long randomised closed loop with noise and fallbacks (reliability)");
   actions[soak] = add_soak(*soak);
+  CLI::App* design = app.add_subcommand("design", "Design a problem (K, Qtf, terminal set) from a model and limits");
+  actions[design] = add_design(*design);
   // CLI11 would answer an unknown command with "A subcommand is required"; name it instead.
   if (argc > 1 && argv[1][0] != '-' && actions.end() == std::find_if(actions.begin(), actions.end(), [&](const auto& a) {
         return a.first->get_name() == argv[1];
       })) {
-    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak)\n";
+    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak, design)\n";
     return kExitBadInput;
   }
   try {
