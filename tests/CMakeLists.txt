@@ -56,3 +56,12 @@ endif()
 if(CMAKE_CXX_FLAGS MATCHES "-fsanitize=[^ ]*address")
   set_target_properties(test_no_allocation PROPERTIES EXCLUDE_FROM_ALL ON)
 endif()
+
+# The design toolchain (issue 5): LQR, polytopes, terminal sets, spec -> problem, and the CLI.
+lbmpc_add_test(test_design design/test_lqr.cpp design/test_polytope.cpp design/test_design.cpp design/test_spec.cpp)
+if(LBMPC_BUILD_CLI)
+  add_test(NAME cli_design COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
+           ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_design.py)
+  set_tests_properties(cli_design PROPERTIES ENVIRONMENT
+    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+endif()

@@ -175,7 +175,9 @@ Error DesignSpec::validate() const {
       return Error::dimensions("terminal.theta_basis: expected " + std::to_string(n + m) + " rows ([Lambda; Psi])");
     LBMPC_RETURN_IF_ERROR(detail::check_finite("terminal.theta_basis", theta_basis));
   }
-  if (!is_stabilisable(A, B)) return Error::value("model: (A, B) is not stabilisable");
+  // Eigenvalues of a Jordan block at 1 (an integrator chain) come out perturbed by ~1e-8, so the
+  // PBH test looks at every |lambda| >= 1 - 1e-6 with a rank tolerance to match.
+  if (!is_stabilisable(A, B, 1e-6, 1e-7)) return Error::value("model: (A, B) is not stabilisable");
   return Error::none();
 }
 

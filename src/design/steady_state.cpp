@@ -5,7 +5,9 @@
 // depend on which orthonormal basis the SVD returned.
 #include "lbmpc/design/steady_state.hpp"
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "detail/checks.hpp"
 
@@ -44,15 +46,19 @@ SteadyState steady_state_parameterisation(const Eigen::MatrixXd& A, const Eigen:
   // Canonical rotation (see the file comment).
   if (d > 0) {
     const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> pivot(V.transpose());
+    // The selected rows in ascending order, so that theta's components follow the state order.
+    std::vector<Eigen::Index> sel(static_cast<std::size_t>(d));
+    for (Eigen::Index k = 0; k < d; ++k) sel[static_cast<std::size_t>(k)] = pivot.colsPermutation().indices()[k];
+    std::sort(sel.begin(), sel.end());
     Eigen::MatrixXd Vsel(d, d);
-    for (Eigen::Index k = 0; k < d; ++k) Vsel.row(k) = V.row(pivot.colsPermutation().indices()[k]);
+    for (Eigen::Index k = 0; k < d; ++k) Vsel.row(k) = V.row(sel[static_cast<std::size_t>(k)]);
     // Vsel = Q R (Householder QR of Vsel^T gives Vsel = R^T Q^T); V Q then has the rows Vsel Q = R^T,
     // lower triangular. Flip signs for a positive diagonal.
     const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Vsel.transpose());
     Eigen::MatrixXd Qm = qr.householderQ() * Eigen::MatrixXd::Identity(d, d);
     Eigen::MatrixXd Vr = V * Qm;
     for (Eigen::Index k = 0; k < d; ++k)
-      if (Vr(pivot.colsPermutation().indices()[k], k) < 0) Vr.col(k) *= -1;
+      if (Vr(sel[static_cast<std::size_t>(k)], k) < 0) Vr.col(k) *= -1;
     V = Vr;
   }
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(rows);
