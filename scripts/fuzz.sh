@@ -9,6 +9,7 @@ seconds="${LBMPC_FUZZ_SECONDS:-30}"
 
 # clang and its libFuzzer runtime, only if missing. Debian's default-version packages: clang ->
 # clang-14, libclang-rt-dev -> libclang-rt-14-dev (libclang_rt.fuzzer-x86_64.a) on bookworm.
+bash scripts/install-deps.sh  # the library's own build dependencies
 bash scripts/install-deps.sh clang libclang-rt-dev
 
 CC=clang CXX=clang++ cmake -S tests/fuzz -B build-fuzz >/dev/null

@@ -29,11 +29,13 @@ int main(int argc, char** argv) {
   actions[simulate] = add_simulate(*simulate);
   CLI::App* plot = app.add_subcommand("plot", "Plot the output directory of lbmpc simulate");
   actions[plot] = add_plot(*plot);
+  CLI::App* design = app.add_subcommand("design", "Design a problem (K, Qtf, terminal set) from a model and limits");
+  actions[design] = add_design(*design);
   // CLI11 would answer an unknown command with "A subcommand is required"; name it instead.
   if (argc > 1 && argv[1][0] != '-' && actions.end() == std::find_if(actions.begin(), actions.end(), [&](const auto& a) {
         return a.first->get_name() == argv[1];
       })) {
-    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak, simulate, plot)\n";
+    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak, simulate, plot, design)\n";
     return kExitBadInput;
   }
   try {
