@@ -5,6 +5,7 @@
 #include <numbers>
 #include <numeric>
 #include <random>
+#include <string>
 
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/solver.hpp"
@@ -128,7 +129,10 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
 
 std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
                                               const std::vector<SolverOptions>& solvers) {
-  const Problem problem = quadrotor::problem(settings.N);
+  const Problem problem = settings.problem ? *settings.problem : quadrotor::problem(settings.N);
+  if (problem.dims.n != quadrotor::kStates || problem.dims.m != quadrotor::kInputs)
+    throw InputError("problem: the scenarios fly the quadrotor and need n = 10, m = 3 (got n = " +
+                     std::to_string(problem.dims.n) + ", m = " + std::to_string(problem.dims.m) + ")");
   StepData step = StepData::zeros(problem.dims);
   quadrotor::set_constant_oracle(step);
   const bool steps_scenario = settings.scenario == Scenario::Steps;

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "lbmpc/io.hpp"
 #include "lbmpc/scenario.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
@@ -13,7 +14,7 @@ namespace lbmpc::cli {
 
 Action add_scenario(CLI::App& app) {
   struct Options {
-    std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm";
+    std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm", problem;
     SolverFlags flags;
     int N = 30, steps = 1000;
     bool json = false;
@@ -21,18 +22,25 @@ Action add_scenario(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("SCENARIO", o->scenario, "hover (2 m -> 1 m) or steps (1 m left/right)")
       ->check(CLI::IsMember({"hover", "steps"}));
-  app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
+  CLI::Option* horizon = app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
+  app.add_option("--problem", o->problem,
+                 "fly this problem file (n = 10, m = 3, e.g. from lbmpc design) instead of the built-in one; "
+                 "--N then re-sizes its horizon");
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
   app.add_option("--oracle", o->oracle, "constant or varying (each entry x (1 + 0.2 sin(2 pi k/100)))")
       ->check(CLI::IsMember({"constant", "varying"}));
   app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
   add_solver_flags(app, o->flags);
   app.add_flag("--json", o->json, "print the statistics as one JSON object");
-  return [o]() {
+  return [o, horizon]() {
     ScenarioSettings s;
     s.scenario = *scenario_from_string(o->scenario);
     s.oracle = *oracle_mode_from_string(o->oracle);
     s.N = o->N;
+    if (!o->problem.empty()) {
+      Problem p = read_problem_file(o->problem);
+      s.problem = horizon->count() > 0 ? p.with_horizon(o->N) : std::move(p);
+    }
     s.steps = o->steps;
     s.solver = solver_options(parse_solver(o->solver), o->flags);
     const ScenarioResult r = run_scenario(s);

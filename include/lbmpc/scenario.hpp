@@ -38,8 +38,11 @@ std::optional<OracleMode> oracle_mode_from_string(std::string_view name);
 struct ScenarioSettings {
   Scenario scenario = Scenario::Hover;   ///< which closed loop
   OracleMode oracle = OracleMode::Constant; ///< oracle behaviour
-  int N = 30;                            ///< horizon, >= 1
+  int N = 30;                            ///< horizon, >= 1 (ignored when `problem` is set)
   int steps = 1000;                      ///< closed-loop steps, >= 1
+  /// The problem to fly instead of the built-in quadrotor::problem(N), e.g. one from
+  /// `lbmpc design`; it must have the quadrotor's n = 10 and m = 3. Default: the built-in one.
+  std::optional<Problem> problem;
   SolverOptions solver;                  ///< solver driving the loop (and its settings)
   SafeControllerSettings safety;         ///< fallback policy when a solve fails
   /// Called after every step with the number of steps done (progress display); may be empty.

@@ -73,6 +73,20 @@ def test_designed_problem_solves_like_the_original(designed_and_original, tmp_pa
     assert rel(out["u0"], case["expected"]["u0"]) < 1e-6
 
 
+@pytest.mark.parametrize("scenario", ["hover", "steps"])
+def test_designed_problem_flies_the_same_closed_loop(designed_and_original, scenario):
+    _, _, d = designed_and_original
+    flown = json.loads(run("scenario", scenario, "--problem", str(d / "q.json"), "--steps", "400", "--json").stdout)
+    shipped = json.loads(run("scenario", scenario, "--N", "5", "--steps", "400", "--json").stdout)
+    assert flown["N"] == shipped["N"] == 5
+    assert flown["failures"] == shipped["failures"] == 0
+    assert abs(flown["final_z"] - shipped["final_z"]) < 1e-6
+    # --N re-sizes the designed problem's horizon, as it does the built-in one's.
+    longer = json.loads(run("scenario", scenario, "--problem", str(d / "q.json"), "--N", "10", "--steps", "50",
+                            "--json").stdout)
+    assert longer["N"] == 10
+
+
 def test_horizon_option_and_summary(tmp_path):
     out = tmp_path / "q10.json"
     proc = run("design", EXAMPLE, "-o", str(out), "--N", "10")
