@@ -1,41 +1,45 @@
 // lbmpc: command-line front end (docs/cli.md).
-#include <algorithm>
 #include <exception>
 #include <new>
 #include <iostream>
 #include <map>
+#include <string>
 
 #include "commands.hpp"
 #include "lbmpc/error.hpp"
 
 int main(int argc, char** argv) {
   using namespace lbmpc::cli;
-  CLI::App app{"lbmpc - learning-based MPC: solve QP-LBMPC problems, convert files, run the paper's scenarios, benchmark and choose solvers"};
+  CLI::App app{"lbmpc - learning-based MPC: solve QP-LBMPC problems, design them, simulate the closed loop with learning, benchmark and choose solvers"};
   app.require_subcommand(1);
+  struct Command {
+    const char* name;
+    const char* description;
+    Action (*add)(CLI::App&);
+  };
+  static constexpr Command kCommands[] = {
+      {"solve", "Solve one problem + step and print the solution as JSON", add_solve},
+      {"convert", "Convert an original LBmpcIPM .bin file to a JSON problem file", add_convert},
+      {"design", "Design a problem (K, Qtf, terminal set) from a model and limits", add_design},
+      {"scenario", "Run a reference closed loop on the built-in quadrotor", add_scenario},
+      {"simulate", "Fly the paper's experiments on a simulated quadrotor, with learning (CSV, plots)", add_simulate},
+      {"plot", "Plot the output directory of lbmpc simulate", add_plot},
+      {"bench", "Benchmark solvers over horizons on a reference closed loop (results, tables, plots)", add_bench},
+      {"tune", "Benchmark every solver on your problem and say which is fastest", add_tune},
+      {"soak", "Long randomised closed loop with noise and fallbacks (reliability)", add_soak},
+  };
   std::map<const CLI::App*, Action> actions;
-  CLI::App* solve = app.add_subcommand("solve", "Solve one problem + step and print the solution as JSON");
-  actions[solve] = add_solve(*solve);
-  CLI::App* convert = app.add_subcommand("convert", "Convert an original LBmpcIPM .bin file to a JSON problem file");
-  actions[convert] = add_convert(*convert);
-  CLI::App* scenario = app.add_subcommand("scenario", "Run a reference closed loop on the built-in quadrotor");
-  actions[scenario] = add_scenario(*scenario);
-  CLI::App* bench = app.add_subcommand("bench", "Benchmark solvers over horizons on a reference closed loop (results, tables, plots)");
-  actions[bench] = add_bench(*bench);
-  CLI::App* tune = app.add_subcommand("tune", "Benchmark every solver on your problem and say which is fastest");
-  actions[tune] = add_tune(*tune);
-  CLI::App* soak = app.add_subcommand("soak", "Long randomised closed loop with noise and fallbacks (reliability)");
-  actions[soak] = add_soak(*soak);
-  CLI::App* simulate = app.add_subcommand("simulate", "Fly the paper's experiments on a simulated quadrotor, with learning (CSV, plots)");
-  actions[simulate] = add_simulate(*simulate);
-  CLI::App* plot = app.add_subcommand("plot", "Plot the output directory of lbmpc simulate");
-  actions[plot] = add_plot(*plot);
-  CLI::App* design = app.add_subcommand("design", "Design a problem (K, Qtf, terminal set) from a model and limits");
-  actions[design] = add_design(*design);
+  std::string names;
+  bool known = argc < 2 || argv[1][0] == '-';
+  for (const Command& c : kCommands) {
+    CLI::App* sub = app.add_subcommand(c.name, c.description);
+    actions[sub] = c.add(*sub);
+    names += std::string(names.empty() ? "" : ", ") + c.name;
+    known = known || std::string(argv[1]) == c.name;
+  }
   // CLI11 would answer an unknown command with "A subcommand is required"; name it instead.
-  if (argc > 1 && argv[1][0] != '-' && actions.end() == std::find_if(actions.begin(), actions.end(), [&](const auto& a) {
-        return a.first->get_name() == argv[1];
-      })) {
-    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: solve, convert, scenario, bench, tune, soak, simulate, plot, design)\n";
+  if (!known) {
+    std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: " << names << ")\n";
     return kExitBadInput;
   }
   try {

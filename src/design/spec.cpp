@@ -8,6 +8,7 @@
 #include <string>
 
 #include "detail/checks.hpp"
+#include "detail/json_fields.hpp"
 #include "lbmpc/design/lqr.hpp"
 #include "lbmpc/io.hpp"
 
@@ -15,36 +16,9 @@ namespace lbmpc::design {
 namespace {
 
 using json = nlohmann::json;
+using namespace detail::json_fields;
 
 constexpr std::size_t kMaxSize = 10000;  // states, inputs or rows: a design is small
-
-[[noreturn]] void fail(const std::string& message) { throw InputError(message); }
-
-std::string at(const std::string& path, std::size_t i) { return path + "[" + std::to_string(i) + "]"; }
-
-const json& require(const json& obj, const char* key, const std::string& path) {
-  const auto it = obj.find(key);
-  if (it == obj.end()) fail(path + ": missing key \"" + key + "\"");
-  return *it;
-}
-
-const json* optional(const json& obj, const char* key) {
-  const auto it = obj.find(key);
-  return it == obj.end() ? nullptr : &*it;
-}
-
-std::string child(const std::string& path, const char* key) { return path.empty() ? key : path + "." + key; }
-
-void require_object(const json& v, const std::string& path) {
-  if (!v.is_object()) fail(path + ": expected an object, got " + v.type_name());
-}
-
-double read_number(const json& v, const std::string& path) {
-  if (!v.is_number()) fail(path + ": expected a number, got " + v.type_name());
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail(path + ": not a finite number");
-  return x;
-}
 
 int read_int(const json& v, const std::string& path, int lo, int hi) {
   const double x = read_number(v, path);
@@ -67,7 +41,7 @@ Eigen::VectorXd read_vector(const json& v, const std::string& path, long size,
     fail(path + ": expected " + std::to_string(size) + " entries, got " + std::to_string(v.size()));
   Eigen::VectorXd x(static_cast<Eigen::Index>(v.size()));
   for (std::size_t i = 0; i < v.size(); ++i)
-    x[static_cast<Eigen::Index>(i)] = v[i].is_null() && !std::isnan(null_as) ? null_as : read_number(v[i], at(path, i));
+    x[static_cast<Eigen::Index>(i)] = v[i].is_null() && !std::isnan(null_as) ? null_as : read_number(v[i], index_path(path, i));
   return x;
 }
 
@@ -80,7 +54,7 @@ Eigen::MatrixXd read_matrix(const json& v, const std::string& path, long rows, l
   if (v.empty()) return Eigen::MatrixXd(0, std::max(0L, cols));
   std::size_t c = cols >= 0 ? static_cast<std::size_t>(cols) : (v[0].is_array() ? v[0].size() : 0);
   for (std::size_t i = 0; i < v.size(); ++i) {
-    if (!v[i].is_array()) fail(at(path, i) + ": expected a row (array of numbers), got " + v[i].type_name());
+    if (!v[i].is_array()) fail(index_path(path, i) + ": expected a row (array of numbers), got " + v[i].type_name());
     if (v[i].size() != c)
       fail(path + ": row " + std::to_string(i) + " has " + std::to_string(v[i].size()) + " entries, expected " +
            std::to_string(c));
@@ -89,7 +63,7 @@ Eigen::MatrixXd read_matrix(const json& v, const std::string& path, long rows, l
   Eigen::MatrixXd x(static_cast<Eigen::Index>(v.size()), static_cast<Eigen::Index>(c));
   for (std::size_t i = 0; i < v.size(); ++i)
     for (std::size_t j = 0; j < c; ++j)
-      x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = read_number(v[i][j], at(at(path, i), j));
+      x(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = read_number(v[i][j], index_path(index_path(path, i), j));
   return x;
 }
 

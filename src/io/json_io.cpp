@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "detail/json_fields.hpp"
 #include "lbmpc/io.hpp"
 
 namespace lbmpc {
@@ -20,6 +21,7 @@ namespace {
 
 using json = nlohmann::json;
 using ojson = nlohmann::ordered_json;
+using namespace detail::json_fields;
 
 // Sizes above this are refused before anything is allocated, so a hostile file cannot ask for
 // terabytes with a single number.
@@ -27,13 +29,6 @@ constexpr std::int64_t kMaxDimension = 100000;
 // The single-stage form is expanded to N copies; this bounds what one small file can make us
 // allocate (8 bytes per entry).
 constexpr std::int64_t kMaxExpandedEntries = 100'000'000;
-
-// InputError keeps the message one line of printable ASCII whatever bytes the input quoted.
-[[noreturn]] void fail(const std::string& message) { throw InputError(message); }
-
-std::string index_path(const std::string& path, std::size_t i) {
-  return path + "[" + std::to_string(i) + "]";
-}
 
 // Records where a parse stopped: nlohmann's own errors give a byte offset but not the field, and
 // a number overflow such as 1e400 is an error at parse time, not an inf we could find later.
@@ -148,32 +143,6 @@ json parse_text(const std::string& text, const std::string& root) {
     fail(root + ": invalid JSON at byte " + std::to_string(tracker.position_) + " (" + where +
          "): " + strip_nlohmann_prefix(tracker.what_));
   }
-}
-
-const json& require(const json& obj, const char* key, const std::string& path) {
-  const auto it = obj.find(key);
-  if (it == obj.end()) fail(path + ": missing key \"" + key + "\"");
-  return *it;
-}
-
-const json* optional(const json& obj, const char* key) {
-  const auto it = obj.find(key);
-  return it == obj.end() ? nullptr : &*it;
-}
-
-void require_object(const json& v, const std::string& path) {
-  if (!v.is_object()) fail(path + ": expected an object, got " + v.type_name());
-}
-
-void require_array(const json& v, const std::string& path, const char* what) {
-  if (!v.is_array()) fail(path + ": expected " + what + ", got " + v.type_name());
-}
-
-double read_number(const json& v, const std::string& path) {
-  if (!v.is_number()) fail(path + ": expected a number, got " + v.type_name());
-  const double x = v.get<double>();
-  if (!std::isfinite(x)) fail(path + ": not a finite number");
-  return x;
 }
 
 // An integer in [lo, hi]; accepts 3.0 but not 2.5 or "3".
