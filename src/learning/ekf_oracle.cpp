@@ -24,7 +24,9 @@ Error EkfSettings::validate(int n) const {
 
 EkfOracle::EkfOracle(ParameterStructure structure, Eigen::MatrixXd A, Eigen::MatrixXd B, Eigen::VectorXd s,
                      const EkfSettings& settings)
-    : Oracle(std::move(structure), std::move(A), std::move(B), std::move(s)), settings_(settings) {
+    : Oracle(std::move(structure), std::move(A), std::move(B), std::move(s)),
+      settings_(settings),
+      llt_(structure_.n) {  // sized here: copying an LLT copies its uninitialised status (UB)
   const int n = structure_.n, np = structure_.size();
   throw_if_error(settings_.validate(n));
   walk_variance_.resize(np);
@@ -43,7 +45,7 @@ EkfOracle::EkfOracle(ParameterStructure structure, Eigen::MatrixXd A, Eigen::Mat
   S_.resize(n, n);
   gain_.resize(n, np);
   tmp_.resize(np, np);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  llt_.compute(Eigen::MatrixXd::Identity(n, n));  // a defined status, so copies are defined too
   EkfOracle::reset();
 }
 

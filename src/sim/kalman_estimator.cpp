@@ -28,7 +28,13 @@ Error KalmanSettings::validate(int n) const {
 }
 
 KalmanEstimator::KalmanEstimator(const Problem& problem, const Oracle& oracle, const KalmanSettings& settings)
-    : oracle_(oracle), settings_(settings), A_(problem.A), B_(problem.B), s_(problem.s) {
+    : oracle_(oracle),
+      settings_(settings),
+      A_(problem.A),
+      B_(problem.B),
+      s_(problem.s),
+      // Sized here: copying an LLT copies its uninitialised status (UB). At most n measured states.
+      llt_(problem.dims.n) {
   const int n = problem.dims.n;
   throw_if_error(settings_.validate(n));
   if (oracle.structure().n != n || oracle.structure().m != problem.dims.m)
@@ -49,7 +55,7 @@ KalmanEstimator::KalmanEstimator(const Problem& problem, const Oracle& oracle, c
   x_pred_.setZero(n);
   innovation_.setZero(p);
   model_ = StepData::zeros(Dimensions::uniform(n, problem.dims.m, 1, 0, 0, 0, 1));
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(p);
+  llt_.compute(Eigen::MatrixXd::Identity(p, p));  // a defined status, so copies are defined too
 }
 
 void KalmanEstimator::reset(const Eigen::VectorXd& x0) {
