@@ -7,6 +7,7 @@
 #include <random>
 #include <string>
 
+#include "detail/row_check.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/solver.hpp"
 
@@ -92,11 +93,7 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
       if (source != ControlSource::Solver) ++r.fallbacks;
       if (controller.projected()) ++r.projections;
       const Eigen::VectorXd& u = controller.input();
-      for (Eigen::Index i = 0; i < Fu.rows(); ++i)
-        if (!(Fu.row(i).dot(u) - fu(i) <= 1e-9 * (1.0 + std::abs(fu(i))))) {
-          ++r.input_violations;
-          break;
-        }
+      if (!detail::rows_hold(Fu, fu, u, 1e-9)) ++r.input_violations;
       r.x.push_back(x);
       r.u0.push_back(controller.solver().solution().u.col(0));
       r.applied.push_back(u);

@@ -15,6 +15,14 @@ function(lbmpc_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# pytest on the CLI as users run it, with Debian's python3-pytest and numpy: LBMPC_CLI is the
+# binary, LBMPC_TEST_DATA the reference files, LBMPC_SOURCE_DIR the checkout (examples, data).
+function(lbmpc_add_cli_pytest name file)
+  add_test(NAME ${name} COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+  set_tests_properties(${name} PROPERTIES ENVIRONMENT
+    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+endfunction()
+
 lbmpc_add_test(test_problem core/test_problem.cpp core/test_settings.cpp)
 lbmpc_add_test(test_sparse_ipm solvers/test_sparse_ipm.cpp)
 lbmpc_add_test(test_sparse_ipm_references solvers/test_sparse_ipm_references.cpp)
@@ -34,9 +42,7 @@ set_tests_properties(plot_bench PROPERTIES ENVIRONMENT "PYTHONDONTWRITEBYTECODE=
 
 if(LBMPC_BUILD_CLI)
   # The CLI as users run it (needs Debian's python3-pytest and python3-numpy).
-  add_test(NAME cli COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.py)
-  set_tests_properties(cli PROPERTIES ENVIRONMENT
-    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;PYTHONDONTWRITEBYTECODE=1")
+  lbmpc_add_cli_pytest(cli cli/test_cli.py)
 endif()
 
 # The fuzz seeds and every input the fuzzers found, replayed through the readers (docs/testing.md).
@@ -44,10 +50,7 @@ lbmpc_add_test(test_fuzz_regressions io/test_fuzz_regressions.cpp)
 
 if(LBMPC_BUILD_CLI)
   # Malformed options and files: exit code 1 and one line on stderr naming the option or field.
-  add_test(NAME cli_bad_input COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
-           ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_bad_input.py)
-  set_tests_properties(cli_bad_input PROPERTIES ENVIRONMENT
-    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;PYTHONDONTWRITEBYTECODE=1")
+  lbmpc_add_cli_pytest(cli_bad_input cli/test_cli_bad_input.py)
 endif()
 
 # Under AddressSanitizer (scripts/sanitize.sh) the counting allocator replaces malloc beside
@@ -61,16 +64,11 @@ endif()
 lbmpc_add_test(test_oracles learning/test_oracles.cpp)
 lbmpc_add_test(test_simulation sim/test_simulation.cpp)
 if(LBMPC_BUILD_CLI)
-  add_test(NAME cli_simulate COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
-           ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_simulate.py)
-  set_tests_properties(cli_simulate PROPERTIES ENVIRONMENT "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;PYTHONDONTWRITEBYTECODE=1")
+  lbmpc_add_cli_pytest(cli_simulate cli/test_cli_simulate.py)
 endif()
 
 # The design toolchain (issue 5): LQR, polytopes, terminal sets, spec -> problem, and the CLI.
 lbmpc_add_test(test_design design/test_lqr.cpp design/test_polytope.cpp design/test_design.cpp design/test_spec.cpp)
 if(LBMPC_BUILD_CLI)
-  add_test(NAME cli_design COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider
-           ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli_design.py)
-  set_tests_properties(cli_design PROPERTIES ENVIRONMENT
-    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+  lbmpc_add_cli_pytest(cli_design cli/test_cli_design.py)
 endif()

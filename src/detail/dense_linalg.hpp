@@ -7,6 +7,12 @@
 
 namespace lbmpc::detail {
 
+// a = (a + a') / 2 in place, without a temporary (covariance updates drift from symmetry).
+inline void symmetrize_in_place(Eigen::MatrixXd& a) {
+  for (Eigen::Index i = 0; i < a.rows(); ++i)
+    for (Eigen::Index j = i + 1; j < a.cols(); ++j) a(i, j) = a(j, i) = 0.5 * (a(i, j) + a(j, i));
+}
+
 // In place: the lower triangle of `a` becomes L with a = L L' (strict upper triangle zeroed).
 // Left-looking, one matrix-vector product per column. False when a pivot is not positive.
 inline bool cholesky_in_place(Eigen::MatrixXd& a) {

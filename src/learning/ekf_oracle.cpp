@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "detail/dense_linalg.hpp"
+
 namespace lbmpc {
 
 Error EkfSettings::validate(int n) const {
@@ -80,8 +82,7 @@ void EkfOracle::observe(const Transition& tr) {
   estimate_.noalias() += gain_.transpose() * innovation_;
   tmp_.noalias() = HP_.transpose() * gain_;
   P_ -= tmp_;
-  for (int i = 0; i < np; ++i)
-    for (int j = i + 1; j < np; ++j) P_(i, j) = P_(j, i) = 0.5 * (P_(i, j) + P_(j, i));
+  detail::symmetrize_in_place(P_);
   clip_estimate();
 }
 

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "detail/dense_linalg.hpp"
+
 namespace lbmpc {
 
 Error RlsSettings::validate() const {
@@ -92,8 +94,7 @@ void RlsOracle::observe(const Transition& tr) {
     // P = (P - g phi' P) / lambda, kept symmetric.
     row.P.noalias() -= row.gain * row.Pphi.transpose();
     row.P /= lambda;
-    for (Eigen::Index i = 0; i < k; ++i)
-      for (Eigen::Index j = i + 1; j < k; ++j) row.P(i, j) = row.P(j, i) = 0.5 * (row.P(i, j) + row.P(j, i));
+    detail::symmetrize_in_place(row.P);
     if (settings_.bound_covariance) {
       // The largest diagonal entry relative to its initial value h_i^2 / prior_weight.
       double largest = 0;

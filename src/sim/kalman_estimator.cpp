@@ -4,6 +4,7 @@
 #include <set>
 
 #include "detail/checks.hpp"
+#include "detail/dense_linalg.hpp"
 
 namespace lbmpc {
 
@@ -96,8 +97,7 @@ void KalmanEstimator::update(const Eigen::VectorXd& u_prev, const Eigen::VectorX
   x_ = x_pred_;
   x_.noalias() += gain_.transpose() * innovation_;
   P_.noalias() -= CP_.transpose() * gain_;
-  for (Eigen::Index i = 0; i < P_.rows(); ++i)
-    for (Eigen::Index j = i + 1; j < P_.cols(); ++j) P_(i, j) = P_(j, i) = 0.5 * (P_(i, j) + P_(j, i));
+  detail::symmetrize_in_place(P_);
 }
 
 }  // namespace lbmpc

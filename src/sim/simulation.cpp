@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include "detail/checks.hpp"
+#include "detail/row_check.hpp"
 
 namespace lbmpc {
 
@@ -17,23 +18,17 @@ Error SimulationSettings::validate() const {
 
 namespace {
 
-bool rows_hold(const Eigen::MatrixXd& F, const Eigen::VectorXd& f, const Eigen::VectorXd& v, double tolerance) {
-  for (Eigen::Index i = 0; i < F.rows(); ++i)
-    if (!(F.row(i).dot(v) <= f(i) + tolerance * (1.0 + std::abs(f(i))))) return false;
-  return true;
-}
-
 // The solved plan against every row of the problem (nominal predictions, inputs, terminal set).
 bool plan_feasible(const Problem& problem, const Solution& plan, double tolerance) {
   for (int i = 0; i < problem.dims.N; ++i) {
     const StageConstraints& st = problem.stages[static_cast<std::size_t>(i)];
-    if (!rows_hold(st.Fx, st.fx, plan.xb.col(i), tolerance)) return false;
-    if (!rows_hold(st.Fu, st.fu, plan.u.col(i), tolerance)) return false;
+    if (!detail::rows_hold(st.Fx, st.fx, plan.xb.col(i), tolerance)) return false;
+    if (!detail::rows_hold(st.Fu, st.fu, plan.u.col(i), tolerance)) return false;
   }
   const TerminalSet& ts = problem.terminal;
   const Eigen::VectorXd lhs = ts.F_xTheta * plan.xb.col(problem.dims.j - 1) + ts.F_theta * plan.theta;
   for (Eigen::Index i = 0; i < lhs.size(); ++i)
-    if (!(lhs(i) <= ts.f_xTheta(i) + tolerance * (1.0 + std::abs(ts.f_xTheta(i))))) return false;
+    if (!detail::row_holds(lhs(i), ts.f_xTheta(i), tolerance)) return false;
   return true;
 }
 
@@ -119,10 +114,10 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
       ++log.prediction_violations;
     }
     if (source != ControlSource::Solver) ++log.fallbacks;
-    if (!rows_hold(first.Fu, first.fu, u, tol)) ++log.input_violations;
+    if (!detail::rows_hold(first.Fu, first.fu, u, tol)) ++log.input_violations;
 
     plant.step(u);
-    if (!rows_hold(first.Fx, first.fx, plant.state(), tol)) ++log.state_violations;
+    if (!detail::rows_hold(first.Fx, first.fx, plant.state(), tol)) ++log.state_violations;
     x_hat_prev = x_hat;
     u_prev = u;
     if (settings.on_step) settings.on_step(k + 1);
