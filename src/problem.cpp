@@ -99,11 +99,10 @@ Error Problem::validate(double tol) const {
   LBMPC_RETURN_IF_ERROR(check_vector("terminal.f_xTheta", terminal.f_xTheta, dims.lt));
   // theta has no cost; without full column rank of F_theta some direction of theta would be
   // entirely free and the Newton matrix singular.
-  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(terminal.F_theta);
-  qr.setThreshold(1e-10);
-  if (dims.lt < m || qr.rank() < m)
-    return Error::value("terminal.F_theta: must have full column rank " + std::to_string(m) +
-                        " (rank " + std::to_string(qr.rank()) + ")");
+  const int rank = detail::column_rank(terminal.F_theta);
+  if (dims.lt < m || rank < m)
+    return Error::value("terminal.F_theta: must have full column rank " + std::to_string(m) + " (rank " +
+                        std::to_string(rank) + ")");
   return Error::none();
 }
 

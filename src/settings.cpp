@@ -8,22 +8,34 @@ namespace {
 bool positive_finite(double v) { return std::isfinite(v) && v > 0; }
 }  // namespace
 
-Error IpmSettings::validate() const {
-  if (max_iterations < 1) return Error::settings("settings.max_iterations: must be >= 1");
-  if (!(std::isfinite(time_limit_us) && time_limit_us >= 0))
-    return Error::settings("settings.time_limit_us: must be finite and >= 0");
-  if (!positive_finite(eps_dual)) return Error::settings("settings.eps_dual: must be finite and > 0");
-  if (!positive_finite(eps_primal)) return Error::settings("settings.eps_primal: must be finite and > 0");
-  if (!positive_finite(eps_mu)) return Error::settings("settings.eps_mu: must be finite and > 0");
-  if (!(step_fraction >= 0.9 && step_fraction < 1.0))
-    return Error::settings("settings.step_fraction: must be in [0.9, 1)");
+const char* IpmSettings::first_invalid() const noexcept {
+  if (max_iterations < 1) return "settings.max_iterations: must be >= 1";
+  if (!(std::isfinite(time_limit_us) && time_limit_us >= 0)) return "settings.time_limit_us: must be finite and >= 0";
+  if (!positive_finite(eps_dual)) return "settings.eps_dual: must be finite and > 0";
+  if (!positive_finite(eps_primal)) return "settings.eps_primal: must be finite and > 0";
+  if (!positive_finite(eps_mu)) return "settings.eps_mu: must be finite and > 0";
+  if (!(step_fraction >= 0.9 && step_fraction < 1.0)) return "settings.step_fraction: must be in [0.9, 1)";
   if (!(std::isfinite(regularization) && regularization >= 0 && regularization < 1e-2))
-    return Error::settings("settings.regularization: must be in [0, 1e-2)");
+    return "settings.regularization: must be in [0, 1e-2)";
   if (!(std::isfinite(warm_start_margin) && warm_start_margin > 0))
-    return Error::settings("settings.warm_start_margin: must be finite and > 0");
-  if (!positive_finite(eps_infeasible))
-    return Error::settings("settings.eps_infeasible: must be finite and > 0");
-  return Error::none();
+    return "settings.warm_start_margin: must be finite and > 0";
+  if (!positive_finite(eps_infeasible)) return "settings.eps_infeasible: must be finite and > 0";
+  return nullptr;
+}
+
+Error IpmSettings::validate() const {
+  const char* invalid = first_invalid();
+  return invalid ? Error::settings(invalid) : Error::none();
+}
+
+IpmSettings IpmSettings::single_precision() {
+  IpmSettings s;
+  s.eps_dual = 1e-5;
+  s.eps_primal = 1e-5;
+  s.eps_mu = 1e-6;
+  s.regularization = 1e-7;
+  s.eps_infeasible = 1e-4;
+  return s;
 }
 
 Error ActiveSetSettings::validate() const {

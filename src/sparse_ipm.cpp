@@ -11,24 +11,28 @@ SparseIpmSolver::~SparseIpmSolver() = default;
 SparseIpmSolver::SparseIpmSolver(SparseIpmSolver&&) noexcept = default;
 SparseIpmSolver& SparseIpmSolver::operator=(SparseIpmSolver&&) noexcept = default;
 
-Error SparseIpmSolver::setup(const Problem& problem, const IpmSettings& settings) {
+Error SparseIpmSolver::setup(const Problem& problem, const IpmSettings& settings, Precision precision) {
   if (Error e = problem.validate(); !e.ok()) return e;
   if (Error e = settings.validate(); !e.ok()) return e;
-  engine_ = detail::make_ipm_engine(problem, settings);
+  if (precision != Precision::Double && precision != Precision::Single)
+    return Error::settings("precision: must be Double or Single");
+  engine_ = detail::make_ipm_engine(problem, settings, precision);
   dims_ = problem.dims;
+  precision_ = precision;
   return Error::none();
 }
 
 Error SparseIpmSolver::update(const StepData& step) {
   if (!engine_) return {ErrorCode::NotSetUp, "solver: update() called before a successful setup()"};
   if (Error e = step.validate(dims_); !e.ok()) return e;
-  return engine_->update(step);
+  engine_->update(step);
+  return Error::none();
 }
 
 Error SparseIpmSolver::update_settings(const IpmSettings& settings) {
   if (!engine_) return {ErrorCode::NotSetUp, "solver: update_settings() called before a successful setup()"};
   Error e = settings.validate();
-  if (e.ok()) engine_->settings = settings;
+  if (e.ok()) engine_->settings() = settings;
   return e;
 }
 
@@ -46,10 +50,10 @@ const SolveInfo& SparseIpmSolver::info() const {
 }
 const IpmSettings& SparseIpmSolver::settings() const {
   static const IpmSettings defaults;
-  return engine_ ? engine_->settings : defaults;
+  return engine_ ? engine_->settings() : defaults;
 }
 void SparseIpmSolver::reset_warm_start() noexcept {
-  if (engine_) engine_->have_previous = false;
+  if (engine_) engine_->reset_warm_start();
 }
 
 }  // namespace lbmpc

@@ -61,6 +61,21 @@ struct IpmSettings {
 
   /// Checks ranges; the message names the field.
   [[nodiscard]] Error validate() const;
+  /// The same check without allocating (for the compile-time-sized solver): the message of the
+  /// first field out of range, or nullptr when all are valid.
+  [[nodiscard]] const char* first_invalid() const noexcept;
+  /// Defaults for single-precision arithmetic (float has 7 significant digits): eps_dual and
+  /// eps_primal 1e-5, eps_mu 1e-6, regularization 1e-7, eps_infeasible 1e-4; the rest as above.
+  /// They solve the quadrotor in float at every horizon of the paper (docs/embedded.md).
+  [[nodiscard]] static IpmSettings single_precision();
+};
+
+/// Floating-point type of the sparse solver's arithmetic, chosen at setup. Problem, step and
+/// solution stay double at the API; only the solver's internal arithmetic changes.
+enum class Precision {
+  Double,  ///< double (default)
+  Single,  ///< float: half the memory, faster on boards with a single-precision FPU; use
+           ///< IpmSettings::single_precision() tolerances
 };
 
 /// Starting working set of the dense active-set solver.

@@ -31,7 +31,9 @@ class SparseIpmSolver final : public QpSolver {
   SparseIpmSolver& operator=(const SparseIpmSolver&) = delete;
 
   /// Validates the problem and settings and allocates all workspace. Discards any warm start.
-  Error setup(const Problem& problem, const IpmSettings& settings = {});
+  /// `precision` chooses the arithmetic inside the solver (problem, step and solution stay
+  /// double); with Precision::Single pass IpmSettings::single_precision() or similar tolerances.
+  Error setup(const Problem& problem, const IpmSettings& settings = {}, Precision precision = Precision::Double);
   /// Validates and copies the per-step data (oracle, x_hat, references). Allocates nothing.
   Error update(const StepData& step) override;
   /// Replaces the settings (all fields take effect at the next solve).
@@ -45,6 +47,8 @@ class SparseIpmSolver final : public QpSolver {
   [[nodiscard]] const SolveInfo& info() const override;
   /// Settings in force.
   [[nodiscard]] const IpmSettings& settings() const;
+  /// Arithmetic chosen at setup.
+  [[nodiscard]] Precision precision() const noexcept { return precision_; }
   /// Forget the previous solution: the next solve starts cold even with `warm_start` set.
   void reset_warm_start() noexcept override;
   [[nodiscard]] SolverKind kind() const noexcept override { return SolverKind::SparseIpm; }
@@ -52,6 +56,7 @@ class SparseIpmSolver final : public QpSolver {
  private:
   std::unique_ptr<detail::IpmEngineBase> engine_;
   Dimensions dims_;
+  Precision precision_ = Precision::Double;
 };
 
 }  // namespace lbmpc

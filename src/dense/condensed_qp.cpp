@@ -12,7 +12,7 @@
 #include "lbmpc/condensed_qp.hpp"
 
 #include "detail/checks.hpp"
-#include "detail/steady_input.hpp"
+#include "lbmpc/detail/ipm/steady_input.hpp"
 
 namespace lbmpc {
 

@@ -4,6 +4,7 @@
 #include <Eigen/Dense>
 #include <string>
 
+#include "lbmpc/detail/value_checks.hpp"
 #include "lbmpc/error.hpp"
 
 namespace lbmpc::detail {
@@ -38,17 +39,15 @@ inline Error check_vector(const std::string& field, const Eigen::VectorXd& x, Ei
   return check_finite(field, x);
 }
 
-// Symmetric (to a relative tolerance) and positive definite (Cholesky succeeds).
+// Symmetric (to a relative tolerance) and positive definite (value_checks.hpp).
 inline Error check_spd(const std::string& field, const Eigen::MatrixXd& x, double tolerance) {
-  const double scale = std::max(1.0, x.cwiseAbs().maxCoeff());
-  if ((x - x.transpose()).cwiseAbs().maxCoeff() > tolerance * scale)
-    return Error::value(field + ": not symmetric");
-  Eigen::LLT<Eigen::MatrixXd> llt(0.5 * (x + x.transpose()));
-  if (llt.info() != Eigen::Success) return Error::value(field + ": not positive definite");
-  // Cholesky of a barely definite matrix succeeds; insist on a sane condition number too.
-  const Eigen::VectorXd d = llt.matrixL().toDenseMatrix().diagonal();
-  if (d.minCoeff() <= 0 || (d.maxCoeff() / d.minCoeff()) > 1e8)
-    return Error::value(field + ": not positive definite (condition number above 1e16)");
+  switch (spd_defect(x, tolerance)) {
+    case SpdDefect::None: return Error::none();
+    case SpdDefect::NotSymmetric: return Error::value(field + ": not symmetric");
+    case SpdDefect::NotPositiveDefinite: return Error::value(field + ": not positive definite");
+    case SpdDefect::IllConditioned:
+      return Error::value(field + ": not positive definite (condition number above 1e16)");
+  }
   return Error::none();
 }
 

@@ -7,10 +7,10 @@
 
 namespace lbmpc::detail {
 
-template <int NU>
+template <class S, int NU>
 class SmallCholesky {
  public:
-  using Square = Eigen::Matrix<double, NU, NU>;
+  using Square = Eigen::Matrix<S, NU, NU>;
 
   void resize(int m) { L_.setZero(m, m); }
 
@@ -18,13 +18,13 @@ class SmallCholesky {
   bool factor(const Square& a) {
     const int m = static_cast<int>(a.rows());
     for (int j = 0; j < m; ++j) {
-      double d = a(j, j);
+      S d = a(j, j);
       for (int k = 0; k < j; ++k) d -= L_(j, k) * L_(j, k);
       if (!(d > 0) || !std::isfinite(d)) return false;
-      const double ljj = std::sqrt(d);
+      const S ljj = std::sqrt(d);
       L_(j, j) = ljj;
       for (int i = j + 1; i < m; ++i) {
-        double v = a(i, j);
+        S v = a(i, j);
         for (int k = 0; k < j; ++k) v -= L_(i, k) * L_(j, k);
         L_(i, j) = v / ljj;
       }
@@ -38,12 +38,12 @@ class SmallCholesky {
     const int m = static_cast<int>(L_.rows());
     for (Eigen::Index c = 0; c < x.cols(); ++c) {
       for (int i = 0; i < m; ++i) {
-        double v = x(i, c);
+        S v = x(i, c);
         for (int k = 0; k < i; ++k) v -= L_(i, k) * x(k, c);
         x(i, c) = v / L_(i, i);
       }
       for (int i = m - 1; i >= 0; --i) {
-        double v = x(i, c);
+        S v = x(i, c);
         for (int k = i + 1; k < m; ++k) v -= L_(k, i) * x(k, c);
         x(i, c) = v / L_(i, i);
       }

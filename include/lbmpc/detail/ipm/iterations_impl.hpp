@@ -4,20 +4,21 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
-#include "detail/ipm_engine.hpp"
+#include "lbmpc/detail/ipm/core.hpp"
 
 namespace lbmpc::detail {
 namespace ipm_detail {
 template <class X>
-double inf_norm(const X& x) {
-  return x.size() ? x.cwiseAbs().maxCoeff() : 0.0;
+typename X::Scalar inf_norm(const X& x) {
+  return x.size() ? x.cwiseAbs().maxCoeff() : typename X::Scalar(0);
 }
 }  // namespace ipm_detail
 
 // z from u by forward simulation: the dynamics hold exactly at every iterate.
-template <int NX, int NU>
-void IpmEngine<NX, NU>::simulate_states() {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::simulate_states() {
   for (int k = 0; k < N_; ++k) {
     auto z = z_.col(k + 1);
     const auto zp = z_.col(k);
@@ -28,8 +29,8 @@ void IpmEngine<NX, NU>::simulate_states() {
   }
 }
 
-template <int NX, int NU>
-void IpmEngine<NX, NU>::slacks_from_primal(double floor) {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::slacks_from_primal(S floor) {
   apply_G(u_, z_, theta_, tmp_c_);
   s_ = (h_ - tmp_c_).cwiseMax(floor);
 }
@@ -38,15 +39,15 @@ void IpmEngine<NX, NU>::slacks_from_primal(double floor) {
 // multipliers. Mehrotra: from there with unit slacks, one full affine-scaling Newton step, then
 // slacks and multipliers shifted back into the interior by an amount that balances
 // complementarity; it costs one factorisation and saves iterations on hard problems.
-template <int NX, int NU>
-bool IpmEngine<NX, NU>::initial_point() {
+template <class S, int NX, int NU, class Cap>
+bool IpmCore<S, NX, NU, Cap>::initial_point() {
   u_ = ustar_;
   theta_.setZero();
   simulate_states();
   pi_.setZero();
   lam_.setOnes();
   if (settings.cold_start == ColdStart::Centred) {
-    slacks_from_primal(1.0);
+    slacks_from_primal(S(1));
     return true;
   }
   s_.setOnes();
@@ -61,20 +62,21 @@ bool IpmEngine<NX, NU>::initial_point() {
   pi_ += aff_.dpi;
   s_ += aff_.ds;
   lam_ += aff_.dlam;
-  const double shift_s = std::max(-1.5 * s_.minCoeff(), 0.0);
-  const double shift_l = std::max(-1.5 * lam_.minCoeff(), 0.0);
+  const S shift_s = std::max(S(-1.5) * s_.minCoeff(), S(0));
+  const S shift_l = std::max(S(-1.5) * lam_.minCoeff(), S(0));
   s_.array() += shift_s;
   lam_.array() += shift_l;
-  const double sl = s_.dot(lam_);
-  const double floor = 1e-8 * std::max(1.0, primal_scale_);
-  s_.array() += std::max(0.5 * sl / std::max(lam_.sum(), 1e-300), floor);
-  lam_.array() += std::max(0.5 * sl / std::max(s_.sum(), 1e-300), floor);
+  const S sl = s_.dot(lam_);
+  const S floor = S(1e-8) * std::max(S(1), primal_scale_);
+  const S tiny = std::numeric_limits<S>::min();
+  s_.array() += std::max(S(0.5) * sl / std::max(lam_.sum(), tiny), floor);
+  lam_.array() += std::max(S(0.5) * sl / std::max(s_.sum(), tiny), floor);
   return std::isfinite(s_.sum() + lam_.sum());
 }
 
-template <int NX, int NU>
-void IpmEngine<NX, NU>::warm_point() {
-  const double margin = settings.warm_start_margin;
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::warm_point() {
+  const S margin = static_cast<S>(settings.warm_start_margin);
   u_ = prev_u_;
   pi_ = prev_pi_;
   lam_ = prev_lam_;
@@ -102,8 +104,8 @@ void IpmEngine<NX, NU>::warm_point() {
 }
 
 // Residuals of the unregularised QP at the current iterate, plus the pieces of a Farkas test.
-template <int NX, int NU>
-void IpmEngine<NX, NU>::compute_residuals() {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::compute_residuals() {
   using ipm_detail::inf_norm;
   // dual residual: first G' lambda + E' pi (a certificate candidate), then + H w + g
   for (int k = 0; k < N_; ++k) ru_.col(k).noalias() = -(Bbar_.transpose().lazyProduct(pi_.col(k + 1)));
@@ -121,13 +123,13 @@ void IpmEngine<NX, NU>::compute_residuals() {
   hessian_term_norm_ = 0;
   for (int k = 0; k < N_; ++k) {
     tmp_u_.noalias() = H2R_.lazyProduct(u_.col(k));
-    quad_value_ += 0.5 * u_.col(k).dot(tmp_u_) + gu_.col(k).dot(u_.col(k));
+    quad_value_ += S(0.5) * u_.col(k).dot(tmp_u_) + gu_.col(k).dot(u_.col(k));
     ru_.col(k) += tmp_u_ + gu_.col(k);
     const MatNN& H = (k == N_ - 1) ? H2Qf_ : H2Q_;
     auto hx = xt(tmp_z_);
     hx.noalias() = H.lazyProduct(xt(z_.col(k + 1)));
     hessian_term_norm_ = std::max({hessian_term_norm_, ipm_detail::inf_norm(hx), ipm_detail::inf_norm(tmp_u_)});
-    quad_value_ += xt(z_.col(k + 1)).dot(0.5 * hx + xt(gz_.col(k + 1)));
+    quad_value_ += xt(z_.col(k + 1)).dot(S(0.5) * hx + xt(gz_.col(k + 1)));
     xt(rz_.col(k + 1)) += hx + xt(gz_.col(k + 1));
   }
 
@@ -148,16 +150,16 @@ void IpmEngine<NX, NU>::compute_residuals() {
 // have ||w||_1 >= |h'lambda + b'pi| / ||G'lambda + E'pi||_inf; infeasibility is declared when that
 // bound exceeds 1/eps_infeasible times (1 + the size of the current iterate). At a feasible
 // problem's optimum the bound is at most ||w||_1, so this cannot fire there.
-template <int NX, int NU>
-bool IpmEngine<NX, NU>::certificate_of_infeasibility(double eps) const {
+template <class S, int NX, int NU, class Cap>
+bool IpmCore<S, NX, NU, Cap>::certificate_of_infeasibility(S eps) const {
   if (!(farkas_value_ < 0)) return false;
-  const double w_norm = u_.cwiseAbs().sum() + z_.rightCols(N_).cwiseAbs().sum() + theta_.cwiseAbs().sum();
-  return farkas_dual_norm_ * (1.0 + w_norm) <= eps * (-farkas_value_);
+  const S w_norm = u_.cwiseAbs().sum() + z_.rightCols(N_).cwiseAbs().sum() + theta_.cwiseAbs().sum();
+  return farkas_dual_norm_ * (S(1) + w_norm) <= eps * (-farkas_value_);
 }
 
-template <int NX, int NU>
-double IpmEngine<NX, NU>::max_step(const Direction& dir) const {
-  double alpha = 1.0;
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::max_step(const Direction& dir) const {
+  S alpha = 1;
   for (int i = 0; i < nc_; ++i) {
     if (dir.ds[i] < 0) alpha = std::min(alpha, -s_[i] / dir.ds[i]);
     if (dir.dlam[i] < 0) alpha = std::min(alpha, -lam_[i] / dir.dlam[i]);
@@ -167,39 +169,39 @@ double IpmEngine<NX, NU>::max_step(const Direction& dir) const {
 
 // The cost of lbmpc-qp.md evaluated from its definition (not from the iterate's quadratic form,
 // which cancels the constant terms in floating point).
-template <int NX, int NU>
-double IpmEngine<NX, NU>::objective() {
-  double f = 0;
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::objective() {
+  S f = 0;
   auto dx = xt(tmp_z_);
   auto wdx = xb(tmp_z_);
   for (int k = 0; k < N_; ++k) {
-    rbar_ = solution_.u.col(k) - ustar_.col(k);
+    rbar_ = result_.u.col(k) - ustar_.col(k);
     tmp_u_.noalias() = R_.lazyProduct(rbar_);
     f += rbar_.dot(tmp_u_);
     const MatNN& Q = (k == N_ - 1) ? Qtf_ : Qt_;
-    dx = solution_.xt.col(k) - xstar_.col(k);
+    dx = result_.xt.col(k) - xstar_.col(k);
     wdx.noalias() = Q.lazyProduct(dx);
     f += dx.dot(wdx);
   }
   return f;
 }
 
-template <int NX, int NU>
-void IpmEngine<NX, NU>::fill_solution() {
-  solution_.u = u_;
-  solution_.theta = theta_;
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::fill_solution() {
+  result_.u = u_;
+  result_.theta = theta_;
   for (int k = 0; k < N_; ++k) {
-    solution_.xt.col(k) = xt(z_.col(k + 1));
-    solution_.xb.col(k) = xb(z_.col(k + 1));
-    solution_.c.col(k) = u_.col(k);
-    solution_.c.col(k).noalias() -= K_ * xb(z_.col(k));
+    result_.xt.col(k) = xt(z_.col(k + 1));
+    result_.xb.col(k) = xb(z_.col(k + 1));
+    result_.c.col(k) = u_.col(k);
+    result_.c.col(k).noalias() -= K_ * xb(z_.col(k));
   }
-  solution_.objective = objective();
-  info_.objective = solution_.objective;
+  result_.objective = objective();
+  info_.objective = result_.objective;
 }
 
-template <int NX, int NU>
-void IpmEngine<NX, NU>::remember_if_best(double kkt_error, int iteration) {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::remember_if_best(S kkt_error, int iteration) {
   if (best_iteration_ >= 0 && kkt_error >= best_error_) return;
   best_error_ = kkt_error;
   best_iteration_ = iteration;
@@ -211,8 +213,8 @@ void IpmEngine<NX, NU>::remember_if_best(double kkt_error, int iteration) {
 }
 
 // Back to the remembered iterate, with its residuals in info_.
-template <int NX, int NU>
-void IpmEngine<NX, NU>::restore_best() {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::restore_best() {
   u_ = best_u_;
   pi_ = best_pi_;
   theta_ = best_theta_;
@@ -222,19 +224,24 @@ void IpmEngine<NX, NU>::restore_best() {
   compute_residuals();
   info_.primal_residual = ipm_detail::inf_norm(rin_);
   info_.dual_residual = std::max({ipm_detail::inf_norm(ru_), ipm_detail::inf_norm(rz_), ipm_detail::inf_norm(rtheta_)});
-  info_.complementarity = s_.dot(lam_) / nc_;
+  info_.complementarity = s_.dot(lam_) / S(nc_);
 }
 
-template <int NX, int NU>
-SolveStatus IpmEngine<NX, NU>::solve() noexcept {
+template <class S, int NX, int NU, class Cap>
+SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   using ipm_detail::inf_norm;
   const auto t0 = std::chrono::steady_clock::now();
   info_ = SolveInfo{};
   if (!have_step_) return info_.status;
   SolveStatus status = SolveStatus::MaxIterations;
   int it = 0;
-  double mu_start = 0;
+  S mu_start = 0;
   best_iteration_ = -1;
+  // Tolerances in the core's scalar: the iteration's arithmetic is all in S.
+  const S eps_primal = static_cast<S>(settings.eps_primal);
+  const S eps_dual = static_cast<S>(settings.eps_dual);
+  const S eps_mu = static_cast<S>(settings.eps_mu);
+  const S step_fraction = static_cast<S>(settings.step_fraction);
   const auto past_time_limit = [&] {
     return settings.time_limit_us > 0 &&
            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() >=
@@ -247,38 +254,39 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
   }
   for (; status != SolveStatus::NumericalFailure; ++it) {
     compute_residuals();
-    const double mu = s_.dot(lam_) / nc_;
-    info_.primal_residual = inf_norm(rin_);
-    info_.dual_residual = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+    const S mu = s_.dot(lam_) / S(nc_);
+    const S primal_residual = inf_norm(rin_);
+    const S dual_residual = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+    info_.primal_residual = primal_residual;
+    info_.dual_residual = dual_residual;
     info_.complementarity = mu;
-    if (!std::isfinite(info_.primal_residual + info_.dual_residual + mu)) {
+    if (!std::isfinite(primal_residual + dual_residual + mu)) {
       status = SolveStatus::NumericalFailure;
       break;
     }
     // Dual tolerance relative to the size of the terms that make up the residual, so that
     // multipliers of strongly active rows do not demand accuracy beyond rounding.
-    const double dual_scale = std::max(dual_scale_, 1.0 + std::max(hessian_term_norm_, farkas_dual_norm_));
-    const bool gap_small = mu * nc_ <= settings.eps_mu * (1.0 + std::abs(quad_value_ + objective_constant_));
-    if (info_.primal_residual <= settings.eps_primal * primal_scale_ &&
-        info_.dual_residual <= settings.eps_dual * dual_scale && gap_small) {
+    const S dual_scale = std::max(dual_scale_, S(1) + std::max(hessian_term_norm_, farkas_dual_norm_));
+    const S gap_scale = S(1) + std::abs(quad_value_ + objective_constant_);
+    const bool gap_small = mu * S(nc_) <= eps_mu * gap_scale;
+    if (primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale && gap_small) {
       status = SolveStatus::Solved;
       break;
     }
     if (it == 0) mu_start = mu;
     // Scaled KKT error: each criterion relative to its own tolerance.
-    remember_if_best(std::max({info_.primal_residual / (settings.eps_primal * primal_scale_),
-                               info_.dual_residual / (settings.eps_dual * dual_scale),
-                               mu * nc_ / (settings.eps_mu * (1.0 + std::abs(quad_value_ + objective_constant_)))}),
+    remember_if_best(std::max({primal_residual / (eps_primal * primal_scale_), dual_residual / (eps_dual * dual_scale),
+                               mu * S(nc_) / (eps_mu * gap_scale)}),
                      it);
-    if (it > 0 && certificate_of_infeasibility(settings.eps_infeasible)) {
+    if (it > 0 && certificate_of_infeasibility(static_cast<S>(settings.eps_infeasible))) {
       status = SolveStatus::PrimalInfeasible;
       break;
     }
     // Iterates of a (weakly) infeasible problem can diverge faster than the certificate sharpens;
     // once complementarity has grown by 1e12 the iteration is lost either way: report what the
     // certificate supports at a looser accuracy.
-    if (mu > 1e12 * (1.0 + mu_start)) {
-      status = certificate_of_infeasibility(1e-3) ? SolveStatus::PrimalInfeasible : SolveStatus::NumericalFailure;
+    if (mu > S(1e12) * (S(1) + mu_start)) {
+      status = certificate_of_infeasibility(S(1e-3)) ? SolveStatus::PrimalInfeasible : SolveStatus::NumericalFailure;
       break;
     }
     if (it >= settings.max_iterations) {
@@ -298,9 +306,9 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
     // predictor (affine scaling)
     rc_ = s_.cwiseProduct(lam_);
     solve_newton(rc_, aff_, false);
-    const double alpha_aff = max_step(aff_);
-    const double mu_aff = (s_ + alpha_aff * aff_.ds).dot(lam_ + alpha_aff * aff_.dlam) / nc_;
-    const double sigma = std::clamp(std::pow(mu_aff / mu, 3.0), 0.0, 1.0);
+    const S alpha_aff = max_step(aff_);
+    const S mu_aff = (s_ + alpha_aff * aff_.ds).dot(lam_ + alpha_aff * aff_.dlam) / S(nc_);
+    const S sigma = std::clamp(std::pow(mu_aff / mu, S(3)), S(0), S(1));
     // corrector with centring
     rc_ = s_.cwiseProduct(lam_) + aff_.ds.cwiseProduct(aff_.dlam);
     rc_.array() -= sigma * mu;
@@ -310,11 +318,9 @@ SolveStatus IpmEngine<NX, NU>::solve() noexcept {
     // held back from the boundary they converge to (1-2 fewer iterations on the quadrotor).
     // Pushing complementarity down faster than the residuals, or further than needed, leaves a
     // Newton system too ill-conditioned to finish (seen on tests/data/ref_random_00).
-    const bool nearly_feasible = info_.primal_residual <= settings.eps_primal * primal_scale_ &&
-                                 info_.dual_residual <= settings.eps_dual * dual_scale;
-    const double tau =
-        nearly_feasible && !gap_small ? std::max(settings.step_fraction, 1.0 - mu) : settings.step_fraction;
-    const double alpha = std::min(1.0, tau * max_step(cor_));
+    const bool nearly_feasible = primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale;
+    const S tau = nearly_feasible && !gap_small ? std::max(step_fraction, S(1) - mu) : step_fraction;
+    const S alpha = std::min(S(1), tau * max_step(cor_));
     u_ += alpha * cor_.du;
     // z + alpha dz up to rounding; simulating keeps the dynamics exact, so rounding never
     // accumulates into an equality residual that the Newton system would have to carry.

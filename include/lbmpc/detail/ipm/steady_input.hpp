@@ -2,7 +2,8 @@
 // Least-squares steady inputs of the references for the learned model (lbmpc-qp.md):
 //   ustar_k = pinv(Bt) (xstar_k - At xstar_k - tt).
 // With Bt of full column rank (the usual case) pinv(Bt) = (Bt'Bt)^-1 Bt', which needs no
-// allocation; a rank-deficient Bt takes the (allocating) complete orthogonal decomposition.
+// allocation; a rank-deficient Bt takes the (allocating) complete orthogonal decomposition, the one
+// allocation of an update (the compile-time-sized solver documents it).
 #include <Eigen/Dense>
 
 namespace lbmpc::detail {
@@ -14,7 +15,8 @@ void steady_inputs(const MatAt& At, const MatBt& Bt, const VecTt& tt, const Traj
   BtBt.noalias() = Bt.transpose() * Bt;
   llt.compute(BtBt);
   const auto diag = llt.matrixLLT().diagonal();
-  const bool full_rank = llt.info() == Eigen::Success && diag.minCoeff() > 1e-7 * diag.maxCoeff();
+  using Real = typename MatBt::Scalar;
+  const bool full_rank = llt.info() == Eigen::Success && diag.minCoeff() > Real(1e-7) * diag.maxCoeff();
   for (Eigen::Index k = 0; k < xstar.cols(); ++k) {
     residual = xstar.col(k) - tt;
     residual.noalias() -= At * xstar.col(k);
@@ -22,8 +24,9 @@ void steady_inputs(const MatAt& At, const MatBt& Bt, const VecTt& tt, const Traj
       ustar.col(k).noalias() = Bt.transpose() * residual;
       llt.solveInPlace(ustar.col(k));
     } else {
-      ustar.col(k) = Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd>(Bt).solve(
-          Eigen::VectorXd(residual));
+      using Dense = Eigen::Matrix<typename MatBt::Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+      using DenseVec = Eigen::Matrix<typename MatBt::Scalar, Eigen::Dynamic, 1>;
+      ustar.col(k) = Eigen::CompleteOrthogonalDecomposition<Dense>(Bt).solve(DenseVec(residual));
     }
   }
 }

@@ -2,35 +2,37 @@
 // A block of inequality rows F x <= f acting on one vector (an input u_k or a nominal state xb).
 // Most MPC constraints are boxes: each row has one nonzero. Such blocks are stored as (column,
 // coefficient) pairs so that F x, F' y and F' D F cost O(rows) instead of O(rows * cols).
+// `MaxRows` bounds the rows at compile time (inline storage) or is Eigen::Dynamic (heap, at setup).
 #include <Eigen/Dense>
-#include <vector>
+
+#include "lbmpc/detail/ipm/storage.hpp"
 
 namespace lbmpc::detail {
 
-template <int Cols>
+template <class S, int Cols, int MaxRows = Eigen::Dynamic>
 class RowBlock {
  public:
-  using Rows = Eigen::Matrix<double, Eigen::Dynamic, Cols>;
-  using ColVec = Eigen::Matrix<double, Cols, 1>;
-  using Square = Eigen::Matrix<double, Cols, Cols>;
+  using Rows = Eigen::Matrix<S, Eigen::Dynamic, Cols, Eigen::ColMajor, MaxRows, Cols>;
 
-  void assign(const Eigen::MatrixXd& F) {
-    F_ = F;
+  // Copies F (rows x Cols, any scalar) and finds out whether it is a box.
+  template <class Matrix>
+  void assign(const Matrix& F) {
+    F_ = F.template cast<S>();
     rows_ = static_cast<int>(F.rows());
     column_.assign(rows_, -1);
-    coefficient_.assign(rows_, 0.0);
+    coefficient_.assign(rows_, S(0));
     box_ = true;
     for (int r = 0; r < rows_; ++r) {
       int nonzeros = 0;
-      for (int c = 0; c < F.cols(); ++c)
-        if (F(r, c) != 0.0) {
+      for (int c = 0; c < F_.cols(); ++c)
+        if (F_(r, c) != S(0)) {
           ++nonzeros;
           column_[r] = c;
-          coefficient_[r] = F(r, c);
+          coefficient_[r] = F_(r, c);
         }
       if (nonzeros != 1) box_ = false;
     }
-    scratch_.setZero(rows_, F.cols());
+    scratch_.setZero(rows_, F_.cols());
   }
   [[nodiscard]] int rows() const { return rows_; }
 
@@ -68,8 +70,8 @@ class RowBlock {
   mutable Rows scratch_;
   int rows_ = 0;
   bool box_ = true;
-  std::vector<int> column_;
-  std::vector<double> coefficient_;
+  StageVector<int, MaxRows> column_;
+  StageVector<S, MaxRows> coefficient_;
 };
 
 }  // namespace lbmpc::detail

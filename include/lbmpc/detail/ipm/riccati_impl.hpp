@@ -3,13 +3,14 @@
 // with theta eliminated by a Schur complement at the terminal stage j. Nothing here allocates:
 // every temporary is a member sized at setup.
 #include <algorithm>
+#include <limits>
 
-#include "detail/ipm_engine.hpp"
+#include "lbmpc/detail/ipm/core.hpp"
 
 namespace lbmpc::detail {
 
-template <int NX, int NU>
-void IpmEngine<NX, NU>::apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const {
   for (int k = 0; k < N_; ++k) {
     Fu_[k].multiply(u.col(k), out.segment(off_u_[k], lu_[k]));
     Fx_[k].multiply(xb(z.col(k + 1)), out.segment(off_x_[k], lx_[k]));
@@ -19,8 +20,8 @@ void IpmEngine<NX, NU>::apply_G(const TrajU& u, const TrajZ& z, const VecU& thet
   term.noalias() += F_theta_ * theta;
 }
 
-template <int NX, int NU>
-void IpmEngine<NX, NU>::apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const {
   for (int k = 0; k < N_; ++k) {
     Fu_[k].add_transpose(y.segment(off_u_[k], lu_[k]), out_u.col(k));
     Fx_[k].add_transpose(y.segment(off_x_[k], lx_[k]), xb(out_z.col(k + 1)));
@@ -30,10 +31,17 @@ void IpmEngine<NX, NU>::apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU&
   out_theta.noalias() += F_theta_.transpose() * yt;
 }
 
+// First regularisation tried (relative): the setting, but at least a few units of rounding of the
+// scalar, below which adding it to the diagonal changes nothing.
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::first_regularization() const {
+  return std::max(static_cast<S>(settings.regularization), std::max(S(1e-14), S(16) * std::numeric_limits<S>::epsilon()));
+}
+
 // Backward Riccati recursion with barrier weights d_ = lambda / s. Returns false when a stage
 // input matrix is not positive definite (impossible in exact arithmetic: R is SPD).
-template <int NX, int NU>
-bool IpmEngine<NX, NU>::factor() {
+template <class S, int NX, int NU, class Cap>
+bool IpmCore<S, NX, NU, Cap>::factor() {
   // Stage Hessians of z_k are blkdiag(2Q, Qb_k) with Qb_k = Fx' D Fx (+ the terminal rows at z_j);
   // only the barrier block Qb_k is stored.
   for (int k = 1; k <= N_; ++k) {
@@ -62,11 +70,11 @@ bool IpmEngine<NX, NU>::factor() {
     // Rbar is SPD in exact arithmetic (R is); barrier terms of strongly active rows grow without
     // bound as mu -> 0 and rounding can then break the factorisation: only then is the step
     // regularised (the residuals stay those of the QP).
-    SmallCholesky<NU>& chol = Rbar_chol_[k];
+    SmallCholesky<S, NU>& chol = Rbar_chol_[k];
     if (!chol.factor(Rbar_)) {
-      const double scale = Rbar_.diagonal().cwiseAbs().maxCoeff();
+      const S scale = Rbar_.diagonal().cwiseAbs().maxCoeff();
       bool ok = false;
-      for (double delta = std::max(settings.regularization, 1e-14) * scale; !ok && delta < 1e-2 * scale;
+      for (S delta = first_regularization() * scale; !ok && delta < S(1e-2) * scale;
            delta *= 100) {
         Y_ = Rbar_;
         Y_.diagonal().array() += delta;
@@ -135,13 +143,13 @@ bool IpmEngine<NX, NU>::factor() {
   W_ = Htt_;
   W_.noalias() += Hxt_.transpose() * Ztheta_[j_].template bottomRows<NX>(n_);
   Y_ = W_.transpose();
-  W_ = 0.5 * (W_ + Y_);
+  W_ = S(0.5) * (W_ + Y_);
   // theta has no cost: only barrier terms of the terminal rows give it curvature, which vanishes
   // as those rows become inactive. If W is then numerically singular the step (not the problem)
   // is regularised, by the smallest multiple of its scale that makes it definite.
   if (W_chol_.factor(W_)) return true;
-  const double scale = std::max(1e-300, W_.diagonal().cwiseAbs().maxCoeff());
-  for (double delta = std::max(settings.regularization, 1e-14) * scale; delta < 1e-2 * scale; delta *= 100) {
+  const S scale = std::max(std::numeric_limits<S>::min(), W_.diagonal().cwiseAbs().maxCoeff());
+  for (S delta = first_regularization() * scale; delta < S(1e-2) * scale; delta *= 100) {
     Y_ = W_;
     Y_.diagonal().array() += delta;
     if (W_chol_.factor(Y_)) return true;
@@ -150,8 +158,8 @@ bool IpmEngine<NX, NU>::factor() {
 }
 
 // Solves the Newton system for complementarity right-hand side `rc`.
-template <int NX, int NU>
-void IpmEngine<NX, NU>::solve_newton(const Vec& rc, Direction& dir, bool with_multipliers) {
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::solve_newton(const Vec& rc, Direction& dir, bool with_multipliers) {
   // v = (lambda o r_in - rc) / s; modified gradients r~ = r + G' v
   v_ = (lam_.cwiseProduct(rin_) - rc).cwiseQuotient(s_);
   rut_ = ru_;

@@ -1,0 +1,210 @@
+#pragma once
+// Workspace and algorithm of the sparse interior-point solver (lbmpc::detail: not a public API;
+// installed because the compile-time-sized solver instantiates it for the user's sizes).
+//
+// Formulation (docs/solvers.md): the decision variables are the inputs u_k (u = K xb + c is an
+// invertible change of variables, so optimising over u is the same QP, and Newton's method is
+// invariant under it) and theta; the stacked state z = [xt; xb] (2n) follows
+//   z_{k+1} = Abar z_k + Bbar u_k + bbar,   Abar = blkdiag(At, A),  Bbar = [Bt; B],  bbar = [tt; s].
+// Stage k (k = 0..N-1) owns u_k, z_{k+1} and the inequality rows that touch them:
+//   Fu[k] u_k <= fu[k],  Fx[k] xb_{k+1} <= fx[k],  and at k = j-1 the terminal rows on (xb_j, theta).
+// Each Newton step is an equality-constrained LQ problem solved by a Riccati recursion; theta enters
+// only at z_j and is eliminated by an m x m Schur complement (its Hessian is zero in the QP, only
+// barrier terms give it curvature, so the Schur complement is regularised — the step only).
+//
+// The engine is a template on the state and input sizes so that the quadrotor's 10 x 3 blocks are
+// fixed-size Eigen types; Eigen::Dynamic is the general fallback. State trajectories have N + 1
+// columns, column k holding z_k (column 0 is the fixed z_0 = [x_hat; x_hat]).
+//
+// The core is also a template on the scalar (double or float) and on its storage capacities
+// (storage.hpp): Eigen::Dynamic sizes everything at setup; fixed capacities put every array inside
+// the object, so the compile-time-sized solver (lbmpc/embedded/fixed_ipm_solver.hpp) needs no heap.
+// It reads its data through the views of lbmpc/embedded/views.hpp and never throws, allocates
+// (after setup) or uses RTTI: it builds with -fno-exceptions -fno-rtti.
+#include <Eigen/Dense>
+#include <type_traits>
+
+#include "lbmpc/detail/ipm/row_block.hpp"
+#include "lbmpc/detail/ipm/small_cholesky.hpp"
+#include "lbmpc/detail/ipm/storage.hpp"
+#include "lbmpc/embedded/views.hpp"
+#include "lbmpc/settings.hpp"
+#include "lbmpc/status.hpp"
+
+namespace lbmpc::detail {
+
+template <class S, int NX, int NU, class Cap = DynamicCapacity>
+class IpmCore {
+  static_assert(std::is_floating_point_v<S>, "IpmCore: the scalar is float or double");
+  static_assert(!Cap::fixed || (NX != Eigen::Dynamic && NU != Eigen::Dynamic),
+                "IpmCore: fixed capacities need fixed state and input sizes");
+
+ public:
+  static constexpr int NZ = NX == Eigen::Dynamic ? Eigen::Dynamic : 2 * NX;
+  static constexpr int MaxN = Cap::horizon;
+  static constexpr int MaxN1 = Cap::horizon_plus_one;
+  using Scalar = S;
+  using MatNN = Eigen::Matrix<S, NX, NX>;
+  using MatNU = Eigen::Matrix<S, NX, NU>;
+  using MatUN = Eigen::Matrix<S, NU, NX>;
+  using MatUU = Eigen::Matrix<S, NU, NU>;
+  using MatZZ = Eigen::Matrix<S, NZ, NZ>;
+  using MatZU = Eigen::Matrix<S, NZ, NU>;
+  using MatUZ = Eigen::Matrix<S, NU, NZ>;
+  using VecN = Eigen::Matrix<S, NX, 1>;
+  using VecU = Eigen::Matrix<S, NU, 1>;
+  using VecZ = Eigen::Matrix<S, NZ, 1>;
+  using TrajZ = Eigen::Matrix<S, NZ, Eigen::Dynamic, Eigen::ColMajor, NZ, MaxN1>;
+  using TrajU = Eigen::Matrix<S, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN>;
+  using TrajN = Eigen::Matrix<S, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN>;
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::rows, 1>;
+  using TermX = Eigen::Matrix<S, Eigen::Dynamic, NX, Eigen::ColMajor, Cap::terminal_rows, NX>;
+  using TermU = Eigen::Matrix<S, Eigen::Dynamic, NU, Eigen::ColMajor, Cap::terminal_rows, NU>;
+
+  // The optimiser in the core's scalar: columns are stages (Solution's fields).
+  struct Result {
+    TrajU c, u;
+    VecU theta;
+    TrajN xt, xb;
+    double objective = 0;
+  };
+
+  // One search direction of the Newton system.
+  struct Direction {
+    TrajU du;    // m x N
+    TrajZ dz;    // 2n x (N+1), column 0 stays zero
+    TrajZ dpi;   // 2n x (N+1), column k+1 multiplies the dynamics of stage k
+    VecU dtheta;
+    Vec ds, dlam;
+  };
+
+  // Copies the (validated) problem and sizes all workspace: the only allocation, none at all
+  // with fixed capacities (whose bounds the caller has checked).
+  template <class T>
+  void setup(const embedded::ProblemView<T>& problem, const IpmSettings& settings);
+  // Copies the (validated) step data. Allocates nothing.
+  template <class T>
+  void update(const embedded::StepView<T>& step);
+  SolveStatus solve() noexcept;
+  [[nodiscard]] const Result& result() const { return result_; }
+  [[nodiscard]] const SolveInfo& info() const { return info_; }
+  [[nodiscard]] int horizon() const { return N_; }
+
+  IpmSettings settings;
+  bool have_previous = false;  // a Solved solution is stored for warm starts
+
+ private:
+  // --- setup-time constants ---
+  int n_, m_, N_, n2_, nc_, j_;
+  MatNN A_;
+  MatNU B_;
+  VecN s_nominal_;
+  MatUN K_;
+  MatNN Qt_, Qtf_, H2Q_, H2Qf_;
+  MatUU R_, H2R_;
+  StageVector<RowBlock<S, NU, Cap::input_rows>, MaxN> Fu_;
+  StageVector<RowBlock<S, NX, Cap::state_rows>, MaxN> Fx_;
+  TermX F_xTheta_;
+  TermU F_theta_;
+  StageVector<int, MaxN> lu_, lx_;
+  int lt_;
+  StageVector<int, MaxN> off_u_, off_x_;  // row offsets of the stage blocks in s / lambda
+  int off_t_ = 0;                   // row offset of the terminal rows
+  Vec h_;                           // right-hand sides of all inequality rows
+  S primal_scale_ = 1;
+
+  // --- per-step data ---
+  MatNN At_;
+  MatNU Bt_;
+  MatZU Bbar_;
+  VecZ bbar_;
+  MatUU BtBt_;
+  Eigen::LLT<MatUU> BtBt_llt_;
+  TrajU ustar_, gu_;  // m x N
+  TrajZ gz_;          // 2n x (N+1), gradient of z_k in column k
+  TrajN xstar_;       // n x N
+  S objective_constant_ = 0;
+  S dual_scale_ = 1;
+  bool have_step_ = false;
+
+  // --- iterate and previous solution ---
+  TrajU u_;
+  TrajZ z_, pi_;
+  VecU theta_;
+  Vec s_, lam_;
+  TrajU prev_u_;
+  TrajZ prev_pi_;
+  VecU prev_theta_;
+  Vec prev_lam_;
+  // best iterate of the current solve (smallest scaled KKT error), returned on MaxIterations/TimeLimit
+  TrajU best_u_;
+  TrajZ best_pi_;
+  VecU best_theta_;
+  Vec best_s_, best_lam_;
+  S best_error_ = 0;
+  int best_iteration_ = -1;
+
+  // --- residuals ---
+  TrajU ru_;
+  TrajZ rz_;
+  VecU rtheta_;
+  Vec rin_, rc_, v_, d_;
+  S farkas_dual_norm_ = 0;  // ||G' lambda + E' pi||_inf of the current iterate
+  S farkas_value_ = 0;      // h' lambda + b' pi of the current iterate
+  S quad_value_ = 0;        // 0.5 w'Hw + g'w of the current iterate
+  S hessian_term_norm_ = 0; // ||H w||_inf of the current iterate
+
+  // --- Riccati factorisation (per iteration) ---
+  StageVector<MatZZ, MaxN1> P_;       // value Hessians of z_k (index k = 1..N)
+  StageVector<MatNN, MaxN1> Qb_;       // barrier Hessian blocks of xb_k (index k = 1..N)
+  StageVector<MatUZ, MaxN> Kfb_;       // feedback of stage k
+  StageVector<MatUU, MaxN> Ktheta_;    // feedforward sensitivity to dtheta (stages k < j)
+  StageVector<MatZU, MaxN1> Ztheta_;   // sensitivity of z_k to dtheta (k = 0..j)
+  StageVector<SmallCholesky<S, NU>, MaxN> Rbar_chol_;
+  MatUU Htt_, Rbar_, Y_, W_;
+  MatNU Hxt_;
+  SmallCholesky<S, NU> W_chol_;
+  MatZZ T_;
+  MatZU PB_, Ptheta_, Ptheta_prev_;
+  MatUZ Sbar_;
+  TermU scratch_tu_;
+  TermX scratch_tx_;
+  TrajU Kff_, rut_;
+  TrajZ rzt_;
+  VecU rthetat_, rbar_, tmp_u_;
+  VecZ p_, p_prev_, tmp_z_;
+  Vec tmp_c_;
+  Direction aff_, cor_;
+  Result result_;
+  SolveInfo info_;
+
+  void resize_direction(Direction& dir) const;
+  void simulate_states();
+  void slacks_from_primal(S floor);
+  bool initial_point();
+  void warm_point();
+  void compute_residuals();
+  void apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const;
+  void apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const;
+  bool factor();
+  S first_regularization() const;
+  void solve_newton(const Vec& rc, Direction& dir, bool with_multipliers);
+  S max_step(const Direction& dir) const;
+  bool certificate_of_infeasibility(S eps) const;
+  void fill_solution();
+  void remember_if_best(S kkt_error, int iteration);
+  void restore_best();
+  S objective();
+
+  // the learned (xt) and nominal (xb) halves of a stacked state
+  template <class V>
+  auto xt(V&& v) const {
+    return v.template segment<NX>(0, n_);
+  }
+  template <class V>
+  auto xb(V&& v) const {
+    return v.template segment<NX>(n_, n_);
+  }
+};
+
+}  // namespace lbmpc::detail

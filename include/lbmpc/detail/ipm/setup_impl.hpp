@@ -1,0 +1,199 @@
+#pragma once
+// Setup (all allocation happens here) and per-step update of the interior-point engine.
+#include <algorithm>
+
+#include "lbmpc/detail/ipm/core.hpp"
+#include "lbmpc/detail/ipm/steady_input.hpp"
+
+namespace lbmpc::detail {
+
+namespace ipm_detail {
+// A column-major array of the caller as an Eigen matrix (no copy).
+template <class T>
+auto view(const T* data, int rows, int cols) {
+  return Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>(data, rows, cols);
+}
+}  // namespace ipm_detail
+
+template <class S, int NX, int NU, class Cap>
+template <class T>
+void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const IpmSettings& new_settings) {
+  using ipm_detail::view;
+  settings = new_settings;
+  have_previous = false;
+  have_step_ = false;
+  n_ = p.n;
+  m_ = p.m;
+  N_ = p.N;
+  n2_ = 2 * n_;
+  j_ = p.j;
+  lt_ = p.lt;
+  A_ = view(p.A, n_, n_).template cast<S>();
+  B_ = view(p.B, n_, m_).template cast<S>();
+  s_nominal_ = view(p.s, n_, 1).template cast<S>();
+  K_ = view(p.K, m_, n_).template cast<S>();
+  Qt_ = view(p.Qt, n_, n_).template cast<S>();
+  Qtf_ = view(p.Qtf, n_, n_).template cast<S>();
+  R_ = view(p.R, m_, m_).template cast<S>();
+  H2Q_ = S(2) * Qt_;
+  H2Qf_ = S(2) * Qtf_;
+  H2R_ = S(2) * R_;
+  lu_.resize(N_);
+  lx_.resize(N_);
+  nc_ = lt_;
+  for (int k = 0; k < N_; ++k) {
+    lu_[k] = p.stages[k].lu;
+    lx_[k] = p.stages[k].lx;
+    nc_ += lu_[k] + lx_[k];
+  }
+  Fu_.resize(N_);
+  Fx_.resize(N_);
+  off_u_.resize(N_);
+  off_x_.resize(N_);
+  h_.resize(nc_);
+  int off = 0;
+  for (int k = 0; k < N_; ++k) {
+    const embedded::StageView<T>& st = p.stages[k];
+    Fu_[k].assign(view(st.Fu, lu_[k], m_));
+    Fx_[k].assign(view(st.Fx, lx_[k], n_));
+    off_u_[k] = off;
+    h_.segment(off, lu_[k]) = view(st.fu, lu_[k], 1).template cast<S>();
+    off += lu_[k];
+    off_x_[k] = off;
+    h_.segment(off, lx_[k]) = view(st.fx, lx_[k], 1).template cast<S>();
+    off += lx_[k];
+  }
+  off_t_ = off;
+  F_xTheta_ = view(p.F_xTheta, lt_, n_).template cast<S>();
+  F_theta_ = view(p.F_theta, lt_, m_).template cast<S>();
+  h_.segment(off_t_, lt_) = view(p.f_xTheta, lt_, 1).template cast<S>();
+
+  At_.setZero(n_, n_);
+  Bt_.setZero(n_, m_);
+  Bbar_.setZero(n2_, m_);
+  bbar_.setZero(n2_);
+  BtBt_.setZero(m_, m_);
+  BtBt_llt_.compute(MatUU::Identity(m_, m_));  // sizes its storage (and sets its status)
+  ustar_.setZero(m_, N_);
+  gu_.setZero(m_, N_);
+  gz_.setZero(n2_, N_ + 1);
+  xstar_.setZero(n_, N_);
+
+  u_.setZero(m_, N_);
+  z_.setZero(n2_, N_ + 1);
+  pi_.setZero(n2_, N_ + 1);
+  theta_.setZero(m_);
+  s_.setZero(nc_);
+  lam_.setZero(nc_);
+  prev_u_.setZero(m_, N_);
+  prev_pi_.setZero(n2_, N_ + 1);
+  prev_theta_.setZero(m_);
+  prev_lam_.setZero(nc_);
+  best_u_.setZero(m_, N_);
+  best_pi_.setZero(n2_, N_ + 1);
+  best_theta_.setZero(m_);
+  best_s_.setZero(nc_);
+  best_lam_.setZero(nc_);
+
+  ru_.setZero(m_, N_);
+  rz_.setZero(n2_, N_ + 1);
+  rtheta_.setZero(m_);
+  rin_.setZero(nc_);
+  rc_.setZero(nc_);
+  v_.setZero(nc_);
+  d_.setZero(nc_);
+
+  // (resize + setZero rather than assign(count, Zero(..)): the latter builds a temporary of the
+  // element type on the stack, too large at fixed sizes for small stacks.)
+  P_.resize(N_ + 1);
+  for (auto& x : P_) x.setZero(n2_, n2_);
+  Qb_.resize(N_ + 1);
+  for (auto& x : Qb_) x.setZero(n_, n_);
+  Kfb_.resize(N_);
+  for (auto& x : Kfb_) x.setZero(m_, n2_);
+  Ktheta_.resize(N_);
+  for (auto& x : Ktheta_) x.setZero(m_, m_);
+  Ztheta_.resize(N_ + 1);
+  for (auto& x : Ztheta_) x.setZero(n2_, m_);
+  Rbar_chol_.resize(N_);
+  for (auto& c : Rbar_chol_) c.resize(m_);
+  Htt_.setZero(m_, m_);
+  Rbar_.setZero(m_, m_);
+  Y_.setZero(m_, m_);
+  W_.setZero(m_, m_);
+  Hxt_.setZero(n_, m_);
+  W_chol_.resize(m_);
+  T_.setZero(n2_, n2_);
+  PB_.setZero(n2_, m_);
+  Ptheta_.setZero(n2_, m_);
+  Ptheta_prev_.setZero(n2_, m_);
+  Sbar_.setZero(m_, n2_);
+  scratch_tu_.setZero(lt_, m_);
+  scratch_tx_.setZero(lt_, n_);
+  Kff_.setZero(m_, N_);
+  rut_.setZero(m_, N_);
+  rzt_.setZero(n2_, N_ + 1);
+  rthetat_.setZero(m_);
+  rbar_.setZero(m_);
+  tmp_u_.setZero(m_);
+  p_.setZero(n2_);
+  p_prev_.setZero(n2_);
+  tmp_z_.setZero(n2_);
+  tmp_c_.setZero(nc_);
+  resize_direction(aff_);
+  resize_direction(cor_);
+
+  result_.c.setZero(m_, N_);
+  result_.u.setZero(m_, N_);
+  result_.theta.setZero(m_);
+  result_.xt.setZero(n_, N_);
+  result_.xb.setZero(n_, N_);
+  result_.objective = 0;
+  info_ = SolveInfo{};
+}
+
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::resize_direction(Direction& dir) const {
+  dir.du.setZero(m_, N_);
+  dir.dz.setZero(n2_, N_ + 1);
+  dir.dpi.setZero(n2_, N_ + 1);
+  dir.dtheta.setZero(m_);
+  dir.ds.setZero(nc_);
+  dir.dlam.setZero(nc_);
+}
+
+template <class S, int NX, int NU, class Cap>
+template <class T>
+void IpmCore<S, NX, NU, Cap>::update(const embedded::StepView<T>& step) {
+  using ipm_detail::view;
+  At_ = A_ + view(step.L, n_, n_).template cast<S>();
+  Bt_ = B_ + view(step.M, n_, m_).template cast<S>();
+  Bbar_.template topRows<NX>(n_) = Bt_;
+  Bbar_.template bottomRows<NX>(n_) = B_;
+  xt(bbar_) = s_nominal_ + view(step.t, n_, 1).template cast<S>();
+  xb(bbar_) = s_nominal_;
+  xt(z_.col(0)) = view(step.x_hat, n_, 1).template cast<S>();
+  xb(z_.col(0)) = view(step.x_hat, n_, 1).template cast<S>();
+  xstar_ = view(step.xstar, n_, N_).template cast<S>();
+  if (step.ustar != nullptr) {
+    ustar_ = view(step.ustar, m_, N_).template cast<S>();
+  } else {
+    steady_inputs(At_, Bt_, xt(bbar_), xstar_, BtBt_, BtBt_llt_, xt(tmp_z_), ustar_);
+  }
+  // Cost sum (u - u*)' R (u - u*) + (xt - x*)' Q (xt - x*): Hessians 2R, 2Q, gradients below.
+  gu_.noalias() = -H2R_ * ustar_;
+  objective_constant_ = 0;
+  for (int k = 0; k < N_; ++k) {
+    const MatNN& H = (k == N_ - 1) ? H2Qf_ : H2Q_;
+    xt(gz_.col(k + 1)).noalias() = -H * xstar_.col(k);
+    objective_constant_ -= S(0.5) * gu_.col(k).dot(ustar_.col(k));
+    objective_constant_ -= S(0.5) * xt(gz_.col(k + 1)).dot(xstar_.col(k));
+  }
+  primal_scale_ = S(1) + std::max({h_.size() ? h_.cwiseAbs().maxCoeff() : S(0), bbar_.cwiseAbs().maxCoeff(),
+                                   z_.col(0).cwiseAbs().maxCoeff()});
+  dual_scale_ = S(1) + std::max(gu_.cwiseAbs().maxCoeff(), gz_.cwiseAbs().maxCoeff());
+  have_step_ = true;
+  info_ = SolveInfo{};
+}
+
+}  // namespace lbmpc::detail

@@ -1,0 +1,68 @@
+#pragma once
+// Storage of the interior-point core: sized at setup (Eigen::Dynamic capacities, heap) or bounded
+// at compile time (fixed capacities, everything inline in the object, no heap at all).
+//
+// A fixed capacity bounds the horizon and the constraint rows per stage; the problem's own sizes
+// may be smaller. Eigen's MaxRows/MaxCols template arguments give matrices whose size is chosen at
+// run time but whose storage is inline, so the same algorithm code serves both cases.
+#include <Eigen/Core>
+#include <array>
+#include <cstddef>
+#include <type_traits>
+#include <vector>
+
+namespace lbmpc::detail {
+
+// Compile-time capacities: horizon, rows of Fx and Fu per stage, terminal rows. All four are
+// Eigen::Dynamic (storage sized at setup) or all four are fixed.
+template <int MaxHorizon = Eigen::Dynamic, int MaxStateRows = Eigen::Dynamic, int MaxInputRows = Eigen::Dynamic,
+          int MaxTerminalRows = Eigen::Dynamic>
+struct Capacity {
+  static constexpr bool fixed = MaxHorizon != Eigen::Dynamic;
+  static_assert(fixed == (MaxStateRows != Eigen::Dynamic) && fixed == (MaxInputRows != Eigen::Dynamic) &&
+                    fixed == (MaxTerminalRows != Eigen::Dynamic),
+                "Capacity: either all four bounds are fixed or none is");
+  static_assert(!fixed || (MaxHorizon >= 1 && MaxStateRows >= 0 && MaxInputRows >= 0 && MaxTerminalRows >= 0),
+                "Capacity: horizon >= 1, row counts >= 0");
+  static constexpr int horizon = MaxHorizon;
+  static constexpr int state_rows = MaxStateRows;
+  static constexpr int input_rows = MaxInputRows;
+  static constexpr int terminal_rows = MaxTerminalRows;
+  // N + 1 (state trajectories) and the total number of inequality rows.
+  static constexpr int horizon_plus_one = fixed ? MaxHorizon + 1 : Eigen::Dynamic;
+  static constexpr int rows = fixed ? MaxHorizon * (MaxStateRows + MaxInputRows) + MaxTerminalRows : Eigen::Dynamic;
+};
+
+using DynamicCapacity = Capacity<>;
+
+// A vector of at most `Cap` elements stored inline: the std::vector operations the core uses.
+template <class T, int Cap>
+class BoundedVector {
+ public:
+  void resize(int size) { size_ = size; }
+  void assign(int size, const T& value) {
+    size_ = size;
+    for (int i = 0; i < size; ++i) items_[i] = value;
+  }
+  template <class Range>
+  void assign_from(const Range& range) {
+    size_ = static_cast<int>(range.size());
+    for (int i = 0; i < size_; ++i) items_[i] = range[i];
+  }
+  [[nodiscard]] int size() const { return size_; }
+  T& operator[](int i) { return items_[i]; }
+  const T& operator[](int i) const { return items_[i]; }
+  T* begin() { return items_.data(); }
+  T* end() { return items_.data() + size_; }
+  const T* begin() const { return items_.data(); }
+  const T* end() const { return items_.data() + size_; }
+
+ private:
+  std::array<T, Cap> items_{};
+  int size_ = 0;
+};
+
+template <class T, int Cap>
+using StageVector = std::conditional_t<Cap == Eigen::Dynamic, std::vector<T>, BoundedVector<T, Cap>>;
+
+}  // namespace lbmpc::detail
