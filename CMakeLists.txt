@@ -13,8 +13,45 @@ option(LBMPC_BUILD_CLI "Build the lbmpc command-line tool" ON)
 option(LBMPC_BUILD_BENCHMARKS "Build the Google Benchmark micro-benchmarks" OFF)
 option(LBMPC_BUILD_PYTHON "Build the Python module (needs pybind11-dev and python3-dev)" ON)
 option(LBMPC_NATIVE "Compile with -march=native (faster, not portable)" OFF)
+option(LBMPC_CORE_ONLY "Build only the embeddable solver core and its tests (needs only Eigen; cross builds)" OFF)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# ---- the embeddable core (docs/embedded.md): the sparse interior-point solver with its problem,
+# step and settings types, built with -fno-exceptions -fno-rtti and without iostreams. The full
+# library below compiles the same sources again with exceptions (its readers and CLI need them).
+set(LBMPC_CORE_SOURCES
+  src/problem.cpp
+  src/step_data.cpp
+  src/settings.cpp
+  src/status.cpp
+  src/sparse_ipm.cpp
+  src/ipm/engine_dynamic_double.cpp
+  src/ipm/engine_dynamic_float.cpp
+  src/ipm/engine_10x3_double.cpp
+  src/ipm/engine_10x3_float.cpp)
+set(LBMPC_EMBEDDED_FLAGS -fno-exceptions -fno-rtti)
+add_library(lbmpc_core STATIC ${LBMPC_CORE_SOURCES})
+add_library(lbmpc::core ALIAS lbmpc_core)
+target_include_directories(lbmpc_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(lbmpc_core PUBLIC Eigen3::Eigen)
+target_compile_options(lbmpc_core PRIVATE ${LBMPC_EMBEDDED_FLAGS} -Wall -Wextra -Wpedantic $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+# Small products coefficient-wise (see the same definition on lbmpc below).
+target_compile_definitions(lbmpc_core PRIVATE EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
+if(LBMPC_NATIVE)
+  target_compile_options(lbmpc_core PUBLIC -march=native)
+endif()
+if(LBMPC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/embedded)
+endif()
+if(LBMPC_CORE_ONLY)
+  return()
+endif()
+
 find_package(nlohmann_json 3.10 REQUIRED)
 # GLPK (Debian's libglpk-dev) solves the LPs of the design tools; it ships no CMake config.
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
@@ -33,21 +70,15 @@ embed_bin(${CMAKE_CURRENT_SOURCE_DIR}/data/quad_N5.bin ${CMAKE_CURRENT_BINARY_DI
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/data/quad_N5.bin)
 
 add_library(lbmpc
+  ${LBMPC_CORE_SOURCES}
   ${CMAKE_CURRENT_BINARY_DIR}/generated/quad_n5_bin.cpp
   src/error.cpp
-  src/problem.cpp
-  src/step_data.cpp
-  src/settings.cpp
-  src/status.cpp
-  src/sparse_ipm.cpp
   src/solver.cpp
   src/safe_controller.cpp
   src/build_info.cpp
   src/dense/condensed_qp.cpp
   src/dense/goldfarb_idnani.cpp
   src/dense/dense_active_set.cpp
-  src/ipm/engine_dynamic.cpp
-  src/ipm/engine_10x3.cpp
   src/quadrotor.cpp
   src/io/json_io.cpp
   src/io/bin_io.cpp
@@ -133,7 +164,7 @@ endif()
 # ---- install / export: find_package(lbmpc) gives lbmpc::lbmpc ----
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS lbmpc EXPORT lbmpcTargets
+install(TARGETS lbmpc lbmpc_core EXPORT lbmpcTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 if(LBMPC_BUILD_CLI)

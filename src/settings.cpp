@@ -32,7 +32,7 @@ IpmSettings IpmSettings::single_precision() {
   IpmSettings s;
   s.eps_dual = 1e-5;
   s.eps_primal = 1e-5;
-  s.eps_mu = 1e-6;
+  s.eps_mu = 1e-7;
   s.regularization = 1e-7;
   s.eps_infeasible = 1e-4;
   return s;

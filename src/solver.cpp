@@ -24,7 +24,7 @@ Error make_solver(const Problem& problem, const SolverOptions& options, std::uni
   switch (options.kind) {
     case SolverKind::SparseIpm: {
       auto s = std::make_unique<SparseIpmSolver>();
-      if (Error e = s->setup(problem, options.ipm); !e.ok()) return e;
+      if (Error e = s->setup(problem, options.ipm, options.ipm_precision); !e.ok()) return e;
       solver = std::move(s);
       return Error::none();
     }

@@ -65,7 +65,7 @@ struct IpmSettings {
   /// first field out of range, or nullptr when all are valid.
   [[nodiscard]] const char* first_invalid() const noexcept;
   /// Defaults for single-precision arithmetic (float has 7 significant digits): eps_dual and
-  /// eps_primal 1e-5, eps_mu 1e-6, regularization 1e-7, eps_infeasible 1e-4; the rest as above.
+  /// eps_primal 1e-5, eps_mu 1e-7, regularization 1e-7, eps_infeasible 1e-4; the rest as above.
   /// They solve the quadrotor in float at every horizon of the paper (docs/embedded.md).
   [[nodiscard]] static IpmSettings single_precision();
 };

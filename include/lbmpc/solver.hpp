@@ -50,6 +50,8 @@ class QpSolver {
 struct SolverOptions {
   SolverKind kind = SolverKind::SparseIpm;  ///< which solver
   IpmSettings ipm;                          ///< used by SparseIpm
+  /// Arithmetic of SparseIpm (Single: pair it with IpmSettings::single_precision()). Default Double.
+  Precision ipm_precision = Precision::Double;
   ActiveSetSettings active_set;             ///< used by DenseActiveSet
 };
 

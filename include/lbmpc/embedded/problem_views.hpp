@@ -42,4 +42,38 @@ inline StepView<double> step_view(const StepData& step) noexcept {
           step.has_ustar ? step.ustar.data() : nullptr};
 }
 
+/// The problem a view describes, as an `lbmpc::Problem` (allocates; for host code and tests).
+template <class T>
+Problem to_problem(const ProblemView<T>& v) {
+  using Map = Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, Eigen::Dynamic>>;
+  const auto dense = [](const T* data, int rows, int cols) -> Eigen::MatrixXd {
+    if (rows == 0 || cols == 0) return Eigen::MatrixXd::Zero(rows, cols);
+    return Map(data, rows, cols).template cast<double>();
+  };
+  Dimensions d;
+  d.n = v.n;
+  d.m = v.m;
+  d.N = v.N;
+  d.j = v.j;
+  d.lt = v.lt;
+  for (int k = 0; k < v.N; ++k) {
+    d.lx.push_back(v.stages[k].lx);
+    d.lu.push_back(v.stages[k].lu);
+  }
+  Problem p = Problem::zeros(d);
+  p.A = dense(v.A, v.n, v.n);
+  p.B = dense(v.B, v.n, v.m);
+  p.s = dense(v.s, v.n, 1);
+  p.K = dense(v.K, v.m, v.n);
+  p.Qt = dense(v.Qt, v.n, v.n);
+  p.Qtf = dense(v.Qtf, v.n, v.n);
+  p.R = dense(v.R, v.m, v.m);
+  for (int k = 0; k < v.N; ++k) {
+    const StageView<T>& st = v.stages[k];
+    p.stages[k] = {dense(st.Fx, st.lx, v.n), dense(st.fx, st.lx, 1), dense(st.Fu, st.lu, v.m), dense(st.fu, st.lu, 1)};
+  }
+  p.terminal = {dense(v.F_xTheta, v.lt, v.n), dense(v.F_theta, v.lt, v.m), dense(v.f_xTheta, v.lt, 1)};
+  return p;
+}
+
 }  // namespace lbmpc::embedded

@@ -1,0 +1,188 @@
+#pragma once
+/// \file fixed_ipm_solver.hpp
+/// The sparse interior-point solver with every size bounded at compile time: the object holds all
+/// its memory, so it can live in static memory on a board without a heap. It allocates nothing
+/// from construction to destruction (setup included), throws nothing and needs no RTTI; its
+/// answers are those of `SparseIpmSolver` (same algorithm, same code: docs/embedded.md).
+///
+///     // n = 10, m = 3, horizon up to 30, up to 20 + 6 rows per stage, 36 terminal rows, float
+///     static lbmpc::embedded::FixedIpmSolver<float, 10, 3, 30, 20, 6, 36> solver;
+///     if (!solver.setup(problem_view, lbmpc::IpmSettings::single_precision()).ok()) ...
+///     solver.update(step_view);   // every control period
+///     solver.solve();             // then solver.solution().u.col(0)
+///
+/// The object is large (about 12 KB per stage in double at the quadrotor's sizes): make it
+/// static or global, not a local variable on a small stack.
+#include <cmath>
+
+#include "lbmpc/detail/ipm/core.hpp"
+#include "lbmpc/detail/ipm/iterations_impl.hpp"
+#include "lbmpc/detail/ipm/riccati_impl.hpp"
+#include "lbmpc/detail/ipm/setup_impl.hpp"
+#include "lbmpc/detail/value_checks.hpp"
+#include "lbmpc/embedded/problem_views.hpp"
+#include "lbmpc/error.hpp"
+#include "lbmpc/settings.hpp"
+#include "lbmpc/status.hpp"
+
+namespace lbmpc::embedded {
+
+/// Outcome of setup/update: what is wrong, as static strings (nothing is allocated).
+struct Check {
+  ErrorCode code = ErrorCode::Ok;  ///< kind of error; Ok when none
+  const char* field = "";          ///< the offending field, e.g. "stages[k].Fx" or "Qt"
+  const char* reason = "";         ///< what is wrong with it, e.g. "not positive definite"
+  int stage = -1;                  ///< k of a per-stage field, else -1
+  [[nodiscard]] bool ok() const noexcept { return code == ErrorCode::Ok; }
+};
+
+/// `Scalar` float or double; NX, NU the state and input sizes (exact); MaxN the largest horizon;
+/// MaxLX, MaxLU the largest Fx, Fu row counts of a stage; MaxLT the largest terminal row count.
+template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT>
+class FixedIpmSolver {
+ public:
+  using Core = detail::IpmCore<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT>>;
+  /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
+  using Result = typename Core::Result;
+
+  /// Validates the problem against the capacities (sizes, finiteness, SPD weights, rank of
+  /// F_theta) and the settings, then copies the problem in. Discards any warm start.
+  template <class T>
+  Check setup(const ProblemView<T>& problem, const IpmSettings& settings = IpmSettings{}) noexcept {
+    ready_ = false;
+    if (const char* invalid = settings.first_invalid())
+      return {ErrorCode::InvalidSettings, "settings", invalid};
+    if (Check c = validate(problem); !c.ok()) return c;
+    core_.setup(problem, settings);
+    n_ = problem.n;
+    N_ = problem.N;
+    ready_ = true;
+    return {};
+  }
+  /// The same from an `lbmpc::Problem` (host code and tests).
+  Check setup(const Problem& problem, const IpmSettings& settings = IpmSettings{}) noexcept {
+    if (problem.dims.N < 1 || problem.dims.N > MaxN || static_cast<int>(problem.stages.size()) != problem.dims.N)
+      return {ErrorCode::InvalidDimensions, "N", "must be in 1..MaxN with one stages entry per stage"};
+    StageView<double> stages[MaxN];
+    return setup(problem_view(problem, stages), settings);
+  }
+
+  /// Checks the step for finite numbers and copies it in. Call after a successful setup.
+  template <class T>
+  Check update(const StepView<T>& step) noexcept {
+    if (!ready_) return {ErrorCode::NotSetUp, "solver", "update() before a successful setup()"};
+    if (!step.x_hat || !step.L || !step.M || !step.t || !step.xstar)
+      return {ErrorCode::InvalidDimensions, "step", "x_hat, L, M, t and xstar must be given"};
+    const char* bad = !finite(step.x_hat, n_) ? "step.x_hat"
+                      : !finite(step.L, n_ * n_) ? "step.L"
+                      : !finite(step.M, n_ * NU) ? "step.M"
+                      : !finite(step.t, n_)      ? "step.t"
+                      : !finite(step.xstar, n_ * N_) ? "step.xstar"
+                      : (step.ustar && !finite(step.ustar, NU * N_)) ? "step.ustar"
+                                                                      : nullptr;
+    if (bad) return {ErrorCode::InvalidValue, bad, "not a finite number"};
+    core_.update(step);
+    return {};
+  }
+  /// The same from an `lbmpc::StepData` of the problem's sizes (its shapes are checked).
+  Check update(const StepData& step) noexcept {
+    if (step.x_hat.size() != n_ || step.L.rows() != n_ || step.L.cols() != n_ || step.M.rows() != n_ ||
+        step.M.cols() != NU || step.t.size() != n_ || step.xstar.rows() != n_ || step.xstar.cols() != N_ ||
+        (step.has_ustar && (step.ustar.rows() != NU || step.ustar.cols() != N_)))
+      return {ErrorCode::InvalidDimensions, "step", "shapes do not match the problem"};
+    return update(step_view(step));
+  }
+  /// Solves the QP of the last update (NotRun before one). Never allocates.
+  SolveStatus solve() noexcept { return ready_ ? core_.solve() : SolveStatus::NotRun; }
+
+  /// Solution of the last solve (the best iterate unless the status is Solved).
+  [[nodiscard]] const Result& solution() const noexcept { return core_.result(); }
+  /// Status, iterations, residuals, objective and time of the last solve.
+  [[nodiscard]] const SolveInfo& info() const noexcept { return core_.info(); }
+  /// Settings in force.
+  [[nodiscard]] const IpmSettings& settings() const noexcept { return core_.settings; }
+  /// Replaces the settings (take effect at the next solve).
+  Check update_settings(const IpmSettings& settings) noexcept {
+    if (const char* invalid = settings.first_invalid()) return {ErrorCode::InvalidSettings, "settings", invalid};
+    core_.settings = settings;
+    return {};
+  }
+  /// The next solve starts cold even with a warm start set.
+  void reset_warm_start() noexcept { core_.have_previous = false; }
+
+ private:
+  Core core_;
+  bool ready_ = false;
+  int n_ = NX, N_ = 0;
+
+  template <class T>
+  static bool finite(const T* x, int count) {
+    for (int i = 0; i < count; ++i)
+      if (!std::isfinite(x[i])) return false;
+    return true;
+  }
+
+  // The checks of Problem::validate, on fixed-size copies (no heap), with static messages.
+  template <class T>
+  static Check validate(const ProblemView<T>& p) {
+    using Dim = ErrorCode;
+    if (p.n != NX) return {Dim::InvalidDimensions, "n", "differs from the solver's NX"};
+    if (p.m != NU) return {Dim::InvalidDimensions, "m", "differs from the solver's NU"};
+    if (p.N < 1 || p.N > MaxN) return {Dim::InvalidDimensions, "N", "must be in 1..MaxN"};
+    if (p.j < 1 || p.j > p.N) return {Dim::InvalidDimensions, "j", "must be in 1..N"};
+    if (p.lt < NU || p.lt > MaxLT) return {Dim::InvalidDimensions, "lt", "must be in m..MaxLT"};
+    if (!p.A || !p.B || !p.s || !p.K || !p.Qt || !p.Qtf || !p.R || !p.stages || !p.F_xTheta || !p.F_theta ||
+        !p.f_xTheta)
+      return {Dim::InvalidDimensions, "problem", "a data pointer is null"};
+    struct Field {
+      const char* name;
+      const T* data;
+      int count;
+    };
+    const Field fields[] = {{"A", p.A, NX * NX},   {"B", p.B, NX * NU},       {"s", p.s, NX},
+                            {"K", p.K, NU * NX},   {"Qt", p.Qt, NX * NX},     {"Qtf", p.Qtf, NX * NX},
+                            {"R", p.R, NU * NU},   {"terminal.F_xTheta", p.F_xTheta, p.lt * NX},
+                            {"terminal.F_theta", p.F_theta, p.lt * NU}, {"terminal.f_xTheta", p.f_xTheta, p.lt}};
+    for (const Field& f : fields)
+      if (!finite(f.data, f.count)) return {Dim::InvalidValue, f.name, "not a finite number"};
+    for (int k = 0; k < p.N; ++k) {
+      const StageView<T>& st = p.stages[k];
+      if (st.lx < 0 || st.lx > MaxLX) return {Dim::InvalidDimensions, "stages[k].lx", "must be in 0..MaxLX", k};
+      if (st.lu < 0 || st.lu > MaxLU) return {Dim::InvalidDimensions, "stages[k].lu", "must be in 0..MaxLU", k};
+      if ((st.lx > 0 && (!st.Fx || !st.fx)) || (st.lu > 0 && (!st.Fu || !st.fu)))
+        return {Dim::InvalidDimensions, "stages[k]", "a data pointer is null", k};
+      if (st.lx > 0 && !finite(st.Fx, st.lx * NX)) return {Dim::InvalidValue, "stages[k].Fx", "not a finite number", k};
+      if (st.lx > 0 && !finite(st.fx, st.lx)) return {Dim::InvalidValue, "stages[k].fx", "not a finite number", k};
+      if (st.lu > 0 && !finite(st.Fu, st.lu * NU)) return {Dim::InvalidValue, "stages[k].Fu", "not a finite number", k};
+      if (st.lu > 0 && !finite(st.fu, st.lu)) return {Dim::InvalidValue, "stages[k].fu", "not a finite number", k};
+    }
+    using MatNN = Eigen::Matrix<double, NX, NX>;
+    using MatUU = Eigen::Matrix<double, NU, NU>;
+    const MatNN Qt = Eigen::Map<const Eigen::Matrix<T, NX, NX>>(p.Qt).template cast<double>();
+    const MatNN Qtf = Eigen::Map<const Eigen::Matrix<T, NX, NX>>(p.Qtf).template cast<double>();
+    const MatUU R = Eigen::Map<const Eigen::Matrix<T, NU, NU>>(p.R).template cast<double>();
+    if (Check c = spd("Qt", Qt); !c.ok()) return c;
+    if (Check c = spd("Qtf", Qtf); !c.ok()) return c;
+    if (Check c = spd("R", R); !c.ok()) return c;
+    using TermU = Eigen::Matrix<double, Eigen::Dynamic, NU, Eigen::ColMajor, MaxLT, NU>;
+    const TermU F_theta =
+        Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, NU>>(p.F_theta, p.lt, NU).template cast<double>();
+    if (detail::column_rank(F_theta) < NU)
+      return {Dim::InvalidValue, "terminal.F_theta", "must have full column rank m"};
+    return {};
+  }
+
+  template <class Square>
+  static Check spd(const char* field, const Square& x) {
+    switch (detail::spd_defect(x, 1e-9)) {
+      case detail::SpdDefect::None: return {};
+      case detail::SpdDefect::NotSymmetric: return {ErrorCode::InvalidValue, field, "not symmetric"};
+      case detail::SpdDefect::NotPositiveDefinite: return {ErrorCode::InvalidValue, field, "not positive definite"};
+      case detail::SpdDefect::IllConditioned:
+        return {ErrorCode::InvalidValue, field, "not positive definite (condition number above 1e16)"};
+    }
+    return {};
+  }
+};
+
+}  // namespace lbmpc::embedded

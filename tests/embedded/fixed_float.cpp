@@ -1,0 +1,4 @@
+// The float core of the compile-time-sized test solver (fixed_solvers.hpp).
+#include "fixed_solvers.hpp"
+
+template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::test::Capacity>;

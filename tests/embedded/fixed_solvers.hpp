@@ -1,0 +1,15 @@
+#pragma once
+// The compile-time-sized solvers of the core tests. Their cores are instantiated once each in
+// fixed_double.cpp and fixed_float.cpp (separate files build in parallel), as an application
+// would instantiate its own sizes; `extern template` keeps other files from instantiating them.
+#include "lbmpc/embedded/fixed_ipm_solver.hpp"
+
+namespace lbmpc::test {
+// The quadrotor (n = 10, m = 3) up to N = 30, with its 20 + 6 rows per stage and 36 terminal rows.
+using Capacity = detail::Capacity<30, 20, 6, 36>;
+using FixedDouble = embedded::FixedIpmSolver<double, 10, 3, 30, 20, 6, 36>;
+using FixedFloat = embedded::FixedIpmSolver<float, 10, 3, 30, 20, 6, 36>;
+}  // namespace lbmpc::test
+
+extern template class lbmpc::detail::IpmCore<double, 10, 3, lbmpc::test::Capacity>;
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::test::Capacity>;
