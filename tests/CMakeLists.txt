@@ -33,6 +33,11 @@ lbmpc_add_test(test_safe_controller core/test_safe_controller.cpp)
 # The counting allocator replaces malloc for the whole process: only this executable links it
 # (it cannot coexist with AddressSanitizer's own allocator).
 lbmpc_add_test(test_no_allocation solvers/test_no_allocation.cpp support/alloc_counter.cpp)
+target_link_libraries(test_no_allocation PRIVATE lbmpc_test_fixed_solvers)
+# Single precision and the compile-time-sized solver against the double, dynamic one (issue 9).
+lbmpc_add_test(test_single_precision solvers/test_single_precision.cpp)
+lbmpc_add_test(test_fixed_ipm_solver embedded/test_fixed_ipm_solver.cpp)
+target_link_libraries(test_fixed_ipm_solver PRIVATE lbmpc_test_fixed_solvers)
 lbmpc_add_test(test_scenario core/test_scenario.cpp)
 lbmpc_add_test(test_io io/test_json_io.cpp io/test_bin_io.cpp)
 

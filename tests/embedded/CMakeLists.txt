@@ -26,11 +26,19 @@ add_custom_command(OUTPUT ${_generated_dir}/ref_quad_left_N5_float.hpp
 list(APPEND _headers ${_generated_dir}/ref_quad_left_N5_float.hpp)
 file(MAKE_DIRECTORY ${_generated_dir})
 
-add_executable(lbmpc_core_tests core_tests.cpp fixed_double.cpp fixed_float.cpp ${_headers})
+# The compile-time-sized cores of the tests, compiled once (a minute each) for the core tests and
+# for the GoogleTest suite (tests/embedded/test_fixed_ipm_solver.cpp, test_no_allocation).
+add_library(lbmpc_test_fixed_solvers OBJECT fixed_double.cpp fixed_float.cpp)
+# Headers only (no library): the suite links them with lbmpc, the core tests with lbmpc_core.
+target_link_libraries(lbmpc_test_fixed_solvers PUBLIC Eigen3::Eigen)
+target_include_directories(lbmpc_test_fixed_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/include)
+target_compile_options(lbmpc_test_fixed_solvers PRIVATE ${LBMPC_EMBEDDED_FLAGS} -Wall -Wextra)
+target_compile_definitions(lbmpc_test_fixed_solvers PUBLIC EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
+
+add_executable(lbmpc_core_tests core_tests.cpp ${_headers})
 target_include_directories(lbmpc_core_tests PRIVATE ${_generated_dir})
-target_link_libraries(lbmpc_core_tests PRIVATE lbmpc_core)
+target_link_libraries(lbmpc_core_tests PRIVATE lbmpc_core lbmpc_test_fixed_solvers)
 target_compile_options(lbmpc_core_tests PRIVATE ${LBMPC_EMBEDDED_FLAGS} -Wall -Wextra)
-target_compile_definitions(lbmpc_core_tests PRIVATE EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
 add_test(NAME core_tests COMMAND lbmpc_core_tests)
 
 # The core references no iostreams and throws nothing itself (compiled -fno-exceptions).

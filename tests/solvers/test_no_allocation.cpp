@@ -5,6 +5,9 @@
 
 #include <cmath>
 
+#include <new>
+
+#include "fixed_solvers.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/learning/ekf_oracle.hpp"
@@ -83,6 +86,65 @@ TEST(NoAllocation, QuadrotorClosedLoop) {
     EXPECT_EQ(closed_loop_allocations(p, step, ipm_options(mode), true, &failures), 0u) << static_cast<int>(mode);
     EXPECT_EQ(failures, 0);
   }
+}
+
+// The single-precision engine allocates nothing per step either.
+TEST(NoAllocation, SinglePrecisionClosedLoop) {
+  const Problem p = quadrotor::problem(15);
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  step.x_hat = quadrotor::hover_state(-1.0);
+  step.set_constant_reference(quadrotor::hover_state(-1.0));
+  SolverOptions options = ipm_options(WarmStart::Shifted);
+  options.ipm = IpmSettings::single_precision();
+  options.ipm.warm_start = WarmStart::Shifted;
+  options.ipm_precision = Precision::Single;
+  int failures = 0;
+  EXPECT_EQ(closed_loop_allocations(p, step, options, true, &failures), 0u);
+  EXPECT_EQ(failures, 0);
+}
+
+// The compile-time-sized solver allocates nothing at all: construction (into static storage),
+// setup, 1000 updates and solves of a steps loop with a varying oracle, and destruction.
+template <class Solver>
+void fixed_solver_allocates_nothing(const IpmSettings& settings) {
+  const Problem p = quadrotor::problem(30);
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  const StepData base = step;
+  Eigen::VectorXd x = quadrotor::hover_state(-1.0), next = x, hold = x, left = x;
+  left(4) = -1.0;
+  alignas(Solver) static unsigned char storage[sizeof(Solver)];
+  int failures = 0;
+  test::start_counting_allocations();
+  Solver* solver = new (storage) Solver;
+  if (!solver->setup(p, settings).ok()) ++failures;
+  for (int k = 0; k < 1000; ++k) {
+    const double f = 1.0 + 0.2 * std::sin(2.0 * M_PI * k / 100.0);
+    step.L = f * base.L;
+    step.M = f * base.M;
+    step.t = f * base.t;
+    step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+    step.x_hat = x;
+    if (!solver->update(step).ok()) ++failures;
+    if (solver->solve() != SolveStatus::Solved) ++failures;
+    next.noalias() = p.A * x;
+    next.noalias() += p.B * solver->solution().u.col(0).template cast<double>();
+    next += p.s;
+    x.swap(next);
+  }
+  solver->~Solver();
+  EXPECT_EQ(test::stop_counting_allocations(), 0u);
+  EXPECT_EQ(failures, 0);
+}
+
+TEST(NoAllocation, FixedSizeSolverFromConstructionToDestruction) {
+  IpmSettings settings;
+  settings.warm_start = WarmStart::Shifted;
+  fixed_solver_allocates_nothing<test::FixedDouble>(settings);
+  IpmSettings single = IpmSettings::single_precision();
+  single.warm_start = WarmStart::Shifted;
+  fixed_solver_allocates_nothing<test::FixedFloat>(single);
 }
 
 TEST(NoAllocation, DynamicSizeClosedLoop) {
