@@ -3,7 +3,8 @@
 # (C++, CLI, CLI bad input, Python module, examples, packaging, fuzz regressions).
 # LBMPC_SANITIZERS=1 also runs the suite under AddressSanitizer + UndefinedBehaviorSanitizer
 # (scripts/sanitize.sh); LBMPC_FUZZ=1 also runs the libFuzzer targets for LBMPC_FUZZ_SECONDS
-# (default 30) each (scripts/fuzz.sh). See docs/testing.md.
+# (default 30) each (scripts/fuzz.sh); LBMPC_CROSS=1 also cross-builds the embeddable core for
+# aarch64 and armhf and runs its tests under qemu-user (scripts/cross_test.sh). See docs/testing.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -13,6 +14,10 @@ ctest --test-dir build-tests --output-on-failure -j2
 if [ "${LBMPC_SANITIZERS:-0}" = 1 ]; then
   echo "== the suite under AddressSanitizer + UndefinedBehaviorSanitizer"
   bash scripts/sanitize.sh
+fi
+if [ "${LBMPC_CROSS:-0}" = 1 ]; then
+  echo "== the embeddable core cross-built for ARM, under qemu-user"
+  bash scripts/cross_test.sh
 fi
 if [ "${LBMPC_FUZZ:-0}" = 1 ]; then
   echo "== fuzzing the file readers"
