@@ -11,7 +11,7 @@ namespace lbmpc::cli {
 
 Action add_solve(CLI::App& app) {
   struct Options {
-    std::string problem, step, solver = "sparse-ipm";
+    std::string problem, step, solver = "sparse-ipm", precision = "double";
     int max_iterations = 0;
     double eps = 0, time_limit_us = 0;
   };
@@ -25,6 +25,9 @@ Action add_solve(CLI::App& app) {
       ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--time-limit-us", o->time_limit_us, "wall-clock budget of the solve in microseconds (default: none)")
       ->check(kFinite)->check(CLI::NonNegativeNumber);
+  app.add_option("--precision", o->precision,
+                 "arithmetic of sparse-ipm: double, or float with float tolerances (default: double)")
+      ->check(CLI::IsMember({"double", "float"}));
   return [o]() {
     const Problem problem = read_problem_file(o->problem);
     const StepData step = read_step_file(o->step, problem.dims);
@@ -32,6 +35,7 @@ Action add_solve(CLI::App& app) {
     flags.max_iterations = o->max_iterations;
     flags.eps = o->eps;
     flags.time_limit_us = o->time_limit_us;
+    flags.precision = o->precision;
     std::unique_ptr<QpSolver> solver;
     throw_if_error(make_solver(problem, solver_options(parse_solver(o->solver), flags), solver));
     throw_if_error(solver->update(step));

@@ -31,11 +31,19 @@ void add_solver_flags(CLI::App& app, SolverFlags& flags) {
   app.add_option("--time-limit-us", flags.time_limit_us,
                  "wall-clock budget per solve in microseconds, checked every iteration (default: none)")
       ->check(kFinite)->check(CLI::NonNegativeNumber);
+  app.add_option("--precision", flags.precision,
+                 "arithmetic of sparse-ipm: double, or float with float tolerances (eps 1e-5, eps_mu 1e-7) "
+                 "(default: double)")
+      ->check(CLI::IsMember({"double", "float"}));
 }
 
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
   SolverOptions o;
   o.kind = kind;
+  if (flags.precision == "float") {
+    o.ipm = IpmSettings::single_precision();
+    o.ipm_precision = Precision::Single;
+  }
   if (flags.max_iterations > 0) o.ipm.max_iterations = o.active_set.max_iterations = flags.max_iterations;
   if (flags.eps > 0) {
     o.ipm.eps_primal = o.ipm.eps_dual = o.ipm.eps_mu = flags.eps;

@@ -36,6 +36,24 @@ def rel(a, b):
 SOLVERS = ["sparse-ipm", "dense-active-set"]
 
 
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_quad_*_N*.json"))))
+def test_solve_in_float_matches_reference(path, tmp_path):
+    """--precision float: the float solver with its float tolerances, u0 to 1e-4 of CVXOPT's."""
+    problem, step, expected = split_case(path, tmp_path)
+    out = json.loads(run("solve", problem, step, "--precision", "float").stdout)
+    assert out["status"] == "solved"
+    assert rel(out["u0"], expected["u0"]) < 1e-4
+    exact = json.loads(run("solve", problem, step).stdout)
+    assert exact["u0"] != out["u0"]  # it really solved in float
+
+
+def test_precision_must_be_double_or_float(tmp_path):
+    problem, step, _ = split_case(os.path.join(DATA, "ref_quad_left_N5.json"), tmp_path)
+    proc = run("solve", problem, step, "--precision", "half", check=False)
+    assert proc.returncode == 1
+    assert "--precision" in proc.stderr
+
+
 @pytest.mark.parametrize("solver", SOLVERS)
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_random_*.json")) +
                                         glob.glob(os.path.join(DATA, "ref_quad_*.json"))))
