@@ -1,0 +1,4 @@
+// The double core measured by embedded_cost.cpp.
+#include "embedded_cost_solvers.hpp"
+
+template class lbmpc::detail::IpmCore<double, 10, 3, lbmpc::bench::Capacity>;

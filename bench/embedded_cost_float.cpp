@@ -1,0 +1,4 @@
+// The float core measured by embedded_cost.cpp.
+#include "embedded_cost_solvers.hpp"
+
+template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::bench::Capacity>;
