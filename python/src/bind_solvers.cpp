@@ -50,7 +50,11 @@ void bind_solvers(py::module_& m) {
   kind.attr("__str__") = py::cpp_function([](SolverKind k) { return std::string(to_string(k)); },
                                           py::name("__str__"), py::is_method(kind));
 
+  py::enum_<Precision>(m, "Precision", "arithmetic of the sparse solver, chosen at setup")
+      .value("Double", Precision::Double)
+      .value("Single", Precision::Single);
   settings_class<IpmSettings>(m, "IpmSettings", "Settings of SparseIpmSolver (settings.hpp documents every field)")
+      .def_static("single_precision", &IpmSettings::single_precision, "defaults for float arithmetic")
       .def_readwrite("max_iterations", &IpmSettings::max_iterations)
       .def_readwrite("time_limit_us", &IpmSettings::time_limit_us)
       .def_readwrite("eps_dual", &IpmSettings::eps_dual)
@@ -83,6 +87,21 @@ void bind_solvers(py::module_& m) {
 
   py::class_<SparseIpmSolver, QpSolver> sparse(m, "SparseIpmSolver", "Riccati-based Mehrotra interior point");
   solver_members<SparseIpmSolver, IpmSettings>(sparse);
+  // the precision argument (only this solver has one) overloads the generic constructor and setup
+  sparse
+      .def(py::init([](const Problem& p, const IpmSettings& s, Precision precision) {
+             auto solver = std::make_unique<SparseIpmSolver>();
+             raise_if_error(solver->setup(p, s, precision));
+             return solver;
+           }),
+           py::arg("problem"), py::arg("settings"), py::arg("precision"),
+           "set up at once in double or single precision (Precision.Single: pass IpmSettings.single_precision())")
+      .def("setup",
+           [](SparseIpmSolver& self, const Problem& p, const IpmSettings& s, Precision precision) {
+             raise_if_error(self.setup(p, s, precision));
+           },
+           py::arg("problem"), py::arg("settings"), py::arg("precision"))
+      .def_property_readonly("precision", &SparseIpmSolver::precision, "arithmetic chosen at setup");
   py::class_<DenseActiveSetSolver, QpSolver> dense(m, "DenseActiveSetSolver",
                                                    "Goldfarb-Idnani active set on the condensed QP");
   solver_members<DenseActiveSetSolver, ActiveSetSettings>(dense);
@@ -98,6 +117,7 @@ void bind_solvers(py::module_& m) {
            py::arg("kind"))
       .def_readwrite("kind", &SolverOptions::kind)
       .def_readwrite("ipm", &SolverOptions::ipm)
+      .def_readwrite("ipm_precision", &SolverOptions::ipm_precision)
       .def_readwrite("active_set", &SolverOptions::active_set);
   m.def(
       "make_solver",

@@ -186,3 +186,20 @@ def test_files_round_trip_and_condenser(tmp_path):
     assert np.allclose(c.H, c.H.T) and c.hessian_changed
     with pytest.raises(ValueError, match="missing.json"):
         lbmpc.read_problem_file(str(tmp_path / "missing.json"))
+
+
+def test_single_precision_solver_agrees_with_cvxopt():
+    """Precision.Single with the float tolerances: u0 of the quadrotor references to 1e-4."""
+    for path in sorted(glob.glob(os.path.join(DATA, "ref_quad_*_N5.json"))):
+        case = json.load(open(path))
+        problem = lbmpc.problem_from_json(json.dumps(case["problem"]))
+        step = lbmpc.step_from_json(json.dumps(case["step"]), problem.dims)
+        solver = lbmpc.SparseIpmSolver(problem, lbmpc.IpmSettings.single_precision(), lbmpc.Precision.Single)
+        assert solver.precision == lbmpc.Precision.Single
+        solver.update(step)
+        assert solver.solve() == lbmpc.SolveStatus.Solved
+        u0, expected = np.asarray(solver.solution.u0), np.asarray(case["expected"]["u0"])
+        assert np.max(np.abs(u0 - expected) / np.maximum(1.0, np.abs(expected))) < 1e-4
+        options = lbmpc.SolverOptions()
+        options.ipm_precision = lbmpc.Precision.Single
+        assert options.ipm_precision == lbmpc.Precision.Single
