@@ -5,22 +5,16 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <string>
 #include <cmath>
 
 #include "fixed_solvers.hpp"
 #include "lbmpc/quadrotor.hpp"
+#include "support/closed_loops.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 
 namespace lbmpc {
 namespace {
-
-std::string format_number(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", x);
-  return text;
-}
 
 // static storage: the solvers are hundreds of kilobytes
 test::FixedDouble fixed_double;
@@ -48,11 +42,8 @@ double closed_loop_difference(Fixed& fixed, const Problem& p, Precision precisio
   double worst = 0;
   int unsolved = 0;
   for (int k = 0; k < 300; ++k) {
-    const double f = 1.0 + 0.2 * std::sin(2.0 * M_PI * k / 100.0);
-    step.L = f * base.L;
-    step.M = f * base.M;
-    step.t = f * base.t;
-    step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+    test::set_varying_oracle(step, base, k);
+    test::set_steps_reference(step, k, left, hold);
     step.x_hat = x;
     EXPECT_TRUE(dynamic.update(step).ok());
     EXPECT_TRUE(fixed.update(step).ok());
@@ -80,8 +71,8 @@ TEST(FixedIpmSolver, SameAnswersAsTheDynamicSolver) {
       EXPECT_LE(in_double, 1e-12);
       EXPECT_LE(in_float, 1e-6);
       const std::string key = "N" + std::to_string(N) + "_warm" + std::to_string(static_cast<int>(warm_start));
-      RecordProperty(key + "_double", format_number(in_double));  // --gtest_output=xml shows them
-      RecordProperty(key + "_float", format_number(in_float));
+      RecordProperty(key + "_double", test::format_number(in_double));  // --gtest_output=xml shows them
+      RecordProperty(key + "_float", test::format_number(in_float));
     }
   }
 }
@@ -107,6 +98,16 @@ TEST(FixedIpmSolver, RefusesWhatDoesNotFit) {
   Problem missing_stage = quadrotor::problem(5);
   missing_stage.stages.pop_back();
   EXPECT_STREQ(fixed_double.setup(missing_stage).field, "N");
+
+  Problem short_rhs = quadrotor::problem(5);
+  short_rhs.stages[3].fx = Eigen::VectorXd::Zero(19);  // Fx has 20 rows
+  c = fixed_double.setup(short_rhs);
+  EXPECT_EQ(c.code, ErrorCode::InvalidDimensions);
+  EXPECT_STREQ(c.field, "stages[k].fx");
+  EXPECT_EQ(c.stage, 3);
+  Problem wrong_r = quadrotor::problem(5);
+  wrong_r.R = Eigen::MatrixXd::Identity(2, 2);
+  EXPECT_STREQ(fixed_double.setup(wrong_r).field, "R");
 
   Problem indefinite = quadrotor::problem(5);
   indefinite.Qtf(3, 3) = -1;

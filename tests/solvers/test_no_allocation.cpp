@@ -9,6 +9,7 @@
 
 #include "fixed_solvers.hpp"
 #include "lbmpc/quadrotor.hpp"
+#include "support/closed_loops.hpp"
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/learning/ekf_oracle.hpp"
 #include "lbmpc/learning/rls_oracle.hpp"
@@ -47,11 +48,8 @@ std::size_t closed_loop_allocations(const Problem& p, StepData step, const Solve
   *failures = 0;
   test::start_counting_allocations();
   for (int k = 0; k < 1000; ++k) {
-    const double f = 1.0 + 0.2 * std::sin(2.0 * M_PI * k / 100.0);
-    step.L = f * base.L;  // same sizes: Eigen assigns in place
-    step.M = f * base.M;
-    step.t = f * base.t;
-    step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+    test::set_varying_oracle(step, base, k);
+    test::set_steps_reference(step, k, left, hold);
     step.x_hat = x;
     if (!solver.update(step).ok()) ++*failures;
     if (solver.solve() != SolveStatus::Solved) ++*failures;
@@ -120,11 +118,8 @@ void fixed_solver_allocates_nothing(const IpmSettings& settings) {
   Solver* solver = new (storage) Solver;
   if (!solver->setup(p, settings).ok()) ++failures;
   for (int k = 0; k < 1000; ++k) {
-    const double f = 1.0 + 0.2 * std::sin(2.0 * M_PI * k / 100.0);
-    step.L = f * base.L;
-    step.M = f * base.M;
-    step.t = f * base.t;
-    step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+    test::set_varying_oracle(step, base, k);
+    test::set_steps_reference(step, k, left, hold);
     step.x_hat = x;
     if (!solver->update(step).ok()) ++failures;
     if (solver->solve() != SolveStatus::Solved) ++failures;

@@ -4,21 +4,15 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <string>
 
 #include "lbmpc/scenario.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 #include "lbmpc/quadrotor.hpp"
+#include "support/closed_loops.hpp"
 
 namespace lbmpc {
 namespace {
-
-std::string format_number(double x) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.3g", x);
-  return text;
-}
 
 struct Comparison {
   int float_failures = 0;
@@ -59,7 +53,7 @@ TEST(SinglePrecision, HoverAndStepsAgreeWithDoubleAtEveryHorizon) {
       EXPECT_LE(c.worst_relative_u0, 1e-4);
       EXPECT_GT(c.worst_relative_u0, 0.0);  // it really ran in float
       RecordProperty(std::string(to_string(scenario)) + "_N" + std::to_string(N) + "_relative_u0",
-                     format_number(c.worst_relative_u0));  // --gtest_output=xml shows them
+                     test::format_number(c.worst_relative_u0));  // --gtest_output=xml shows them
     }
   }
 }

@@ -59,10 +59,13 @@ class FixedIpmSolver {
     ready_ = true;
     return {};
   }
-  /// The same from an `lbmpc::Problem` (host code and tests).
+  /// The same from an `lbmpc::Problem` (host code and tests). Its matrices' shapes must agree
+  /// with each other (n, m, rows per stage; the view takes its sizes from them).
   Check setup(const Problem& problem, const IpmSettings& settings = IpmSettings{}) noexcept {
+    ready_ = false;
     if (problem.dims.N < 1 || problem.dims.N > MaxN || static_cast<int>(problem.stages.size()) != problem.dims.N)
       return {ErrorCode::InvalidDimensions, "N", "must be in 1..MaxN with one stages entry per stage"};
+    if (Check c = shapes_agree(problem); !c.ok()) return c;
     StageView<double> stages[MaxN];
     return setup(problem_view(problem, stages), settings);
   }
@@ -114,6 +117,29 @@ class FixedIpmSolver {
   Core core_;
   bool ready_ = false;
   int n_ = NX, N_ = 0;
+
+  // Shapes of a Problem's matrices against n = A.rows() and m = B.cols() (no allocation).
+  static Check shapes_agree(const Problem& p) {
+    const Eigen::Index n = p.A.rows(), m = p.B.cols();
+    const auto is = [](const Eigen::MatrixXd& x, Eigen::Index rows, Eigen::Index cols) {
+      return x.rows() == rows && x.cols() == cols;
+    };
+    const char* bad = !is(p.A, n, n) ? "A" : !is(p.B, n, m) ? "B" : p.s.size() != n ? "s" : !is(p.K, m, n) ? "K"
+                      : !is(p.Qt, n, n) ? "Qt" : !is(p.Qtf, n, n) ? "Qtf" : !is(p.R, m, m) ? "R" : nullptr;
+    if (bad) return {ErrorCode::InvalidDimensions, bad, "shape disagrees with n = rows of A, m = columns of B"};
+    for (int k = 0; k < p.dims.N; ++k) {
+      const StageConstraints& st = p.stages[k];
+      bad = st.Fx.cols() != n ? "stages[k].Fx" : st.fx.size() != st.Fx.rows() ? "stages[k].fx"
+            : st.Fu.cols() != m ? "stages[k].Fu" : st.fu.size() != st.Fu.rows() ? "stages[k].fu" : nullptr;
+      if (bad) return {ErrorCode::InvalidDimensions, bad, "shape disagrees with n, m or its matrix's rows", k};
+    }
+    const TerminalSet& ts = p.terminal;
+    const Eigen::Index lt = ts.F_xTheta.rows();
+    bad = ts.F_xTheta.cols() != n ? "terminal.F_xTheta" : !is(ts.F_theta, lt, m) ? "terminal.F_theta"
+          : ts.f_xTheta.size() != lt ? "terminal.f_xTheta" : nullptr;
+    if (bad) return {ErrorCode::InvalidDimensions, bad, "shape disagrees with n, m or the rows of F_xTheta"};
+    return {};
+  }
 
   template <class T>
   static bool finite(const T* x, int count) {

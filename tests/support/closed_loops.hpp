@@ -1,0 +1,34 @@
+#pragma once
+// Pieces of the closed loops the solver tests drive by hand: the varying oracle of lbmpc-qp.md and
+// the steps reference, written into a StepData in place (no allocation), and a number formatter
+// for the figures the tests record with RecordProperty.
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "lbmpc/step_data.hpp"
+
+namespace lbmpc::test {
+
+/// Step k of the varying oracle: L, M, t of `base` times 1 + 0.2 sin(2 pi k / 100). Same sizes,
+/// so Eigen assigns in place.
+inline void set_varying_oracle(StepData& step, const StepData& base, int k) {
+  const double f = 1.0 + 0.2 * std::sin(2.0 * M_PI * k / 100.0);
+  step.L = f * base.L;
+  step.M = f * base.M;
+  step.t = f * base.t;
+}
+
+/// The steps scenario's reference at step k: `left` for 80 steps, then `hold` for 80, ...
+inline void set_steps_reference(StepData& step, int k, const Eigen::VectorXd& left, const Eigen::VectorXd& hold) {
+  step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+}
+
+/// "%.3g" of x, for RecordProperty (std::to_string would print 1e-7 as 0.000000).
+inline std::string format_number(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3g", x);
+  return text;
+}
+
+}  // namespace lbmpc::test
