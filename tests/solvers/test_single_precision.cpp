@@ -4,12 +4,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "lbmpc/scenario.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "support/closed_loops.hpp"
+#include "support/reference_cases.hpp"
 
 namespace lbmpc {
 namespace {
@@ -56,6 +58,39 @@ TEST(SinglePrecision, HoverAndStepsAgreeWithDoubleAtEveryHorizon) {
                      test::format_number(c.worst_relative_u0));  // --gtest_output=xml shows them
     }
   }
+}
+
+// Against CVXOPT on every reference case. The quadrotor ones all solve, to 1e-4 in u0. The random
+// problems of tests/data (n = 2..6, m = 1..3, N = 1..12, dynamic-size float engine) are harder for
+// float: on 10 of the 24, barrier weights near 1e10 make the Riccati factorisation fail before the
+// dual residual reaches 1e-5, and the solver says NumericalFailure (docs/embedded.md). What it
+// calls Solved must be right: u0 to 1e-3, the objective to 1e-4, every constraint to 1e-4.
+// Infeasible ones are proven infeasible.
+TEST(SinglePrecision, ReferenceCases) {
+  int solved_random = 0, infeasible = 0;
+  for (const std::string prefix : {"quad", "random", "infeasible"}) {
+    for (const test::ReferenceCase& ref : test::load_reference_cases(prefix)) {
+      SCOPED_TRACE(ref.name);
+      SparseIpmSolver solver;
+      ASSERT_TRUE(solver.setup(ref.problem, IpmSettings::single_precision(), Precision::Single).ok());
+      ASSERT_TRUE(solver.update(ref.step).ok());
+      const SolveStatus status = solver.solve();
+      if (ref.status == "primal_infeasible") {
+        EXPECT_EQ(status, SolveStatus::PrimalInfeasible);
+        ++infeasible;
+        continue;
+      }
+      if (prefix == "random" && status == SolveStatus::NumericalFailure) continue;
+      ASSERT_EQ(status, SolveStatus::Solved);
+      const double u0_bound = prefix == "quad" ? 1e-4 : 1e-3;
+      EXPECT_LE(test::relative_difference(solver.solution().u0(), ref.u0), u0_bound);
+      EXPECT_LE(std::abs(solver.solution().objective - ref.objective) / (1 + std::abs(ref.objective)), 1e-4);
+      EXPECT_LE(test::max_constraint_violation(ref.problem, ref.step, solver.solution()), 1e-4);
+      solved_random += prefix == "random";
+    }
+  }
+  EXPECT_GE(solved_random, 12);  // 14 of 24 measured
+  EXPECT_EQ(infeasible, 4);
 }
 
 TEST(SinglePrecision, SetupKeepsThePrecisionAndRejectsAnUnknownOne) {
