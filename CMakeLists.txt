@@ -33,6 +33,7 @@ set(LBMPC_CORE_SOURCES
 set(LBMPC_EMBEDDED_FLAGS -fno-exceptions -fno-rtti)
 add_library(lbmpc_core STATIC ${LBMPC_CORE_SOURCES})
 add_library(lbmpc::core ALIAS lbmpc_core)
+set_target_properties(lbmpc_core PROPERTIES EXPORT_NAME core)  # installed as lbmpc::core too
 target_include_directories(lbmpc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>

@@ -72,6 +72,7 @@ lbmpc_dir=$(sed -n 's/^lbmpc_DIR:PATH=//p' "$consumer_build/CMakeCache.txt")
 
 step "run the consumer"
 "$consumer_build/consumer" || fail "the consumer did not solve the quadrotor at N = 10"
+"$consumer_build/core_consumer" || fail "the core consumer (lbmpc::core, -fno-exceptions) did not solve in double and float"
 
 step "run the installed CLI: lbmpc scenario hover --N 5 --steps 10"
 run_quiet "$prefix/bin/lbmpc" scenario hover --N 5 --steps 10 || fail "$prefix/bin/lbmpc scenario hover exited non-zero"

@@ -10,3 +10,8 @@ find_package(lbmpc 0.1 REQUIRED)
 
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE lbmpc::lbmpc)
+
+# The embeddable core alone, built as firmware would be.
+add_executable(core_consumer core_main.cpp)
+target_link_libraries(core_consumer PRIVATE lbmpc::core)
+target_compile_options(core_consumer PRIVATE -fno-exceptions -fno-rtti)
