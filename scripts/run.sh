@@ -5,5 +5,5 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DLBMPC_BUILD_TESTS=OFF >/dev/null
-cmake --build build -j2
+cmake --build build -j2 --target lbmpc_cli  # the CLI and the library it needs (not the core, Python or tests)
 ./build/lbmpc scenario hover --N 30 --steps 1000 "$@"
