@@ -80,6 +80,9 @@ add_library(lbmpc
   src/dense/condensed_qp.cpp
   src/dense/goldfarb_idnani.cpp
   src/dense/dense_active_set.cpp
+  src/auto/auto_solver.cpp
+  src/auto/unconstrained_path_dynamic.cpp
+  src/auto/unconstrained_path_10x3.cpp
   src/quadrotor.cpp
   src/io/json_io.cpp
   src/io/bin_io.cpp

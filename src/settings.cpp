@@ -50,4 +50,18 @@ Error ActiveSetSettings::validate() const {
   return Error::none();
 }
 
+Error AutoSettings::validate() const {
+  if (!(std::isfinite(row_tolerance) && row_tolerance >= 0 && row_tolerance <= 1e-3))
+    return Error::settings("settings.row_tolerance: must be in [0, 1e-3]");
+  if (constrained != AutoConstrained::Calibrate && constrained != AutoConstrained::SparseIpm &&
+      constrained != AutoConstrained::DenseActiveSet)
+    return Error::settings("settings.constrained: unknown value");
+  if (!(std::isfinite(dense_preference) && dense_preference > 0 && dense_preference <= 10))
+    return Error::settings("settings.dense_preference: must be in (0, 10]");
+  if (calibration_solves < 1 || calibration_solves > 100)
+    return Error::settings("settings.calibration_solves: must be in [1, 100]");
+  if (max_dense_variables < 0) return Error::settings("settings.max_dense_variables: must be >= 0");
+  return Error::none();
+}
+
 }  // namespace lbmpc

@@ -1,5 +1,6 @@
 #include "lbmpc/solver.hpp"
 
+#include "lbmpc/auto_solver.hpp"
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 
@@ -9,6 +10,7 @@ std::string_view to_string(SolverKind kind) {
   switch (kind) {
     case SolverKind::SparseIpm: return "sparse-ipm";
     case SolverKind::DenseActiveSet: return "dense-active-set";
+    case SolverKind::Auto: return "auto";
   }
   return "unknown";
 }
@@ -31,6 +33,12 @@ Error make_solver(const Problem& problem, const SolverOptions& options, std::uni
     case SolverKind::DenseActiveSet: {
       auto s = std::make_unique<DenseActiveSetSolver>();
       if (Error e = s->setup(problem, options.active_set); !e.ok()) return e;
+      solver = std::move(s);
+      return Error::none();
+    }
+    case SolverKind::Auto: {
+      auto s = std::make_unique<AutoSolver>();
+      if (Error e = s->setup(problem, options); !e.ok()) return e;
       solver = std::move(s);
       return Error::none();
     }

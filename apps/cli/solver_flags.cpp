@@ -35,6 +35,12 @@ void add_solver_flags(CLI::App& app, SolverFlags& flags) {
                  "arithmetic of sparse-ipm: double, or float with float tolerances (eps 1e-5, eps_mu 1e-7) "
                  "(default: double)")
       ->check(CLI::IsMember({"double", "float"}));
+  app.add_option("--auto-constrained", flags.auto_constrained,
+                 "auto: the solver for steps with active rows: calibrate (time both, pick per step), sparse-ipm "
+                 "or dense-active-set (default: calibrate)")
+      ->check(CLI::IsMember({"calibrate", "sparse-ipm", "dense-active-set"}));
+  app.add_flag("--no-unconstrained-first", flags.no_unconstrained_first,
+               "auto: skip the unconstrained Riccati pass (always run the constrained solver)");
 }
 
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
@@ -60,8 +66,12 @@ SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
     o.ipm.warm_start = WarmStart::Previous;
     o.active_set.warm_start = ActiveSetWarmStart::Previous;
   }
+  o.automatic.unconstrained_first = !flags.no_unconstrained_first;
+  if (flags.auto_constrained == "sparse-ipm") o.automatic.constrained = AutoConstrained::SparseIpm;
+  if (flags.auto_constrained == "dense-active-set") o.automatic.constrained = AutoConstrained::DenseActiveSet;
   throw_if_error(o.ipm.validate());
   throw_if_error(o.active_set.validate());
+  throw_if_error(o.automatic.validate());
   return o;
 }
 

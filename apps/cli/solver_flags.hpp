@@ -14,12 +14,15 @@ struct SolverFlags {
   double eps = 0;          // 0: each solver's default
   double time_limit_us = 0;  // 0: none
   std::string precision = "double";  // sparse-ipm arithmetic: double or float
+  std::string auto_constrained = "calibrate";  // auto: calibrate, sparse-ipm or dense-active-set
+  bool no_unconstrained_first = false;         // auto: skip the unconstrained pass
 };
 
 /// Rejects NaN and +-Inf (CLI11's PositiveNumber and Range let NaN through).
 extern const CLI::Validator kFinite;
 
-/// Registers --warm-start, --max-iterations, --eps, --time-limit-us and --precision on `app`.
+/// Registers --warm-start, --max-iterations, --eps, --time-limit-us, --precision,
+/// --auto-constrained and --no-unconstrained-first on `app`.
 void add_solver_flags(CLI::App& app, SolverFlags& flags);
 /// The options of solver `kind` with the flags applied. Throws InputError.
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags);

@@ -115,4 +115,38 @@ struct ActiveSetSettings {
   [[nodiscard]] Error validate() const;
 };
 
+/// Which constrained solver `AutoSolver` runs when the unconstrained solution violates a row.
+enum class AutoConstrained {
+  Calibrate,       ///< time both at setup, then per step pick the faster one for it (default)
+  SparseIpm,       ///< always the sparse interior point
+  DenseActiveSet,  ///< always the dense active set
+};
+
+/// Settings of `AutoSolver` (solver kind "auto", docs/performance.md). The inner solvers take
+/// `SolverOptions::ipm` and `SolverOptions::active_set`. All fields take effect at setup.
+struct AutoSettings {
+  /// Solve the QP without its inequalities first (an LQ Riccati pass on the learned model, its
+  /// factorisation reused while L, M, t stay the same) and return it when every row holds: then it
+  /// is the QP's optimum. Default true.
+  bool unconstrained_first = true;
+  /// A row of the unconstrained solution counts as satisfied when F z - f <= row_tolerance
+  /// (1 + |f|). Default 1e-9, range [0, 1e-3].
+  double row_tolerance = 1e-9;
+  /// Constrained solver for the other steps. Default Calibrate.
+  AutoConstrained constrained = AutoConstrained::Calibrate;
+  /// Calibrate: the dense solver is chosen for a step only when its calibrated time for that case
+  /// (oracle changed or not) is at most this fraction of the interior point's, because each
+  /// working-set change lengthens its tail. Default 0.7, range (0, 10].
+  double dense_preference = 0.7;
+  /// Calibrate: timed cold solves per solver and case at setup; their median counts. Default 5,
+  /// range [1, 100].
+  int calibration_solves = 5;
+  /// Calibrate: the dense solver is not set up when N m exceeds this (its memory grows as
+  /// (N m)^2 and its factorisation as (N m)^3). Default 360, range >= 0.
+  int max_dense_variables = 360;
+
+  /// Checks ranges; the message names the field.
+  [[nodiscard]] Error validate() const;
+};
+
 }  // namespace lbmpc

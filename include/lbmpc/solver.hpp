@@ -19,14 +19,16 @@ namespace lbmpc {
 enum class SolverKind {
   SparseIpm,       ///< "sparse-ipm": Riccati-based Mehrotra interior point, O(N) per iteration
   DenseActiveSet,  ///< "dense-active-set": Goldfarb-Idnani on the condensed QP, warm-started
+  Auto,            ///< "auto": unconstrained Riccati pass first, then the calibrated faster of the two
 };
 
-/// "sparse-ipm", "dense-active-set".
+/// "sparse-ipm", "dense-active-set", "auto".
 std::string_view to_string(SolverKind kind);
 /// Inverse of `to_string`; empty for an unknown name.
 std::optional<SolverKind> solver_kind_from_string(std::string_view name);
 /// Every solver kind, in the order above.
-inline constexpr SolverKind kAllSolverKinds[] = {SolverKind::SparseIpm, SolverKind::DenseActiveSet};
+inline constexpr SolverKind kAllSolverKinds[] = {SolverKind::SparseIpm, SolverKind::DenseActiveSet,
+                                              SolverKind::Auto};
 
 /// What a solver does each control step. `update` and `solve` never allocate.
 class QpSolver {
@@ -53,6 +55,8 @@ struct SolverOptions {
   /// Arithmetic of SparseIpm (Single: pair it with IpmSettings::single_precision()). Default Double.
   Precision ipm_precision = Precision::Double;
   ActiveSetSettings active_set;             ///< used by DenseActiveSet
+  /// Used by Auto, which also passes `ipm`, `ipm_precision` and `active_set` to its inner solvers.
+  AutoSettings automatic;
 };
 
 /// Validates and sets up a solver of `options.kind` into `solver` (allocates everything).

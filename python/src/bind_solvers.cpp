@@ -1,6 +1,7 @@
 // Solvers, their settings, the common interface, and the safe controller. solve() and compute()
 // release the GIL, so other Python threads run while a solve is in progress.
 #include "bindings.hpp"
+#include "lbmpc/auto_solver.hpp"
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/safe_controller.hpp"
 #include "lbmpc/sparse_ipm.hpp"
@@ -46,7 +47,9 @@ void bind_solvers(py::module_& m) {
       .value("Previous", ActiveSetWarmStart::Previous)
       .value("Shifted", ActiveSetWarmStart::Shifted);
   py::enum_<SolverKind> kind(m, "SolverKind", "str() gives the CLI name");
-  kind.value("SparseIpm", SolverKind::SparseIpm).value("DenseActiveSet", SolverKind::DenseActiveSet);
+  kind.value("SparseIpm", SolverKind::SparseIpm)
+      .value("DenseActiveSet", SolverKind::DenseActiveSet)
+      .value("Auto", SolverKind::Auto);
   kind.attr("__str__") = py::cpp_function([](SolverKind k) { return std::string(to_string(k)); },
                                           py::name("__str__"), py::is_method(kind));
 
@@ -74,6 +77,17 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("eps_dual", &ActiveSetSettings::eps_dual)
       .def_readwrite("max_theta_rounds", &ActiveSetSettings::max_theta_rounds)
       .def_readwrite("warm_start", &ActiveSetSettings::warm_start);
+  py::enum_<AutoConstrained>(m, "AutoConstrained", "constrained solver behind AutoSolver")
+      .value("Calibrate", AutoConstrained::Calibrate)
+      .value("SparseIpm", AutoConstrained::SparseIpm)
+      .value("DenseActiveSet", AutoConstrained::DenseActiveSet);
+  settings_class<AutoSettings>(m, "AutoSettings", "Settings of AutoSolver (settings.hpp)")
+      .def_readwrite("unconstrained_first", &AutoSettings::unconstrained_first)
+      .def_readwrite("row_tolerance", &AutoSettings::row_tolerance)
+      .def_readwrite("constrained", &AutoSettings::constrained)
+      .def_readwrite("dense_preference", &AutoSettings::dense_preference)
+      .def_readwrite("calibration_solves", &AutoSettings::calibration_solves)
+      .def_readwrite("max_dense_variables", &AutoSettings::max_dense_variables);
 
   py::class_<QpSolver>(m, "QpSolver", "What every solver does each control step.")
       .def_property_readonly("kind", &QpSolver::kind)
@@ -118,7 +132,47 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("kind", &SolverOptions::kind)
       .def_readwrite("ipm", &SolverOptions::ipm)
       .def_readwrite("ipm_precision", &SolverOptions::ipm_precision)
-      .def_readwrite("active_set", &SolverOptions::active_set);
+      .def_readwrite("active_set", &SolverOptions::active_set)
+      .def_readwrite("automatic", &SolverOptions::automatic);
+
+  py::enum_<AutoPath>(m, "AutoPath", "which path produced AutoSolver's last solution")
+      .value("None_", AutoPath::None)
+      .value("Unconstrained", AutoPath::Unconstrained)
+      .value("SparseIpm", AutoPath::SparseIpm)
+      .value("DenseActiveSet", AutoPath::DenseActiveSet);
+  py::class_<AutoCalibration>(m, "AutoCalibration", "what AutoSolver's calibration measured (us) and chose")
+      .def_readonly("sparse_ipm_us", &AutoCalibration::sparse_ipm_us)
+      .def_readonly("dense_refactor_us", &AutoCalibration::dense_refactor_us)
+      .def_readonly("dense_cached_us", &AutoCalibration::dense_cached_us)
+      .def_readonly("dense_available", &AutoCalibration::dense_available)
+      .def_readonly("dense_when_oracle_changes", &AutoCalibration::dense_when_oracle_changes)
+      .def_readonly("dense_when_oracle_constant", &AutoCalibration::dense_when_oracle_constant);
+  py::class_<AutoSolver, QpSolver>(m, "AutoSolver", "unconstrained Riccati pass first, then the calibrated solver")
+      .def(py::init<>())
+      .def(py::init([](const Problem& p, const SolverOptions& o, const std::optional<StepData>& calibration_step) {
+             auto solver = std::make_unique<AutoSolver>();
+             raise_if_error(solver->setup(p, o, calibration_step ? &*calibration_step : nullptr));
+             return solver;
+           }),
+           py::arg("problem"), py::arg("options") = SolverOptions{SolverKind::Auto, {}, {}, {}, {}},
+           py::arg("calibration_step") = py::none(),
+           "set up at once (validates, allocates; calibrates on calibration_step, else at the first update)")
+      .def("setup",
+           [](AutoSolver& self, const Problem& p, const SolverOptions& o, const std::optional<StepData>& calibration_step) {
+             raise_if_error(self.setup(p, o, calibration_step ? &*calibration_step : nullptr));
+           },
+           py::arg("problem"), py::arg("options") = SolverOptions{SolverKind::Auto, {}, {}, {}, {}},
+           py::arg("calibration_step") = py::none())
+      .def("update_settings",
+           [](AutoSolver& self, const IpmSettings& ipm, const ActiveSetSettings& active_set) {
+             raise_if_error(self.update_settings(ipm, active_set));
+           },
+           py::arg("ipm"), py::arg("active_set"))
+      .def_property_readonly("last_path", &AutoSolver::last_path)
+      .def_property_readonly("calibration", &AutoSolver::calibration)
+      .def_property_readonly("unconstrained_solves", &AutoSolver::unconstrained_solves)
+      .def_property_readonly("constrained_solves", &AutoSolver::constrained_solves)
+      .def_property_readonly("unconstrained_factorizations", &AutoSolver::unconstrained_factorizations);
   m.def(
       "make_solver",
       [](const Problem& p, const SolverOptions& o) {

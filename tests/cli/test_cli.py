@@ -33,7 +33,7 @@ def rel(a, b):
     return np.linalg.norm(a - b) / max(1.0, np.linalg.norm(b))
 
 
-SOLVERS = ["sparse-ipm", "dense-active-set"]
+SOLVERS = ["sparse-ipm", "dense-active-set", "auto"]
 
 
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(DATA, "ref_quad_*_N*.json"))))
@@ -68,6 +68,17 @@ def test_solve_matches_reference(path, solver, tmp_path):
     assert rel(out["u0"], expected["u0"]) < 1e-6
     assert rel(out["c"], expected["c"]) < 1e-6
     assert abs(out["objective"] - expected["objective"]) <= 1e-6 * max(1.0, abs(expected["objective"]))
+
+
+@pytest.mark.parametrize("behind", ["sparse-ipm", "dense-active-set"])
+def test_auto_flags_choose_the_constrained_solver(behind, tmp_path):
+    problem, step, expected = split_case(os.path.join(DATA, "ref_quad_left_N5.json"), tmp_path)
+    for extra in ([], ["--no-unconstrained-first"]):
+        out = json.loads(run("solve", problem, step, "--solver", "auto", "--auto-constrained", behind, *extra).stdout)
+        assert out["status"] == "solved" and rel(out["u0"], expected["u0"]) < 1e-6
+        assert out["iterations"] > 0  # roll saturates in this case: never the unconstrained pass
+    proc = run("solve", problem, step, "--solver", "auto", "--auto-constrained", "qpoases", check=False)
+    assert proc.returncode == 1 and "--auto-constrained" in proc.stderr
 
 
 @pytest.mark.parametrize("solver", SOLVERS)
@@ -166,7 +177,7 @@ def test_bench_writes_every_output_and_the_solvers_agree(tmp_path):
     # one CSV row per solve, and the u0 columns agree across solvers step by step
     lines = open(out / "solves.csv").read().strip().splitlines()
     assert lines[0] == "solver,N,step,iterations,solve_us,status,u0_0,u0_1,u0_2"
-    assert len(lines) == 1 + 2 * 2 * 200
+    assert len(lines) == 1 + len(SOLVERS) * 2 * 200
     u0 = {}
     for line in lines[1:]:
         f = line.split(",")
@@ -174,9 +185,10 @@ def test_bench_writes_every_output_and_the_solvers_agree(tmp_path):
         u0[(f[0], int(f[1]), int(f[2]))] = np.array(f[6:], float)
     for N in (5, 30):
         for k in range(200):
-            assert np.abs(u0[("sparse-ipm", N, k)] - u0[("dense-active-set", N, k)]).max() < 1e-6
+            for other in SOLVERS[1:]:
+                assert np.abs(u0[("sparse-ipm", N, k)] - u0[(other, N, k)]).max() < 1e-6
     table = open(out / "table.md").read()
-    assert "| N | sparse-ipm | dense-active-set |" in table
+    assert "| N | sparse-ipm | dense-active-set | auto |" in table
     assert "| 30 |" in table
     for png in ["time_vs_N.png", "solve_time_histogram.png"]:
         assert (out / png).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n", png

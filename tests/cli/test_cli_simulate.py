@@ -55,9 +55,9 @@ def test_steps_writes_the_log_and_the_plots_and_reaches_every_step(tmp_path):
 def test_compare_flies_each_solver_and_plots_their_difference(tmp_path):
     out = tmp_path / "compare"
     _, flights = simulate(out, "--scenario", "compare", "--steps", "300", "--solvers", "all")
-    assert [f["solver"] for f in flights] == ["sparse-ipm", "dense-active-set"]
+    assert [f["solver"] for f in flights] == ["sparse-ipm", "dense-active-set", "auto"]
     assert (out / "differences.png").stat().st_size > 10000
-    assert flights[1]["max_position_difference_m"] < 1e-3
+    assert all(f["max_position_difference_m"] < 1e-3 for f in flights[1:])
     # lbmpc plot redraws them from the directory alone.
     (out / "differences.png").unlink()
     run("plot", str(out))

@@ -171,6 +171,31 @@ def test_solver_interface_scenarios_and_soak():
     assert r.failures == 0 and r.input_violations == 0 and len(r.status) == 300
 
 
+def test_auto_solver_takes_the_cheap_path_near_hover_and_agrees_with_the_interior_point():
+    p = lbmpc.quadrotor.problem(10)
+    options = lbmpc.SolverOptions(lbmpc.SolverKind.Auto)
+    options.automatic.constrained = lbmpc.AutoConstrained.SparseIpm
+    solver = lbmpc.AutoSolver(p, options)
+    ipm = lbmpc.SparseIpmSolver(p)
+    step = hover_step(p, z=-1.02)
+    for s in (solver, ipm):
+        s.update(step)
+        assert s.solve() == lbmpc.SolveStatus.Solved
+    assert solver.last_path == lbmpc.AutoPath.Unconstrained
+    assert np.max(np.abs(solver.solution.u - ipm.solution.u)) < 1e-6
+    assert solver.unconstrained_factorizations == 1 and solver.constrained_solves == 0
+    assert str(lbmpc.SolverKind.Auto) == "auto"
+    assert lbmpc.make_solver(p, options).kind == lbmpc.SolverKind.Auto
+    bad = lbmpc.AutoSettings()
+    bad.row_tolerance = -1.0
+    with pytest.raises(ValueError, match="row_tolerance"):
+        bad.validate()
+    calibrated = lbmpc.AutoSolver(p)  # calibrates at the first update
+    assert calibrated.calibration.sparse_ipm_us == 0
+    calibrated.update(step)
+    assert calibrated.calibration.sparse_ipm_us > 0 and calibrated.calibration.dense_available
+
+
 def test_files_round_trip_and_condenser(tmp_path):
     p = lbmpc.quadrotor.problem(5)
     step = hover_step(p)

@@ -10,6 +10,7 @@
 #include "fixed_solvers.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "support/closed_loops.hpp"
+#include "lbmpc/auto_solver.hpp"
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/learning/ekf_oracle.hpp"
 #include "lbmpc/learning/rls_oracle.hpp"
@@ -84,6 +85,46 @@ TEST(NoAllocation, QuadrotorClosedLoop) {
     EXPECT_EQ(closed_loop_allocations(p, step, ipm_options(mode), true, &failures), 0u) << static_cast<int>(mode);
     EXPECT_EQ(failures, 0);
   }
+}
+
+// The automatic solver: its unconstrained path (fixed-size quadrotor blocks and dynamic ones), the
+// factorisation redone every step by the varying oracle, the theta search after a reset, and both
+// constrained solvers behind it.
+TEST(NoAllocation, AutoSolverClosedLoop) {
+  for (AutoConstrained constrained : {AutoConstrained::SparseIpm, AutoConstrained::DenseActiveSet,
+                                      AutoConstrained::Calibrate}) {
+    const Problem p = quadrotor::problem(15);
+    StepData step = StepData::zeros(p.dims);
+    quadrotor::set_constant_oracle(step);
+    step.x_hat = quadrotor::hover_state(-1.0);
+    step.set_constant_reference(quadrotor::hover_state(-1.0));
+    SolverOptions options;
+    options.kind = SolverKind::Auto;
+    options.automatic.constrained = constrained;
+    int failures = 0;
+    EXPECT_EQ(closed_loop_allocations(p, step, options, true, &failures), 0u) << static_cast<int>(constrained);
+    EXPECT_EQ(failures, 0);
+  }
+  const Problem p = test::random_loose_problem(5, 2, 8, 3, 7);
+  SolverOptions options;
+  options.kind = SolverKind::Auto;
+  options.automatic.constrained = AutoConstrained::SparseIpm;
+  int failures = 0;
+  EXPECT_EQ(closed_loop_allocations(p, test::random_step(p, 8), options, false, &failures), 0u);
+  EXPECT_EQ(failures, 0);
+  // no theta candidate after reset_warm_start: the barrier search for theta runs
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, options).ok());
+  const StepData step = test::random_step(p, 8);
+  test::start_counting_allocations();
+  for (int k = 0; k < 100; ++k) {
+    (void)solver.update(step);
+    solver.reset_warm_start();
+    if (solver.solve() != SolveStatus::Solved) ++failures;
+  }
+  EXPECT_EQ(test::stop_counting_allocations(), 0u);
+  EXPECT_EQ(failures, 0);
+  EXPECT_EQ(solver.last_path(), AutoPath::Unconstrained);
 }
 
 // The single-precision engine allocates nothing per step either.
@@ -197,6 +238,9 @@ TEST(NoAllocation, SafeControllerWithFailuresAndProjections) {
       const bool fail = k % 3 != 0;
       if (kind == SolverKind::SparseIpm)
         (void)dynamic_cast<SparseIpmSolver&>(controller.solver()).update_settings(fail ? ipm_fail : ipm_ok);
+      else if (kind == SolverKind::Auto)
+        (void)dynamic_cast<AutoSolver&>(controller.solver()).update_settings(fail ? ipm_fail : ipm_ok,
+                                                                            fail ? as_fail : as_ok);
       else
         (void)dynamic_cast<DenseActiveSetSolver&>(controller.solver()).update_settings(fail ? as_fail : as_ok);
       step.x_hat = x;
@@ -210,7 +254,8 @@ TEST(NoAllocation, SafeControllerWithFailuresAndProjections) {
       x.swap(next);
     }
     EXPECT_EQ(test::stop_counting_allocations(), 0u) << to_string(kind);
-    EXPECT_GE(fallbacks, 20) << to_string(kind);  // the dense solver often needs no working-set change
+    // the dense solver often needs no working-set change; auto solves unconstrained steps exactly
+    EXPECT_GE(fallbacks, kind == SolverKind::Auto ? 5 : 20) << to_string(kind);
     EXPECT_GT(projections, 10) << to_string(kind);
   }
 }

@@ -80,9 +80,12 @@ TEST_P(BothSolvers, EveryStatusIsReachable) {
   Problem huge = p;
   huge.Qt *= 1e300;
   huge.Qtf *= 1e300;
+  // (Auto is pinned to the interior point behind it, whose failure mode is the second.)
+  SolverOptions behind_auto;
+  behind_auto.automatic.constrained = AutoConstrained::SparseIpm;
   const Outcome failure = GetParam() == SolverKind::DenseActiveSet
                               ? solve_with(GetParam(), huge, test::double_integrator_step(p, 1e10, 0))
-                              : solve_with(GetParam(), p, test::double_integrator_step(p, 1e200, 0));
+                              : solve_with(GetParam(), p, test::double_integrator_step(p, 1e200, 0), behind_auto);
   EXPECT_EQ(failure.status, SolveStatus::NumericalFailure);
 }
 
@@ -105,7 +108,14 @@ TEST_P(BothSolvers, TimeLimitStopsAfterOneIterationWithTheBestIterate) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, BothSolvers, ::testing::ValuesIn(kAllSolverKinds),
-                         [](const auto& info) { return std::string(info.param == SolverKind::SparseIpm ? "Sparse" : "Dense"); });
+                         [](const auto& info) {
+                           switch (info.param) {
+                             case SolverKind::SparseIpm: return std::string("Sparse");
+                             case SolverKind::DenseActiveSet: return std::string("Dense");
+                             case SolverKind::Auto: return std::string("Auto");
+                           }
+                           return std::string("Unknown");
+                         });
 
 TEST(SparseIpmBudget, AStoppedSolveReportsTheResidualsOfTheIterateItReturns) {
   // On MaxIterations the solver returns its best iterate (smallest KKT error relative to the

@@ -1,0 +1,102 @@
+#pragma once
+/// \file auto_solver.hpp
+/// The automatic solver (kind "auto", docs/performance.md): each step it first solves the QP
+/// without its inequalities, an LQ Riccati pass on the learned model whose factorisation is kept
+/// while the oracle stays the same, and returns that solution when every row holds (then it is the
+/// QP's optimum, with all multipliers zero). Otherwise it runs a constrained solver: the sparse
+/// interior point or the dense active set, whichever a calibration at setup found faster for the
+/// case at hand (oracle changed since the last step or not).
+#include <memory>
+
+#include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/settings.hpp"
+#include "lbmpc/solver.hpp"
+#include "lbmpc/sparse_ipm.hpp"
+
+namespace lbmpc {
+
+namespace detail {
+class UnconstrainedPathBase;
+}
+
+/// Which path produced the last solution of an AutoSolver.
+enum class AutoPath {
+  None,            ///< no solve yet
+  Unconstrained,   ///< the unconstrained LQ solution satisfied every row
+  SparseIpm,       ///< the sparse interior point
+  DenseActiveSet,  ///< the dense active set
+};
+
+/// Median times of the calibration solves at setup, microseconds (0 when not measured).
+struct AutoCalibration {
+  double sparse_ipm_us = 0;         ///< cold interior-point solve
+  double dense_refactor_us = 0;     ///< dense solve after L or M changed (condense and factor)
+  double dense_cached_us = 0;       ///< dense solve with its condensed matrices and factor kept
+  bool dense_available = false;     ///< the dense solver is set up and solved its calibration QPs
+  bool dense_when_oracle_changes = false;  ///< the choice for steps whose L or M changed
+  bool dense_when_oracle_constant = false; ///< the choice for steps whose L and M did not change
+};
+
+/// Usage as the other solvers: `setup` once, then every step `update(step)` and `solve()`.
+class AutoSolver final : public QpSolver {
+ public:
+  AutoSolver();
+  ~AutoSolver() override;
+  AutoSolver(AutoSolver&&) noexcept;
+  AutoSolver& operator=(AutoSolver&&) noexcept;
+  AutoSolver(const AutoSolver&) = delete;
+  AutoSolver& operator=(const AutoSolver&) = delete;
+
+  /// Validates problem and settings, sets up the inner solvers and allocates everything. With
+  /// AutoConstrained::Calibrate it times the constrained solvers (settings.calibration_solves cold
+  /// solves each) on `calibration_step`, a typical step of the application; without one, on the
+  /// first step passed to update() (that update then takes the calibration's time; solve() does
+  /// not). A calibration whose solves fail (e.g. an infeasible step) is retried on the next two
+  /// steps, then only the interior point is used.
+  Error setup(const Problem& problem, const SolverOptions& options, const StepData* calibration_step = nullptr);
+
+  /// Replaces the inner solvers' settings (they take effect at the next solve); the AutoSettings
+  /// stay those of setup.
+  Error update_settings(const IpmSettings& ipm, const ActiveSetSettings& active_set);
+
+  [[nodiscard]] SolverKind kind() const noexcept override { return SolverKind::Auto; }
+  /// Validates and copies the step, and passes it on to the inner solvers. Allocates nothing.
+  Error update(const StepData& step) override;
+  /// The unconstrained path, then if needed the constrained solver. The reported time covers all.
+  SolveStatus solve() noexcept override;
+  [[nodiscard]] const Solution& solution() const override;
+  [[nodiscard]] const SolveInfo& info() const override;
+  void reset_warm_start() noexcept override;
+
+  /// Which path produced the last solution.
+  [[nodiscard]] AutoPath last_path() const noexcept { return last_path_; }
+  /// What the calibration measured and chose (all zero until it ran).
+  [[nodiscard]] const AutoCalibration& calibration() const noexcept { return calibration_; }
+  /// Solves answered by the unconstrained path / by a constrained solver since setup.
+  [[nodiscard]] long unconstrained_solves() const noexcept { return unconstrained_solves_; }
+  [[nodiscard]] long constrained_solves() const noexcept { return constrained_solves_; }
+  /// Riccati factorisations of the unconstrained path since setup (it refactors only when L, M
+  /// or t change).
+  [[nodiscard]] long unconstrained_factorizations() const noexcept;
+
+ private:
+  void calibrate() noexcept;
+
+  AutoSettings settings_;
+  Dimensions dims_;
+  std::unique_ptr<detail::UnconstrainedPathBase> path_;
+  SparseIpmSolver ipm_;
+  std::unique_ptr<DenseActiveSetSolver> dense_;
+  AutoCalibration calibration_;
+  StepData step_;
+  Eigen::MatrixXd previous_L_, previous_M_;
+  bool set_up_ = false, have_step_ = false, have_theta_ = false, oracle_changed_ = true;
+  Solution solution_;
+  SolveInfo info_;
+  AutoPath last_path_ = AutoPath::None;
+  long unconstrained_solves_ = 0, constrained_solves_ = 0;
+  bool calibrated_ = true;
+  int calibration_attempts_ = 0;
+};
+
+}  // namespace lbmpc

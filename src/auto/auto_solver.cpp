@@ -1,0 +1,204 @@
+// The automatic solver: unconstrained path first (detail/unconstrained_path.hpp), then the
+// constrained solver chosen by calibration.
+#include "lbmpc/auto_solver.hpp"
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "detail/unconstrained_path.hpp"
+
+namespace lbmpc {
+
+namespace {
+
+double elapsed_us(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+}
+
+// Median wall time of `solves` (<= 100, AutoSettings::validate) cold solves of `solver` on `step`;
+// `before(k)` may change the step first. Infinity when a solve does not succeed. Calibration may
+// run inside update(), so it allocates nothing.
+template <class Before>
+double time_solves(QpSolver& solver, StepData& step, int solves, Before&& before) {
+  std::array<double, 100> times{};
+  for (int k = 0; k < solves; ++k) {
+    before(k);
+    if (!solver.update(step).ok()) return std::numeric_limits<double>::infinity();
+    solver.reset_warm_start();
+    const auto start = std::chrono::steady_clock::now();
+    const SolveStatus status = solver.solve();
+    times[k] = elapsed_us(start);
+    if (status != SolveStatus::Solved) return std::numeric_limits<double>::infinity();
+  }
+  std::sort(times.begin(), times.begin() + solves);
+  return solves % 2 ? times[solves / 2] : 0.5 * (times[solves / 2 - 1] + times[solves / 2]);
+}
+
+constexpr int kCalibrationAttempts = 3;
+
+}  // namespace
+
+AutoSolver::AutoSolver() = default;
+AutoSolver::~AutoSolver() = default;
+AutoSolver::AutoSolver(AutoSolver&&) noexcept = default;
+AutoSolver& AutoSolver::operator=(AutoSolver&&) noexcept = default;
+
+Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, const StepData* calibration_step) {
+  set_up_ = false;
+  path_.reset();
+  dense_.reset();
+  have_step_ = have_theta_ = false;
+  last_path_ = AutoPath::None;
+  unconstrained_solves_ = constrained_solves_ = 0;
+  if (Error e = options.automatic.validate(); !e.ok()) return e;
+  if (Error e = ipm_.setup(problem, options.ipm, options.ipm_precision); !e.ok()) return e;
+  settings_ = options.automatic;
+  dims_ = problem.dims;
+  const long dense_variables = static_cast<long>(problem.dims.N) * problem.dims.m;
+  const bool want_dense = settings_.constrained == AutoConstrained::DenseActiveSet ||
+                          (settings_.constrained == AutoConstrained::Calibrate &&
+                           dense_variables <= settings_.max_dense_variables);
+  if (want_dense) {
+    dense_ = std::make_unique<DenseActiveSetSolver>();
+    if (Error e = dense_->setup(problem, options.active_set); !e.ok()) return e;
+  }
+  calibration_ = AutoCalibration{};
+  calibration_.dense_available = dense_ != nullptr;
+  if (settings_.constrained == AutoConstrained::DenseActiveSet)
+    calibration_.dense_when_oracle_changes = calibration_.dense_when_oracle_constant = true;
+  calibration_attempts_ = 0;
+  calibrated_ = settings_.constrained != AutoConstrained::Calibrate || !dense_;  // else nothing to choose
+  step_ = StepData::zeros(dims_);
+  if (!calibrated_ && calibration_step) {
+    if (Error e = calibration_step->validate(dims_); !e.ok()) return e;
+    step_ = *calibration_step;
+    calibrate();
+  }
+  if (settings_.unconstrained_first) path_ = detail::make_unconstrained_path(problem, settings_.row_tolerance);
+  previous_L_ = step_.L;
+  previous_M_ = step_.M;
+  oracle_changed_ = true;
+  const int n = dims_.n, m = dims_.m, N = dims_.N;
+  solution_.c.setZero(m, N);
+  solution_.u.setZero(m, N);
+  solution_.theta.setZero(m);
+  solution_.xt.setZero(n, N);
+  solution_.xb.setZero(n, N);
+  solution_.objective = 0;
+  info_ = SolveInfo{};
+  set_up_ = true;
+  return Error::none();
+}
+
+// Times the inner solvers on step_ (a copy it may change). Until both constrained solvers solve it,
+// the calibration is retried on the next steps' data, at most kCalibrationAttempts times; after
+// that only the interior point is used.
+void AutoSolver::calibrate() noexcept {
+  ++calibration_attempts_;
+  const int solves = settings_.calibration_solves;
+  const double ipm_us = time_solves(ipm_, step_, solves, [](int) {});
+  calibration_.sparse_ipm_us = ipm_us;
+  bool done = std::isfinite(ipm_us);
+  if (dense_) {
+    // nudging one oracle entry back and forth forces the dense solver to condense and factor
+    const double l00 = step_.L(0, 0);
+    calibration_.dense_refactor_us =
+        time_solves(*dense_, step_, solves, [&](int k) { step_.L(0, 0) = l00 + ((k % 2) ? 1e-9 : 0.0); });
+    step_.L(0, 0) = l00;
+    calibration_.dense_cached_us = time_solves(*dense_, step_, solves, [](int) {});
+    done = done && std::isfinite(calibration_.dense_refactor_us) && std::isfinite(calibration_.dense_cached_us);
+    const double limit = settings_.dense_preference * ipm_us;
+    calibration_.dense_when_oracle_changes = done && calibration_.dense_refactor_us <= limit;
+    calibration_.dense_when_oracle_constant = done && calibration_.dense_cached_us <= limit;
+    calibration_.dense_available = done;
+    dense_->reset_warm_start();
+  }
+  ipm_.reset_warm_start();
+  calibrated_ = done || calibration_attempts_ >= kCalibrationAttempts;
+}
+
+Error AutoSolver::update(const StepData& step) {
+  if (!set_up_)
+    return {ErrorCode::NotSetUp, "solver: update() called before a successful setup()"};
+  if (Error e = step.validate(dims_); !e.ok()) return e;
+  if (!calibrated_) {
+    step_ = step;  // same sizes: no allocation
+    calibrate();
+  }
+  (void)ipm_.update(step);
+  if (dense_ && (calibration_.dense_when_oracle_changes || calibration_.dense_when_oracle_constant || !calibrated_))
+    (void)dense_->update(step);
+  oracle_changed_ = !have_step_ || step.L != previous_L_ || step.M != previous_M_;
+  previous_L_ = step.L;
+  previous_M_ = step.M;
+  step_.x_hat = step.x_hat;
+  step_.L = step.L;
+  step_.M = step.M;
+  step_.t = step.t;
+  step_.xstar = step.xstar;
+  step_.ustar = step.ustar;
+  step_.has_ustar = step.has_ustar;
+  have_step_ = true;
+  info_ = SolveInfo{};
+  return Error::none();
+}
+
+Error AutoSolver::update_settings(const IpmSettings& ipm, const ActiveSetSettings& active_set) {
+  if (!set_up_) return {ErrorCode::NotSetUp, "solver: update_settings() called before a successful setup()"};
+  if (Error e = ipm.validate(); !e.ok()) return e;
+  if (Error e = active_set.validate(); !e.ok()) return e;
+  (void)ipm_.update_settings(ipm);
+  if (dense_) (void)dense_->update_settings(active_set);
+  return Error::none();
+}
+
+SolveStatus AutoSolver::solve() noexcept {
+  if (!have_step_) return SolveStatus::NotRun;
+  const auto start = std::chrono::steady_clock::now();
+  if (path_) {
+    double objective = 0;
+    const detail::UnconstrainedOutcome outcome = path_->solve(step_, have_theta_, solution_, objective);
+    if (outcome == detail::UnconstrainedOutcome::Solved) {
+      have_theta_ = true;
+      last_path_ = AutoPath::Unconstrained;
+      ++unconstrained_solves_;
+      info_ = SolveInfo{};
+      info_.status = SolveStatus::Solved;
+      info_.objective = objective;
+      info_.solve_time_us = elapsed_us(start);
+      return info_.status;
+    }
+  }
+  const bool dense = dense_ && (oracle_changed_ ? calibration_.dense_when_oracle_changes
+                                                : calibration_.dense_when_oracle_constant);
+  QpSolver& solver = dense ? static_cast<QpSolver&>(*dense_) : static_cast<QpSolver&>(ipm_);
+  const SolveStatus status = solver.solve();
+  solution_.c = solver.solution().c;
+  solution_.u = solver.solution().u;
+  solution_.theta = solver.solution().theta;
+  solution_.xt = solver.solution().xt;
+  solution_.xb = solver.solution().xb;
+  solution_.objective = solver.solution().objective;
+  info_ = solver.info();
+  info_.solve_time_us = elapsed_us(start);
+  have_theta_ = status == SolveStatus::Solved;
+  last_path_ = dense ? AutoPath::DenseActiveSet : AutoPath::SparseIpm;
+  ++constrained_solves_;
+  return status;
+}
+
+const Solution& AutoSolver::solution() const { return solution_; }
+const SolveInfo& AutoSolver::info() const { return info_; }
+
+void AutoSolver::reset_warm_start() noexcept {
+  ipm_.reset_warm_start();
+  if (dense_) dense_->reset_warm_start();
+  have_theta_ = false;
+}
+
+long AutoSolver::unconstrained_factorizations() const noexcept { return path_ ? path_->factorizations() : 0; }
+
+}  // namespace lbmpc

@@ -1,0 +1,280 @@
+#pragma once
+// Member definitions of UnconstrainedPath, included by the files that instantiate it.
+#include <algorithm>
+#include <cmath>
+
+#include "detail/unconstrained_path.hpp"
+
+namespace lbmpc::detail {
+
+template <int NX, int NU>
+UnconstrainedPath<NX, NU>::UnconstrainedPath(const Problem& problem, double row_tolerance)
+    : n_(problem.dims.n), m_(problem.dims.m), N_(problem.dims.N), j_(problem.dims.j), tolerance_(row_tolerance) {
+  const int n = n_, m = m_;
+  A_ = problem.A;
+  B_ = problem.B;
+  s_ = problem.s;
+  K_ = problem.K;
+  Qt_ = problem.Qt;
+  Qtf_ = problem.Qtf;
+  R_ = problem.R;
+  At_.setZero(n, n);
+  Bt_.setZero(n, m);
+  tt_.setZero(n);
+  BtBt_.setZero(m, m);
+  L_cached_.setZero(n, n);
+  M_cached_.setZero(n, m);
+  t_cached_.setZero(n);
+  xstar_cached_.setZero(n, N_);
+  ustar_cached_.setZero(m, N_);
+  int max_rows = problem.dims.lt;
+  stages_.resize(N_);
+  for (int i = 0; i < N_; ++i) {
+    Stage& st = stages_[i];
+    st.gain.setZero(m, n);
+    st.quu.compute(MatMM::Identity(m, m));  // sizes its storage now (no LLT copies: see Condenser)
+    st.qxu.setZero(n, m);
+    st.p_next_tt.setZero(n);
+    st.feedforward.setZero(m);
+    st.ustar.setZero(m);
+    st.Fx = problem.stages[i].Fx;
+    st.fx = problem.stages[i].fx;
+    st.Fu = problem.stages[i].Fu;
+    st.fu = problem.stages[i].fu;
+    max_rows = std::max({max_rows, static_cast<int>(st.fx.size()), static_cast<int>(st.fu.size())});
+  }
+  F_xTheta_ = problem.terminal.F_xTheta;
+  F_theta_ = problem.terminal.F_theta;
+  f_xTheta_ = problem.terminal.f_xTheta;
+  for (MatNN* mat : {&P_, &PA_, &P_next_}) mat->setZero(n, n);
+  PB_.setZero(n, m);
+  qux_.setZero(m, n);
+  quu_.setZero(m, m);
+  for (VecN* vec : {&p_, &w_, &xt_, &xb_, &residual_, &next_}) vec->setZero(n);
+  for (VecM* vec : {&u_, &qu_, &ru_}) vec->setZero(m);
+  btbt_llt_.compute(MatMM::Identity(m, m));
+  rows_.setZero(max_rows);
+  const int lt = problem.dims.lt;
+  theta_rhs_.setZero(lt);
+  theta_slack_.setZero(lt);
+  theta_rows_.setZero(lt, m + 1);
+  theta_rows_.leftCols(m) = F_theta_;
+  theta_rows_.col(m).setOnes();
+  theta_scaled_.setZero(lt, m + 1);
+  theta_hessian_.setZero(m + 1, m + 1);
+  theta_y_.setZero(m + 1);
+  theta_gradient_.setZero(m + 1);
+  theta_step_.setZero(m + 1);
+  theta_llt_.compute(MatY::Identity(m + 1, m + 1));
+}
+
+template <int NX, int NU>
+bool UnconstrainedPath<NX, NU>::oracle_changed(const StepData& step) const {
+  return !factored_ || step.L != L_cached_ || step.M != M_cached_ || step.t != t_cached_;
+}
+
+// Backward Riccati recursion of the learned model with the cost of lbmpc-qp.md, V_i(x) = x'P_i x + 2 p_i'x:
+// P_N = Qtf, P_i = [i >= 1] Qt + At'P At - Qxu Quu^-1 Qux with Quu = R + Bt'P Bt, Qux = Bt'P At.
+template <int NX, int NU>
+bool UnconstrainedPath<NX, NU>::factor() {
+  P_ = Qtf_;
+  for (int i = N_ - 1; i >= 0; --i) {
+    Stage& st = stages_[i];
+    PB_.noalias() = P_ * Bt_;
+    PA_.noalias() = P_ * At_;
+    quu_ = R_;
+    quu_.noalias() += Bt_.transpose() * PB_;
+    qux_.noalias() = PB_.transpose() * At_;
+    st.quu.compute(quu_);
+    if (st.quu.info() != Eigen::Success) return false;
+    st.gain = qux_;
+    st.quu.solveInPlace(st.gain);
+    st.gain *= -1.0;
+    st.qxu = qux_.transpose();
+    st.p_next_tt.noalias() = P_ * tt_;
+    P_next_.noalias() = At_.transpose() * PA_;
+    P_next_.noalias() += st.qxu * st.gain;
+    if (i >= 1) P_next_ += Qt_;
+    P_ = 0.5 * (P_next_ + P_next_.transpose());
+  }
+  ++factorizations_;
+  return true;
+}
+
+// ustar_i = pinv(Bt)(xstar_i - At xstar_i - tt), as the interior point computes it; a column equal
+// to the previous one (a constant reference) reuses its input. False for a rank-deficient Bt.
+template <int NX, int NU>
+bool UnconstrainedPath<NX, NU>::steady_inputs(const StepData& step) {
+  if (step.has_ustar) {
+    for (int i = 0; i < N_; ++i) stages_[i].ustar = step.ustar.col(i);
+    return true;
+  }
+  BtBt_.noalias() = Bt_.transpose() * Bt_;
+  btbt_llt_.compute(BtBt_);
+  const auto diag = btbt_llt_.matrixLLT().diagonal();
+  if (btbt_llt_.info() != Eigen::Success || !(diag.minCoeff() > 1e-7 * diag.maxCoeff())) return false;
+  for (int i = 0; i < N_; ++i) {
+    if (i > 0 && step.xstar.col(i) == step.xstar.col(i - 1)) {
+      stages_[i].ustar = stages_[i - 1].ustar;
+      continue;
+    }
+    residual_ = step.xstar.col(i) - tt_;
+    residual_.noalias() -= At_ * step.xstar.col(i);
+    stages_[i].ustar.noalias() = Bt_.transpose() * residual_;
+    btbt_llt_.solveInPlace(stages_[i].ustar);
+  }
+  return true;
+}
+
+template <int NX, int NU>
+bool UnconstrainedPath<NX, NU>::rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs,
+                                          const Eigen::VectorXd& rhs) const noexcept {
+  for (Eigen::Index r = 0; r < rhs.size(); ++r)
+    if (!(lhs(r) - rhs(r) <= tolerance_ * (1.0 + std::abs(rhs(r))))) return false;
+  return true;
+}
+
+// A theta strictly inside {theta : F_theta theta <= g}, g = f_xTheta - F_xTheta xb_j: a few
+// barrier Newton steps on max tau s.t. F_theta theta + tau 1 <= g, started strictly feasible from
+// the candidate theta (tau below the smallest slack). Stops once tau > 0 and the barrier's gap is
+// below half of tau, so theta keeps a margin for the following steps.
+template <int NX, int NU>
+bool UnconstrainedPath<NX, NU>::find_theta(Solution& solution) noexcept {
+  const int m = m_;
+  const Eigen::Index lt = theta_rhs_.size();
+  if (lt == 0) return true;
+  if (!solution.theta.allFinite()) solution.theta.setZero();
+  theta_y_.head(m) = solution.theta;
+  theta_slack_.noalias() = F_theta_ * solution.theta;
+  theta_slack_ = theta_rhs_ - theta_slack_;
+  theta_y_(m) = theta_slack_.minCoeff() - 1.0;
+  double mu = std::max(1e-12, (theta_slack_.array() - theta_y_(m)).mean());
+  const double scale = 1.0 + theta_rhs_.cwiseAbs().maxCoeff();
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    theta_slack_.noalias() = theta_rows_ * theta_y_;
+    theta_slack_ = theta_rhs_ - theta_slack_;  // > 0 throughout
+    const double tau = theta_y_(m);
+    if (tau > 0 && (static_cast<double>(lt) * mu <= 0.5 * tau || tau > 1e6 * scale)) break;
+    theta_scaled_ = theta_slack_.cwiseInverse().asDiagonal() * theta_rows_;
+    theta_hessian_.noalias() = theta_scaled_.transpose() * theta_scaled_;
+    theta_hessian_.diagonal().array() += 1e-12 * (1.0 + theta_hessian_.diagonal().maxCoeff());
+    theta_gradient_ = theta_scaled_.colwise().sum().transpose();
+    theta_gradient_(m) -= 1.0 / mu;
+    theta_llt_.compute(theta_hessian_);
+    if (theta_llt_.info() != Eigen::Success) return false;
+    theta_step_ = -theta_gradient_;
+    theta_llt_.solveInPlace(theta_step_);
+    // fraction to the boundary: slack - alpha (rows step) stays > 0
+    double alpha = 1.0;
+    for (Eigen::Index r = 0; r < lt; ++r) {
+      const double ds = theta_rows_.row(r).dot(theta_step_);
+      if (ds > 0) alpha = std::min(alpha, 0.95 * theta_slack_(r) / ds);
+    }
+    if (!std::isfinite(alpha) || alpha <= 0) return false;
+    theta_y_ += alpha * theta_step_;
+    mu *= 0.3;
+  }
+  if (!(theta_y_(m) > 0) || !theta_y_.allFinite()) return false;
+  solution.theta = theta_y_.head(m);
+  return true;
+}
+
+// Linear terms of the value functions, backward: p_N = -Qtf xstar_{N-1},
+// p_i = At'w - [i >= 1] Qt xstar_{i-1} + Qxu k_i with w = P_{i+1} tt + p_{i+1}, and the feedforward
+// k_i = -Quu^-1 (Bt'w - R ustar_i).
+template <int NX, int NU>
+void UnconstrainedPath<NX, NU>::linear_pass(const StepData& step) {
+  p_.noalias() = Qtf_ * step.xstar.col(N_ - 1);
+  p_ *= -1.0;
+  for (int i = N_ - 1; i >= 0; --i) {
+    Stage& st = stages_[i];
+    w_ = st.p_next_tt + p_;
+    qu_.noalias() = Bt_.transpose() * w_;
+    qu_.noalias() -= R_ * st.ustar;
+    st.feedforward = -qu_;
+    st.quu.solveInPlace(st.feedforward);
+    next_.noalias() = At_.transpose() * w_;
+    if (i >= 1) next_.noalias() -= Qt_ * step.xstar.col(i - 1);
+    next_.noalias() += st.qxu * st.feedforward;
+    p_ = next_;
+  }
+}
+
+template <int NX, int NU>
+UnconstrainedOutcome UnconstrainedPath<NX, NU>::solve(const StepData& step, bool have_theta, Solution& solution,
+                                                      double& objective) noexcept {
+  const bool refactored = oracle_changed(step);
+  if (refactored) {
+    L_cached_ = step.L;
+    M_cached_ = step.M;
+    t_cached_ = step.t;
+    At_ = A_ + step.L;
+    Bt_ = B_ + step.M;
+    tt_ = s_ + step.t;
+    linear_valid_ = false;
+    factored_ = factor();
+    if (!factored_) return UnconstrainedOutcome::NotFinite;
+  }
+  // The linear terms depend on the oracle and the references only: with both unchanged since the
+  // last solve (a constant reference held), only the forward pass below is left to do.
+  const bool references_same = linear_valid_ && !refactored && step.has_ustar == xstar_cached_has_ustar_ &&
+                               step.xstar == xstar_cached_ && (!step.has_ustar || step.ustar == ustar_cached_);
+  if (!references_same) {
+    linear_valid_ = false;
+    if (!steady_inputs(step)) return UnconstrainedOutcome::RankDeficientBt;
+    linear_pass(step);
+    xstar_cached_ = step.xstar;
+    ustar_cached_ = step.ustar;
+    xstar_cached_has_ustar_ = step.has_ustar;
+    linear_valid_ = true;
+  }
+  // forward: simulate both models, check every row, add up the cost
+  xt_ = step.x_hat;
+  xb_ = step.x_hat;
+  double cost = 0;
+  for (int i = 0; i < N_; ++i) {
+    const Stage& st = stages_[i];
+    u_.noalias() = st.gain * xt_;
+    u_ += st.feedforward;
+    const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
+    rows_.head(lu).noalias() = st.Fu * u_;
+    if (!rows_hold(rows_.head(lu), st.fu)) return UnconstrainedOutcome::RowViolated;
+    solution.u.col(i) = u_;
+    solution.c.col(i) = u_;
+    solution.c.col(i).noalias() -= K_ * xb_;
+    qu_ = u_ - st.ustar;
+    ru_.noalias() = R_ * qu_;
+    cost += qu_.dot(ru_);
+    next_.noalias() = At_ * xt_;
+    next_.noalias() += Bt_ * u_;
+    xt_ = next_ + tt_;
+    next_.noalias() = A_ * xb_;
+    next_.noalias() += B_ * u_;
+    xb_ = next_ + s_;
+    rows_.head(lx).noalias() = st.Fx * xb_;
+    if (!rows_hold(rows_.head(lx), st.fx)) return UnconstrainedOutcome::RowViolated;
+    if (i + 1 == j_) {
+      theta_rhs_.noalias() = F_xTheta_ * xb_;
+      theta_rhs_ = f_xTheta_ - theta_rhs_;
+      bool theta_holds = false;
+      if (have_theta) {
+        rows_.head(theta_rhs_.size()).noalias() = F_theta_ * solution.theta;
+        theta_holds = rows_hold(rows_.head(theta_rhs_.size()), theta_rhs_);
+      } else {
+        solution.theta.setZero();
+      }
+      if (!theta_holds && !find_theta(solution)) return UnconstrainedOutcome::NoTheta;
+    }
+    residual_ = xt_ - step.xstar.col(i);
+    next_.noalias() = (i + 1 < N_ ? Qt_ : Qtf_) * residual_;
+    cost += residual_.dot(next_);
+    solution.xt.col(i) = xt_;
+    solution.xb.col(i) = xb_;
+  }
+  if (!std::isfinite(cost) || !solution.c.allFinite()) return UnconstrainedOutcome::NotFinite;
+  objective = cost;
+  solution.objective = cost;
+  return UnconstrainedOutcome::Solved;
+}
+
+}  // namespace lbmpc::detail

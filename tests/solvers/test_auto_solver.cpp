@@ -1,0 +1,288 @@
+// The automatic solver: its unconstrained path against an independent dense solve of the
+// equality-only problem, its answers against cvxopt references and the sparse interior point along
+// the closed loops, its factorisation cache, its theta search, and its calibration.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "lbmpc/auto_solver.hpp"
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/scenario.hpp"
+#include "support/closed_loops.hpp"
+#include "support/reference_cases.hpp"
+
+namespace lbmpc {
+namespace {
+
+SolverOptions auto_options(AutoConstrained constrained = AutoConstrained::SparseIpm) {
+  SolverOptions options;
+  options.kind = SolverKind::Auto;
+  options.automatic.constrained = constrained;
+  return options;
+}
+
+// Largest violation of the terminal rows F_xTheta xb_j + F_theta theta <= f_xTheta.
+double terminal_violation(const Problem& p, const Solution& sol) {
+  const Eigen::VectorXd rows =
+      p.terminal.F_xTheta * sol.xb.col(p.dims.j - 1) + p.terminal.F_theta * sol.theta - p.terminal.f_xTheta;
+  return rows.size() ? rows.maxCoeff() : -1.0;
+}
+
+TEST(AutoSolver, UnconstrainedPathMatchesADenseSolveOfTheEqualityOnlyProblem) {
+  // Random sizes take the dynamic-size path; nothing is active, so the unconstrained minimiser is
+  // the QP's optimum, and test::unconstrained_inputs computes it independently (dense KKT).
+  struct Size { int n, m, N, j; };
+  for (const Size size : {Size{5, 2, 8, 3}, Size{4, 1, 12, 12}, Size{7, 3, 3, 1}}) {
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+      const Problem p = test::random_loose_problem(size.n, size.m, size.N, size.j, seed);
+      const StepData step = test::random_step(p, seed + 10);
+      AutoSolver solver;
+      ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+      ASSERT_TRUE(solver.update(step).ok());
+      ASSERT_EQ(solver.solve(), SolveStatus::Solved);
+      EXPECT_EQ(solver.last_path(), AutoPath::Unconstrained) << "n " << size.n << " seed " << seed;
+      const Eigen::MatrixXd u = test::unconstrained_inputs(p, step);
+      EXPECT_LT(test::relative_difference(solver.solution().u, u), 1e-9) << "n " << size.n << " seed " << seed;
+      EXPECT_LE(test::max_constraint_violation(p, step, solver.solution()), 0.0);
+      EXPECT_EQ(solver.info().iterations, 0);
+
+      // the interior point on the same QP: same inputs, predictions and objective
+      SparseIpmSolver ipm;
+      ASSERT_TRUE(ipm.setup(p).ok());
+      ASSERT_TRUE(ipm.update(step).ok());
+      ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
+      const Solution& a = solver.solution();
+      const Solution& b = ipm.solution();
+      EXPECT_LT(test::relative_difference(a.c, b.c), 1e-6);
+      EXPECT_LT(test::relative_difference(a.xt, b.xt), 1e-6);
+      EXPECT_LT(test::relative_difference(a.xb, b.xb), 1e-6);
+      EXPECT_NEAR(a.objective, b.objective, 1e-6 * std::max(1.0, std::abs(b.objective)));
+      EXPECT_EQ(solver.info().objective, a.objective);
+    }
+  }
+}
+
+TEST(AutoSolver, AgreesWithCvxoptReferencesWithEitherConstrainedSolver) {
+  for (const char* set : {"random", "quad"}) {
+    for (AutoConstrained constrained : {AutoConstrained::SparseIpm, AutoConstrained::DenseActiveSet}) {
+      int unconstrained = 0, constrained_solves = 0;
+      for (const auto& ref : test::load_reference_cases(set)) {
+        if (ref.status != "solved") continue;
+        AutoSolver solver;
+        ASSERT_TRUE(solver.setup(ref.problem, auto_options(constrained)).ok()) << ref.name;
+        ASSERT_TRUE(solver.update(ref.step).ok()) << ref.name;
+        ASSERT_EQ(solver.solve(), SolveStatus::Solved) << ref.name;
+        const Solution& sol = solver.solution();
+        EXPECT_LT(test::relative_difference(sol.c, ref.c), 1e-6) << ref.name;
+        EXPECT_NEAR(sol.objective, ref.objective, 1e-6 * std::max(1.0, std::abs(ref.objective))) << ref.name;
+        EXPECT_LT(test::max_constraint_violation(ref.problem, ref.step, sol), 1e-7) << ref.name;
+        (solver.last_path() == AutoPath::Unconstrained ? unconstrained : constrained_solves)++;
+      }
+      // both paths are exercised by the reference sets
+      EXPECT_GT(constrained_solves, 0) << set;
+      if (std::string(set) == "quad") EXPECT_GT(unconstrained, 0) << set;
+    }
+  }
+}
+
+TEST(AutoSolver, AgreesWithTheSparseSolverAlongTheClosedLoops) {
+  struct Case { Scenario scenario; OracleMode oracle; };
+  for (const Case c : {Case{Scenario::Hover, OracleMode::Constant}, Case{Scenario::Hover, OracleMode::Varying},
+                       Case{Scenario::Steps, OracleMode::Constant}, Case{Scenario::Steps, OracleMode::Varying}}) {
+    for (int N : {5, 30}) {
+      ScenarioSettings settings;
+      settings.scenario = c.scenario;
+      settings.oracle = c.oracle;
+      settings.N = N;
+      settings.steps = 400;
+      SolverOptions ipm;
+      const auto results = run_scenario_with(settings, {ipm, auto_options(AutoConstrained::Calibrate)});
+      const ScenarioResult& a = results[1];
+      const std::string label = std::string(to_string(c.scenario)) + " " + std::string(to_string(c.oracle)) +
+                                " N = " + std::to_string(N);
+      EXPECT_EQ(a.failures, 0) << label;
+      EXPECT_LT(a.max_u0_difference, 1e-6) << label;
+      EXPECT_EQ(a.input_violations, 0) << label;
+    }
+  }
+}
+
+TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheConstrainedOneWhenRollSaturates) {
+  const Problem p = quadrotor::problem(30);
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  Eigen::VectorXd hold = quadrotor::hover_state(-1.0), left = hold;
+  left(4) = -1.0;
+  Eigen::VectorXd x = hold;
+  int saturated_steps = 0, unconstrained_after_saturation = 0;
+  for (int k = 0; k < 160; ++k) {
+    test::set_steps_reference(step, k, left, hold);
+    step.x_hat = x;
+    ASSERT_TRUE(solver.update(step).ok());
+    ASSERT_EQ(solver.solve(), SolveStatus::Solved) << k;
+    if (solver.last_path() != AutoPath::Unconstrained) {
+      ++saturated_steps;
+      EXPECT_GT(solver.info().iterations, 0);
+    } else if (saturated_steps > 0) {
+      ++unconstrained_after_saturation;
+      EXPECT_LE(terminal_violation(p, solver.solution()), 0.0) << k;
+    }
+    x = p.A * x + p.B * solver.solution().u0() + p.s;
+  }
+  EXPECT_GT(saturated_steps, 0);
+  EXPECT_GT(unconstrained_after_saturation, 50);  // back to the cheap path once the move is done
+  EXPECT_EQ(solver.unconstrained_solves() + solver.constrained_solves(), 160);
+  // constant oracle: one Riccati factorisation for the whole run
+  EXPECT_EQ(solver.unconstrained_factorizations(), 1);
+}
+
+TEST(AutoSolver, RefactorsOnlyWhenTheOracleChanges) {
+  const Problem p = quadrotor::problem(10);
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+  StepData base = StepData::zeros(p.dims), step = base;
+  quadrotor::set_constant_oracle(base);
+  step = base;
+  step.x_hat = quadrotor::hover_state(-1.0);
+  step.set_constant_reference(quadrotor::hover_state(-1.0));
+  for (int k = 0; k < 20; ++k) {
+    if (k >= 10) test::set_varying_oracle(step, base, k);
+    step.x_hat(8) = -1.0 + 0.001 * k;  // the state moves every step; the factorisation does not care
+    ASSERT_TRUE(solver.update(step).ok());
+    ASSERT_EQ(solver.solve(), SolveStatus::Solved);
+    EXPECT_EQ(solver.last_path(), AutoPath::Unconstrained) << k;
+    EXPECT_EQ(solver.unconstrained_factorizations(), k < 10 ? 1 : k - 8) << k;
+    // and the cached factorisation gives the answer a fresh solver computes
+    AutoSolver fresh;
+    ASSERT_TRUE(fresh.setup(p, auto_options()).ok());
+    ASSERT_TRUE(fresh.update(step).ok());
+    ASSERT_EQ(fresh.solve(), SolveStatus::Solved);
+    EXPECT_LT(test::relative_difference(solver.solution().u, fresh.solution().u), 1e-12) << k;
+  }
+}
+
+TEST(AutoSolver, FindsAThetaInsideTheTerminalSetWhateverTheCandidate) {
+  const Problem p = quadrotor::problem(5);
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  step.x_hat = quadrotor::hover_state(-1.0);
+  step.x_hat(8) = -1.05;
+  step.set_constant_reference(quadrotor::hover_state(-1.0));
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+  // no candidate (first solve, and after reset_warm_start): the barrier search must find one
+  for (int round = 0; round < 2; ++round) {
+    ASSERT_TRUE(solver.update(step).ok());
+    ASSERT_EQ(solver.solve(), SolveStatus::Solved);
+    ASSERT_EQ(solver.last_path(), AutoPath::Unconstrained);
+    EXPECT_LT(terminal_violation(p, solver.solution()), 0.0);  // strictly inside: margin for later steps
+    solver.reset_warm_start();
+  }
+}
+
+StepData hover_step(const Problem& p, double z) {
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  step.x_hat = quadrotor::hover_state(z);
+  step.set_constant_reference(quadrotor::hover_state(-1.0));
+  return step;
+}
+
+void expect_consistent(const AutoCalibration& a) {
+  EXPECT_TRUE(a.dense_available);
+  EXPECT_GT(a.sparse_ipm_us, 0);
+  EXPECT_GT(a.dense_refactor_us, 0);
+  EXPECT_GT(a.dense_cached_us, 0);
+  // dense is chosen only when it measured at most dense_preference x the interior point's time
+  EXPECT_EQ(a.dense_when_oracle_changes, a.dense_refactor_us <= 0.7 * a.sparse_ipm_us);
+  EXPECT_EQ(a.dense_when_oracle_constant, a.dense_cached_us <= 0.7 * a.sparse_ipm_us);
+}
+
+TEST(AutoSolver, CalibrationMeasuresAndChooses) {
+  const Problem p = quadrotor::problem(5);
+  const StepData step = hover_step(p, -1.5);
+  AutoSolver at_setup;
+  ASSERT_TRUE(at_setup.setup(p, auto_options(AutoConstrained::Calibrate), &step).ok());
+  expect_consistent(at_setup.calibration());
+
+  // without a calibration step it runs at the first update
+  AutoSolver lazy;
+  ASSERT_TRUE(lazy.setup(p, auto_options(AutoConstrained::Calibrate)).ok());
+  EXPECT_EQ(lazy.calibration().sparse_ipm_us, 0);
+  ASSERT_TRUE(lazy.update(step).ok());
+  expect_consistent(lazy.calibration());
+  ASSERT_EQ(lazy.solve(), SolveStatus::Solved);
+
+  // an infeasible step (x_hat = 0 is on the ground, below the box) cannot calibrate; the next
+  // feasible step does
+  AutoSolver retried;
+  const StepData zero = StepData::zeros(p.dims);
+  ASSERT_TRUE(retried.setup(p, auto_options(AutoConstrained::Calibrate), &zero).ok());
+  EXPECT_FALSE(retried.calibration().dense_available);
+  ASSERT_TRUE(retried.update(step).ok());
+  expect_consistent(retried.calibration());
+
+  // N m = 360 > max_dense_variables = 300: no dense solver, nothing to calibrate
+  AutoSolver long_horizon;
+  SolverOptions options = auto_options(AutoConstrained::Calibrate);
+  options.automatic.max_dense_variables = 300;
+  const Problem p120 = quadrotor::problem(120);
+  ASSERT_TRUE(long_horizon.setup(p120, options).ok());
+  ASSERT_TRUE(long_horizon.update(hover_step(p120, -1.5)).ok());
+  EXPECT_FALSE(long_horizon.calibration().dense_available);
+  EXPECT_EQ(long_horizon.calibration().sparse_ipm_us, 0);
+  ASSERT_EQ(long_horizon.solve(), SolveStatus::Solved);
+  EXPECT_NE(long_horizon.last_path(), AutoPath::DenseActiveSet);
+
+  // a calibration step of the wrong size is an error naming its field
+  StepData wrong = StepData::zeros(quadrotor::problem(6).dims);
+  AutoSolver bad;
+  const Error e = bad.setup(p, auto_options(AutoConstrained::Calibrate), &wrong);
+  EXPECT_FALSE(e.ok());
+  EXPECT_NE(e.message.find("xstar"), std::string::npos) << e.message;
+}
+
+TEST(AutoSolver, WithoutTheUnconstrainedPathItIsTheConstrainedSolver) {
+  const Problem p = quadrotor::problem(5);
+  const StepData step = hover_step(p, -1.0);
+  SolverOptions options = auto_options(AutoConstrained::DenseActiveSet);
+  options.automatic.unconstrained_first = false;
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, options).ok());
+  ASSERT_TRUE(solver.update(step).ok());
+  ASSERT_EQ(solver.solve(), SolveStatus::Solved);
+  EXPECT_EQ(solver.last_path(), AutoPath::DenseActiveSet);
+  EXPECT_EQ(solver.unconstrained_factorizations(), 0);
+}
+
+TEST(AutoSolver, RejectsMisuseAndBadSettings) {
+  AutoSolver solver;
+  const Problem p = quadrotor::problem(5);
+  StepData step = StepData::zeros(p.dims);
+  EXPECT_EQ(solver.update(step).code, ErrorCode::NotSetUp);
+  EXPECT_EQ(solver.solve(), SolveStatus::NotRun);
+  struct Bad { const char* field; void (*set)(AutoSettings&); };
+  for (const Bad bad : {Bad{"row_tolerance", [](AutoSettings& s) { s.row_tolerance = -1; }},
+                        Bad{"row_tolerance", [](AutoSettings& s) { s.row_tolerance = NAN; }},
+                        Bad{"dense_preference", [](AutoSettings& s) { s.dense_preference = 0; }},
+                        Bad{"calibration_solves", [](AutoSettings& s) { s.calibration_solves = 0; }},
+                        Bad{"max_dense_variables", [](AutoSettings& s) { s.max_dense_variables = -1; }},
+                        Bad{"constrained", [](AutoSettings& s) { s.constrained = static_cast<AutoConstrained>(7); }}}) {
+    SolverOptions options = auto_options();
+    bad.set(options.automatic);
+    const Error e = solver.setup(p, options);
+    EXPECT_EQ(e.code, ErrorCode::InvalidSettings) << bad.field;
+    EXPECT_NE(e.message.find(bad.field), std::string::npos) << e.message;
+  }
+  // a bad step names its field, as for the other solvers
+  ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+  step.x_hat(3) = NAN;
+  const Error e = solver.update(step);
+  EXPECT_FALSE(e.ok());
+  EXPECT_NE(e.message.find("x_hat"), std::string::npos) << e.message;
+}
+
+}  // namespace
+}  // namespace lbmpc
