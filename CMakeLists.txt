@@ -81,8 +81,8 @@ add_library(lbmpc
   src/dense/goldfarb_idnani.cpp
   src/dense/dense_active_set.cpp
   src/auto/auto_solver.cpp
-  src/auto/unconstrained_path_dynamic.cpp
-  src/auto/unconstrained_path_10x3.cpp
+  src/auto/lq_active_set_dynamic.cpp
+  src/auto/lq_active_set_10x3.cpp
   src/quadrotor.cpp
   src/io/json_io.cpp
   src/io/bin_io.cpp

@@ -3,9 +3,11 @@
 /// The automatic solver (kind "auto", docs/performance.md): each step it first solves the QP
 /// without its inequalities, an LQ Riccati pass on the learned model whose factorisation is kept
 /// while the oracle stays the same, and returns that solution when every row holds (then it is the
-/// QP's optimum, with all multipliers zero). Otherwise it runs a constrained solver: the sparse
-/// interior point or the dense active set, whichever a calibration at setup found faster for the
-/// case at hand (oracle changed since the last step or not).
+/// QP's optimum, with all multipliers zero). When rows are violated, a dual active-set method on
+/// the same factorisation adds them (a few changes for a saturated input). If it needs too many
+/// changes, or the terminal rows would bind, it runs a constrained solver: the sparse interior
+/// point or the dense active set, whichever a calibration found faster for the case at hand
+/// (oracle changed since the last step or not).
 #include <memory>
 
 #include "lbmpc/dense_active_set.hpp"
@@ -16,15 +18,30 @@
 namespace lbmpc {
 
 namespace detail {
-class UnconstrainedPathBase;
+class LqActiveSetBase;
 }
 
 /// Which path produced the last solution of an AutoSolver.
 enum class AutoPath {
   None,            ///< no solve yet
   Unconstrained,   ///< the unconstrained LQ solution satisfied every row
+  RiccatiActiveSet,  ///< the dual active set on the Riccati factorisation (info().iterations changes)
   SparseIpm,       ///< the sparse interior point
   DenseActiveSet,  ///< the dense active set
+};
+
+/// What the Riccati paths of the last solve found (why the constrained solver ran, if it did).
+enum class RiccatiOutcome {
+  NotRun,            ///< no solve yet, or the paths are off (AutoSettings::unconstrained_first)
+  Solved,            ///< the unconstrained or active-set solution is the QP's optimum
+  ActiveSetOff,      ///< rows were violated and max_riccati_changes is 0
+  TooManyChanges,    ///< the active set reached max_riccati_changes
+  WorkingSetFull,    ///< more rows active at once than max_riccati_working_set
+  Infeasible,        ///< a violated row that no step of the method can fix (the constrained
+                     ///< solver then decides whether the QP is infeasible)
+  NoTheta,           ///< no theta satisfies the terminal rows at the solution: they would bind
+  RankDeficientBt,   ///< the default ustar needs pinv of a rank-deficient Bt
+  NotFinite,         ///< a non-finite number, or nearly dependent working rows
 };
 
 /// Median times of the calibration solves at setup, microseconds (0 when not measured).
@@ -70,9 +87,14 @@ class AutoSolver final : public QpSolver {
 
   /// Which path produced the last solution.
   [[nodiscard]] AutoPath last_path() const noexcept { return last_path_; }
+  /// Rows the Riccati active set dropped again in the last solve (of its info().iterations changes).
+  [[nodiscard]] int riccati_drops() const noexcept;
+  /// What the Riccati paths found in the last solve.
+  [[nodiscard]] RiccatiOutcome riccati_outcome() const noexcept { return riccati_outcome_; }
   /// What the calibration measured and chose (all zero until it ran).
   [[nodiscard]] const AutoCalibration& calibration() const noexcept { return calibration_; }
-  /// Solves answered by the unconstrained path / by a constrained solver since setup.
+  /// Solves answered by the Riccati paths (unconstrained or active set) / by a constrained solver
+  /// since setup.
   [[nodiscard]] long unconstrained_solves() const noexcept { return unconstrained_solves_; }
   [[nodiscard]] long constrained_solves() const noexcept { return constrained_solves_; }
   /// Riccati factorisations of the unconstrained path since setup (it refactors only when L, M
@@ -84,7 +106,7 @@ class AutoSolver final : public QpSolver {
 
   AutoSettings settings_;
   Dimensions dims_;
-  std::unique_ptr<detail::UnconstrainedPathBase> path_;
+  std::unique_ptr<detail::LqActiveSetBase> path_;
   SparseIpmSolver ipm_;
   std::unique_ptr<DenseActiveSetSolver> dense_;
   AutoCalibration calibration_;
@@ -94,6 +116,7 @@ class AutoSolver final : public QpSolver {
   Solution solution_;
   SolveInfo info_;
   AutoPath last_path_ = AutoPath::None;
+  RiccatiOutcome riccati_outcome_ = RiccatiOutcome::NotRun;
   long unconstrained_solves_ = 0, constrained_solves_ = 0;
   bool calibrated_ = true;
   int calibration_attempts_ = 0;

@@ -129,7 +129,15 @@ struct AutoSettings {
   /// factorisation reused while L, M, t stay the same) and return it when every row holds: then it
   /// is the QP's optimum. Default true.
   bool unconstrained_first = true;
-  /// A row of the unconstrained solution counts as satisfied when F z - f <= row_tolerance
+  /// When the unconstrained solution violates rows: working-set changes (rows added plus rows
+  /// dropped) a dual active-set method on the same Riccati factorisation may make before the
+  /// constrained solver takes over. Each costs O(N (n^2 + rows n)). 0 turns it off. Default 40,
+  /// range >= 0.
+  int max_riccati_changes = 40;
+  /// Rows that method may hold active at once (sizes its workspace, N m x this). Default 64,
+  /// range >= 1.
+  int max_riccati_working_set = 64;
+  /// A row of the Riccati paths' solution counts as satisfied when F z - f <= row_tolerance
   /// (1 + |f|). Default 1e-9, range [0, 1e-3].
   double row_tolerance = 1e-9;
   /// Constrained solver for the other steps. Default Calibrate.

@@ -83,6 +83,8 @@ void bind_solvers(py::module_& m) {
       .value("DenseActiveSet", AutoConstrained::DenseActiveSet);
   settings_class<AutoSettings>(m, "AutoSettings", "Settings of AutoSolver (settings.hpp)")
       .def_readwrite("unconstrained_first", &AutoSettings::unconstrained_first)
+      .def_readwrite("max_riccati_changes", &AutoSettings::max_riccati_changes)
+      .def_readwrite("max_riccati_working_set", &AutoSettings::max_riccati_working_set)
       .def_readwrite("row_tolerance", &AutoSettings::row_tolerance)
       .def_readwrite("constrained", &AutoSettings::constrained)
       .def_readwrite("dense_preference", &AutoSettings::dense_preference)
@@ -138,8 +140,19 @@ void bind_solvers(py::module_& m) {
   py::enum_<AutoPath>(m, "AutoPath", "which path produced AutoSolver's last solution")
       .value("None_", AutoPath::None)
       .value("Unconstrained", AutoPath::Unconstrained)
+      .value("RiccatiActiveSet", AutoPath::RiccatiActiveSet)
       .value("SparseIpm", AutoPath::SparseIpm)
       .value("DenseActiveSet", AutoPath::DenseActiveSet);
+  py::enum_<RiccatiOutcome>(m, "RiccatiOutcome", "what AutoSolver's Riccati paths found in the last solve")
+      .value("NotRun", RiccatiOutcome::NotRun)
+      .value("Solved", RiccatiOutcome::Solved)
+      .value("ActiveSetOff", RiccatiOutcome::ActiveSetOff)
+      .value("TooManyChanges", RiccatiOutcome::TooManyChanges)
+      .value("WorkingSetFull", RiccatiOutcome::WorkingSetFull)
+      .value("Infeasible", RiccatiOutcome::Infeasible)
+      .value("NoTheta", RiccatiOutcome::NoTheta)
+      .value("RankDeficientBt", RiccatiOutcome::RankDeficientBt)
+      .value("NotFinite", RiccatiOutcome::NotFinite);
   py::class_<AutoCalibration>(m, "AutoCalibration", "what AutoSolver's calibration measured (us) and chose")
       .def_readonly("sparse_ipm_us", &AutoCalibration::sparse_ipm_us)
       .def_readonly("dense_refactor_us", &AutoCalibration::dense_refactor_us)
@@ -169,6 +182,8 @@ void bind_solvers(py::module_& m) {
            },
            py::arg("ipm"), py::arg("active_set"))
       .def_property_readonly("last_path", &AutoSolver::last_path)
+      .def_property_readonly("riccati_outcome", &AutoSolver::riccati_outcome)
+      .def_property_readonly("riccati_drops", &AutoSolver::riccati_drops)
       .def_property_readonly("calibration", &AutoSolver::calibration)
       .def_property_readonly("unconstrained_solves", &AutoSolver::unconstrained_solves)
       .def_property_readonly("constrained_solves", &AutoSolver::constrained_solves)

@@ -1,4 +1,4 @@
-// The automatic solver: unconstrained path first (detail/unconstrained_path.hpp), then the
+// The automatic solver: unconstrained path first (detail/lq_active_set.hpp), then the
 // constrained solver chosen by calibration.
 #include "lbmpc/auto_solver.hpp"
 
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-#include "detail/unconstrained_path.hpp"
+#include "detail/lq_active_set.hpp"
 
 namespace lbmpc {
 
@@ -77,7 +77,13 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
     step_ = *calibration_step;
     calibrate();
   }
-  if (settings_.unconstrained_first) path_ = detail::make_unconstrained_path(problem, settings_.row_tolerance);
+  if (settings_.unconstrained_first) {
+    detail::LqActiveSetLimits limits;
+    limits.row_tolerance = settings_.row_tolerance;
+    limits.max_changes = settings_.max_riccati_changes;
+    limits.max_working_set = settings_.max_riccati_working_set;
+    path_ = detail::make_lq_active_set(problem, limits);
+  }
   previous_L_ = step_.L;
   previous_M_ = step_.M;
   oracle_changed_ = true;
@@ -160,13 +166,15 @@ SolveStatus AutoSolver::solve() noexcept {
   const auto start = std::chrono::steady_clock::now();
   if (path_) {
     double objective = 0;
-    const detail::UnconstrainedOutcome outcome = path_->solve(step_, have_theta_, solution_, objective);
-    if (outcome == detail::UnconstrainedOutcome::Solved) {
+    riccati_outcome_ = path_->solve(step_, have_theta_, solution_, objective);
+    if (riccati_outcome_ == RiccatiOutcome::Solved) {
       have_theta_ = true;
-      last_path_ = AutoPath::Unconstrained;
+      last_path_ = path_->changes() ? AutoPath::RiccatiActiveSet : AutoPath::Unconstrained;
       ++unconstrained_solves_;
       info_ = SolveInfo{};
       info_.status = SolveStatus::Solved;
+      info_.iterations = path_->changes();
+      info_.primal_residual = std::max(0.0, path_->max_violation());
       info_.objective = objective;
       info_.solve_time_us = elapsed_us(start);
       return info_.status;
@@ -198,6 +206,8 @@ void AutoSolver::reset_warm_start() noexcept {
   if (dense_) dense_->reset_warm_start();
   have_theta_ = false;
 }
+
+int AutoSolver::riccati_drops() const noexcept { return path_ ? path_->drops() : 0; }
 
 long AutoSolver::unconstrained_factorizations() const noexcept { return path_ ? path_->factorizations() : 0; }
 

@@ -182,6 +182,7 @@ def test_auto_solver_takes_the_cheap_path_near_hover_and_agrees_with_the_interio
         s.update(step)
         assert s.solve() == lbmpc.SolveStatus.Solved
     assert solver.last_path == lbmpc.AutoPath.Unconstrained
+    assert solver.riccati_outcome == lbmpc.RiccatiOutcome.Solved
     assert np.max(np.abs(solver.solution.u - ipm.solution.u)) < 1e-6
     assert solver.unconstrained_factorizations == 1 and solver.constrained_solves == 0
     assert str(lbmpc.SolverKind.Auto) == "auto"
@@ -190,6 +191,16 @@ def test_auto_solver_takes_the_cheap_path_near_hover_and_agrees_with_the_interio
     bad.row_tolerance = -1.0
     with pytest.raises(ValueError, match="row_tolerance"):
         bad.validate()
+    # roll saturated: the active set on the Riccati factorisation
+    left = lbmpc.quadrotor.hover_state(-1.0)
+    left[4] = -1.0
+    step.x_hat = lbmpc.quadrotor.hover_state(-1.0)
+    step.set_constant_reference(left)
+    for s in (solver, ipm):
+        s.update(step)
+        assert s.solve() == lbmpc.SolveStatus.Solved
+    assert solver.last_path == lbmpc.AutoPath.RiccatiActiveSet and solver.info.iterations > 0
+    assert np.max(np.abs(solver.solution.u - ipm.solution.u)) < 1e-6
     calibrated = lbmpc.AutoSolver(p)  # calibrates at the first update
     assert calibrated.calibration.sparse_ipm_us == 0
     calibrated.update(step)

@@ -6,9 +6,12 @@
 #include <cmath>
 
 #include "lbmpc/auto_solver.hpp"
+#include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/sparse_ipm.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
 #include "support/closed_loops.hpp"
+#include "support/crafted_problems.hpp"
 #include "support/reference_cases.hpp"
 
 namespace lbmpc {
@@ -63,9 +66,10 @@ TEST(AutoSolver, UnconstrainedPathMatchesADenseSolveOfTheEqualityOnlyProblem) {
 }
 
 TEST(AutoSolver, AgreesWithCvxoptReferencesWithEitherConstrainedSolver) {
+  int all_drops = 0;
   for (const char* set : {"random", "quad"}) {
     for (AutoConstrained constrained : {AutoConstrained::SparseIpm, AutoConstrained::DenseActiveSet}) {
-      int unconstrained = 0, constrained_solves = 0;
+      int unconstrained = 0, riccati = 0, constrained_solves = 0, drops = 0;
       for (const auto& ref : test::load_reference_cases(set)) {
         if (ref.status != "solved") continue;
         AutoSolver solver;
@@ -76,13 +80,83 @@ TEST(AutoSolver, AgreesWithCvxoptReferencesWithEitherConstrainedSolver) {
         EXPECT_LT(test::relative_difference(sol.c, ref.c), 1e-6) << ref.name;
         EXPECT_NEAR(sol.objective, ref.objective, 1e-6 * std::max(1.0, std::abs(ref.objective))) << ref.name;
         EXPECT_LT(test::max_constraint_violation(ref.problem, ref.step, sol), 1e-7) << ref.name;
-        (solver.last_path() == AutoPath::Unconstrained ? unconstrained : constrained_solves)++;
+        if (solver.last_path() == AutoPath::Unconstrained) ++unconstrained;
+        if (solver.last_path() == AutoPath::RiccatiActiveSet) ++riccati;
+        if (solver.last_path() == AutoPath::RiccatiActiveSet) drops += solver.riccati_drops();
+        if (solver.last_path() == AutoPath::SparseIpm || solver.last_path() == AutoPath::DenseActiveSet)
+          ++constrained_solves;
       }
-      // both paths are exercised by the reference sets
+      // every path is exercised by the reference sets (the constrained solvers where the terminal
+      // rows bind, which the Riccati paths leave to them)
       EXPECT_GT(constrained_solves, 0) << set;
+      EXPECT_GT(riccati, 0) << set;
+      RecordProperty(std::string("drops_") + set, drops);
       if (std::string(set) == "quad") EXPECT_GT(unconstrained, 0) << set;
     }
   }
+}
+
+TEST(AutoSolver, RiccatiActiveSetSolvesLongSaturations) {
+  // Braking from 1.5-2.9 m/s at most 1 m/s^2 saturates the input for most of the 30 stages
+  // while the reference pulls the other way; the dual method adds (and drops) many rows. With
+  // enough changes allowed it must finish on its own and agree with both other solvers; with
+  // too few it must hand over and still give the same answer. The terminal set is widened so
+  // that only stage rows bind (binding terminal rows are left to the constrained solver, below).
+  Problem p = test::double_integrator();
+  p.terminal.f_xTheta.array() += 100.0;
+  for (double v : {1.5, 2.5, 2.9}) {
+    const StepData step = test::double_integrator_step(p, -4, v, 4);
+    SolverOptions generous = auto_options();
+    generous.automatic.max_riccati_changes = 1000;
+    SolverOptions stingy = auto_options();
+    stingy.automatic.max_riccati_changes = 3;
+    AutoSolver riccati, handed_over;
+    ASSERT_TRUE(riccati.setup(p, generous).ok());
+    ASSERT_TRUE(handed_over.setup(p, stingy).ok());
+    SparseIpmSolver ipm;
+    DenseActiveSetSolver dense;
+    ASSERT_TRUE(ipm.setup(p).ok());
+    ASSERT_TRUE(dense.setup(p).ok());
+    for (QpSolver* solver : std::initializer_list<QpSolver*>{&riccati, &handed_over, &ipm, &dense}) {
+      ASSERT_TRUE(solver->update(step).ok());
+      ASSERT_EQ(solver->solve(), SolveStatus::Solved) << v;
+    }
+    EXPECT_EQ(riccati.last_path(), AutoPath::RiccatiActiveSet) << v << " outcome " << static_cast<int>(riccati.riccati_outcome());
+    EXPECT_GT(riccati.info().iterations, 10) << v;
+    EXPECT_EQ(handed_over.last_path(), AutoPath::SparseIpm) << v;
+    EXPECT_EQ(handed_over.riccati_outcome(), RiccatiOutcome::TooManyChanges) << v;
+    // the rows active at the end are the rows added minus those dropped
+    int active = 0;
+    for (int i = 0; i < p.dims.N; ++i)
+      for (Eigen::Index r = 0; r < p.stages[i].fu.size(); ++r)
+        active += (p.stages[i].Fu.row(r) * riccati.solution().u.col(i))(0) > p.stages[i].fu(r) - 1e-9;
+    EXPECT_EQ(riccati.info().iterations, active + 2 * riccati.riccati_drops()) << v;  // changes = adds + drops
+    for (const QpSolver* solver : std::initializer_list<const QpSolver*>{&riccati, &handed_over}) {
+      EXPECT_LT(test::relative_difference(solver->solution().c, dense.solution().c), 1e-7) << v;
+      EXPECT_LT(test::relative_difference(solver->solution().c, ipm.solution().c), 1e-6) << v;
+      EXPECT_LT(test::max_constraint_violation(p, step, solver->solution()), 1e-7) << v;
+      EXPECT_NEAR(solver->solution().objective, dense.solution().objective,
+                  1e-8 * std::max(1.0, std::abs(dense.solution().objective))) << v;
+    }
+  }
+}
+
+TEST(AutoSolver, LeavesBindingTerminalRowsToTheConstrainedSolver) {
+  // Braking to a stop inside the double integrator's terminal set: its rows bind, which the
+  // Riccati paths (theta outside their working set) do not handle; the interior point does.
+  const Problem p = test::double_integrator();
+  const StepData step = test::double_integrator_step(p, -4, 2.5, 4);
+  AutoSolver solver;
+  SparseIpmSolver ipm;
+  ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+  ASSERT_TRUE(ipm.setup(p).ok());
+  for (QpSolver* s : std::initializer_list<QpSolver*>{&solver, &ipm}) {
+    ASSERT_TRUE(s->update(step).ok());
+    ASSERT_EQ(s->solve(), SolveStatus::Solved);
+  }
+  EXPECT_EQ(solver.riccati_outcome(), RiccatiOutcome::NoTheta);
+  EXPECT_EQ(solver.last_path(), AutoPath::SparseIpm);
+  EXPECT_LT(test::relative_difference(solver.solution().c, ipm.solution().c), 1e-12);
 }
 
 TEST(AutoSolver, AgreesWithTheSparseSolverAlongTheClosedLoops) {

@@ -1,15 +1,16 @@
 #pragma once
-// Member definitions of UnconstrainedPath, included by the files that instantiate it.
+// Member definitions of LqActiveSet, included by the files that instantiate it.
 #include <algorithm>
 #include <cmath>
 
-#include "detail/unconstrained_path.hpp"
+#include "detail/lq_active_set.hpp"
+#include "detail/lq_active_set_dual.hpp"
 
 namespace lbmpc::detail {
 
 template <int NX, int NU>
-UnconstrainedPath<NX, NU>::UnconstrainedPath(const Problem& problem, double row_tolerance)
-    : n_(problem.dims.n), m_(problem.dims.m), N_(problem.dims.N), j_(problem.dims.j), tolerance_(row_tolerance) {
+LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits& limits)
+    : n_(problem.dims.n), m_(problem.dims.m), N_(problem.dims.N), j_(problem.dims.j), limits_(limits) {
   const int n = n_, m = m_;
   A_ = problem.A;
   B_ = problem.B;
@@ -41,8 +42,50 @@ UnconstrainedPath<NX, NU>::UnconstrainedPath(const Problem& problem, double row_
     st.fx = problem.stages[i].fx;
     st.Fu = problem.stages[i].Fu;
     st.fu = problem.stages[i].fu;
+    st.fx_bounds = true;
+    st.fx_index.setZero(st.fx.size());
+    st.fx_coef.setZero(st.fx.size());
+    for (Eigen::Index r = 0; r < st.Fx.rows(); ++r) {
+      Eigen::Index col = 0;
+      const int nonzeros = static_cast<int>((st.Fx.row(r).array() != 0).count());
+      st.Fx.row(r).cwiseAbs().maxCoeff(&col);
+      st.fx_bounds = st.fx_bounds && nonzeros == 1;
+      st.fx_index(r) = static_cast<int>(col);
+      st.fx_coef(r) = st.Fx(r, col);
+    }
+    st.first_row = total_rows_;
+    total_rows_ += static_cast<int>(st.fu.size() + st.fx.size());
     max_rows = std::max({max_rows, static_cast<int>(st.fx.size()), static_cast<int>(st.fu.size())});
   }
+  row_stage_.resize(total_rows_);
+  residual_rows_.setZero(total_rows_);
+  Eigen::VectorXd row_bound_scale(total_rows_);
+  for (int i = 0; i < N_; ++i) {
+    const Stage& st = stages_[i];
+    const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
+    for (Eigen::Index r = 0; r < lu + lx; ++r) row_stage_[st.first_row + r] = i;
+    row_bound_scale.segment(st.first_row, lu) = 1.0 + st.fu.cwiseAbs().array();
+    row_bound_scale.segment(st.first_row + lu, lx) = 1.0 + st.fx.cwiseAbs().array();
+  }
+  row_inverse_scale_ = row_bound_scale.cwiseInverse();
+  row_threshold_ = limits_.row_tolerance * row_bound_scale;
+  const Eigen::Index nu = static_cast<Eigen::Index>(N_) * m;
+  u_.setZero(nu);
+  xt_traj_.setZero(n, N_);
+  xb_traj_.setZero(n, N_);
+  const int q = std::max(limits_.max_working_set, 0);
+  working_.reserve(q);
+  in_working_.assign(total_rows_, 0);
+  hinv_normals_.setZero(nu, q);
+  schur_.setZero(q, q);
+  schur_factor_.setZero(q, q);
+  multipliers_.setZero(q);
+  schur_rhs_.setZero(q);
+  schur_step_.setZero(q);
+  normal_.setZero(nu);
+  hinv_normal_.setZero(nu);
+  direction_.setZero(nu);
+  response_xb_.setZero(n, N_);
   F_xTheta_ = problem.terminal.F_xTheta;
   F_theta_ = problem.terminal.F_theta;
   f_xTheta_ = problem.terminal.f_xTheta;
@@ -51,7 +94,7 @@ UnconstrainedPath<NX, NU>::UnconstrainedPath(const Problem& problem, double row_
   qux_.setZero(m, n);
   quu_.setZero(m, m);
   for (VecN* vec : {&p_, &w_, &xt_, &xb_, &residual_, &next_}) vec->setZero(n);
-  for (VecM* vec : {&u_, &qu_, &ru_}) vec->setZero(m);
+  for (VecM* vec : {&u_i_, &qu_, &ru_}) vec->setZero(m);
   btbt_llt_.compute(MatMM::Identity(m, m));
   rows_.setZero(max_rows);
   const int lt = problem.dims.lt;
@@ -69,14 +112,14 @@ UnconstrainedPath<NX, NU>::UnconstrainedPath(const Problem& problem, double row_
 }
 
 template <int NX, int NU>
-bool UnconstrainedPath<NX, NU>::oracle_changed(const StepData& step) const {
+bool LqActiveSet<NX, NU>::oracle_changed(const StepData& step) const {
   return !factored_ || step.L != L_cached_ || step.M != M_cached_ || step.t != t_cached_;
 }
 
 // Backward Riccati recursion of the learned model with the cost of lbmpc-qp.md, V_i(x) = x'P_i x + 2 p_i'x:
 // P_N = Qtf, P_i = [i >= 1] Qt + At'P At - Qxu Quu^-1 Qux with Quu = R + Bt'P Bt, Qux = Bt'P At.
 template <int NX, int NU>
-bool UnconstrainedPath<NX, NU>::factor() {
+bool LqActiveSet<NX, NU>::factor() {
   P_ = Qtf_;
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
@@ -104,7 +147,7 @@ bool UnconstrainedPath<NX, NU>::factor() {
 // ustar_i = pinv(Bt)(xstar_i - At xstar_i - tt), as the interior point computes it; a column equal
 // to the previous one (a constant reference) reuses its input. False for a rank-deficient Bt.
 template <int NX, int NU>
-bool UnconstrainedPath<NX, NU>::steady_inputs(const StepData& step) {
+bool LqActiveSet<NX, NU>::steady_inputs(const StepData& step) {
   if (step.has_ustar) {
     for (int i = 0; i < N_; ++i) stages_[i].ustar = step.ustar.col(i);
     return true;
@@ -127,10 +170,10 @@ bool UnconstrainedPath<NX, NU>::steady_inputs(const StepData& step) {
 }
 
 template <int NX, int NU>
-bool UnconstrainedPath<NX, NU>::rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs,
+bool LqActiveSet<NX, NU>::rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs,
                                           const Eigen::VectorXd& rhs) const noexcept {
   for (Eigen::Index r = 0; r < rhs.size(); ++r)
-    if (!(lhs(r) - rhs(r) <= tolerance_ * (1.0 + std::abs(rhs(r))))) return false;
+    if (!(lhs(r) - rhs(r) <= limits_.row_tolerance * (1.0 + std::abs(rhs(r))))) return false;
   return true;
 }
 
@@ -139,7 +182,7 @@ bool UnconstrainedPath<NX, NU>::rows_hold(const Eigen::Ref<const Eigen::VectorXd
 // the candidate theta (tau below the smallest slack). Stops once tau > 0 and the barrier's gap is
 // below half of tau, so theta keeps a margin for the following steps.
 template <int NX, int NU>
-bool UnconstrainedPath<NX, NU>::find_theta(Solution& solution) noexcept {
+bool LqActiveSet<NX, NU>::find_theta(Solution& solution) noexcept {
   const int m = m_;
   const Eigen::Index lt = theta_rhs_.size();
   if (lt == 0) return true;
@@ -183,7 +226,7 @@ bool UnconstrainedPath<NX, NU>::find_theta(Solution& solution) noexcept {
 // p_i = At'w - [i >= 1] Qt xstar_{i-1} + Qxu k_i with w = P_{i+1} tt + p_{i+1}, and the feedforward
 // k_i = -Quu^-1 (Bt'w - R ustar_i).
 template <int NX, int NU>
-void UnconstrainedPath<NX, NU>::linear_pass(const StepData& step) {
+void LqActiveSet<NX, NU>::linear_pass(const StepData& step) {
   p_.noalias() = Qtf_ * step.xstar.col(N_ - 1);
   p_ *= -1.0;
   for (int i = N_ - 1; i >= 0; --i) {
@@ -201,7 +244,7 @@ void UnconstrainedPath<NX, NU>::linear_pass(const StepData& step) {
 }
 
 template <int NX, int NU>
-UnconstrainedOutcome UnconstrainedPath<NX, NU>::solve(const StepData& step, bool have_theta, Solution& solution,
+LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solution& solution,
                                                       double& objective) noexcept {
   const bool refactored = oracle_changed(step);
   if (refactored) {
@@ -213,7 +256,7 @@ UnconstrainedOutcome UnconstrainedPath<NX, NU>::solve(const StepData& step, bool
     tt_ = s_ + step.t;
     linear_valid_ = false;
     factored_ = factor();
-    if (!factored_) return UnconstrainedOutcome::NotFinite;
+    if (!factored_) return LqOutcome::NotFinite;
   }
   // The linear terms depend on the oracle and the references only: with both unchanged since the
   // last solve (a constant reference held), only the forward pass below is left to do.
@@ -221,60 +264,128 @@ UnconstrainedOutcome UnconstrainedPath<NX, NU>::solve(const StepData& step, bool
                                step.xstar == xstar_cached_ && (!step.has_ustar || step.ustar == ustar_cached_);
   if (!references_same) {
     linear_valid_ = false;
-    if (!steady_inputs(step)) return UnconstrainedOutcome::RankDeficientBt;
+    if (!steady_inputs(step)) return LqOutcome::RankDeficientBt;
     linear_pass(step);
     xstar_cached_ = step.xstar;
     ustar_cached_ = step.ustar;
     xstar_cached_has_ustar_ = step.has_ustar;
     linear_valid_ = true;
   }
-  // forward: simulate both models, check every row, add up the cost
+  unconstrained_inputs(step);
+  changes_ = drops_ = 0;
+  for (int row : working_) in_working_[row] = 0;  // the last solve's working set
+  working_.clear();
+  const int violated = evaluate_rows(step);
+  if (violated >= 0) {
+    if (limits_.max_changes <= 0) return LqOutcome::ActiveSetOff;
+    const LqOutcome outcome = dual_active_set(step, violated);
+    if (outcome != LqOutcome::Solved) return outcome;
+    // u_ changed: its learned-model trajectory
+    xt_ = step.x_hat;
+    for (int i = 0; i < N_; ++i) {
+      next_.noalias() = At_ * xt_;
+      next_.noalias() += Bt_ * u_block(u_, i);
+      xt_ = next_ + tt_;
+      xt_traj_.col(i) = xt_;
+    }
+  }
+  return finish(step, have_theta, solution, objective);
+}
+
+// u_unc, and its learned-model trajectory: u_i = gain_i xt_i + feedforward_i.
+template <int NX, int NU>
+void LqActiveSet<NX, NU>::unconstrained_inputs(const StepData& step) {
   xt_ = step.x_hat;
+  for (int i = 0; i < N_; ++i) {
+    const Stage& st = stages_[i];
+    u_i_.noalias() = st.gain * xt_;
+    u_i_ += st.feedforward;
+    u_block(u_, i) = u_i_;
+    next_.noalias() = At_ * xt_;
+    next_.noalias() += Bt_ * u_i_;
+    xt_ = next_ + tt_;
+    xt_traj_.col(i) = xt_;
+  }
+}
+
+// Simulates the nominal model with u_ and evaluates every stage row: residual_rows_ = a'u - b.
+// Returns the most violated row outside the working set (relative to 1 + |b|), or -1 if all hold.
+template <int NX, int NU>
+int LqActiveSet<NX, NU>::evaluate_rows(const StepData& step) {
   xb_ = step.x_hat;
+  for (int i = 0; i < N_; ++i) {
+    const Stage& st = stages_[i];
+    const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
+    u_i_ = u_block(u_, i);
+    residual_rows_.segment(st.first_row, lu).noalias() = st.Fu * u_i_;
+    residual_rows_.segment(st.first_row, lu) -= st.fu;
+    next_.noalias() = A_ * xb_;
+    next_.noalias() += B_ * u_i_;
+    xb_ = next_ + s_;
+    xb_traj_.col(i) = xb_;
+    if (st.fx_bounds) {
+      for (Eigen::Index r = 0; r < lx; ++r)
+        residual_rows_(st.first_row + lu + r) = st.fx_coef(r) * xb_(st.fx_index(r)) - st.fx(r);
+    } else {
+      residual_rows_.segment(st.first_row + lu, lx).noalias() = st.Fx * xb_;
+      residual_rows_.segment(st.first_row + lu, lx) -= st.fx;
+    }
+  }
+  // (no division per row: rows are compared with their precomputed thresholds first)
+  int worst = -1;
+  double worst_value = 0;
+  for (int r = 0; r < total_rows_; ++r) {
+    if (!(residual_rows_(r) <= row_threshold_(r)) && !in_working_[r]) {  // NaN counts as violated
+      const double value = residual_rows_(r) * row_inverse_scale_(r);
+      if (worst < 0 || !(value <= worst_value)) {
+        worst = r;
+        worst_value = std::isnan(value) ? HUGE_VAL : value;
+      }
+    }
+  }
+  return worst;
+}
+
+// The solution of u_ (its trajectories are in xt_traj_, xb_traj_): a theta for the terminal rows,
+// c_i = u_i - K xb_i, and the cost of lbmpc-qp.md.
+template <int NX, int NU>
+LqOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Solution& solution,
+                                      double& objective) noexcept {
+  xb_ = xb_traj_.col(j_ - 1);
+  theta_rhs_.noalias() = F_xTheta_ * xb_;
+  theta_rhs_ = f_xTheta_ - theta_rhs_;
+  bool theta_holds = false;
+  if (have_theta) {
+    rows_.head(theta_rhs_.size()).noalias() = F_theta_ * solution.theta;
+    theta_holds = rows_hold(rows_.head(theta_rhs_.size()), theta_rhs_);
+  } else {
+    solution.theta.setZero();
+  }
+  if (!theta_holds && !find_theta(solution)) return LqOutcome::NoTheta;
   double cost = 0;
   for (int i = 0; i < N_; ++i) {
     const Stage& st = stages_[i];
-    u_.noalias() = st.gain * xt_;
-    u_ += st.feedforward;
-    const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
-    rows_.head(lu).noalias() = st.Fu * u_;
-    if (!rows_hold(rows_.head(lu), st.fu)) return UnconstrainedOutcome::RowViolated;
-    solution.u.col(i) = u_;
-    solution.c.col(i) = u_;
-    solution.c.col(i).noalias() -= K_ * xb_;
-    qu_ = u_ - st.ustar;
+    u_i_ = u_block(u_, i);
+    solution.u.col(i) = u_i_;
+    solution.c.col(i) = u_i_;
+    if (i == 0)
+      solution.c.col(i).noalias() -= K_ * step.x_hat;
+    else
+      solution.c.col(i).noalias() -= K_ * xb_traj_.col(i - 1);
+    qu_ = u_i_ - st.ustar;
     ru_.noalias() = R_ * qu_;
     cost += qu_.dot(ru_);
-    next_.noalias() = At_ * xt_;
-    next_.noalias() += Bt_ * u_;
-    xt_ = next_ + tt_;
-    next_.noalias() = A_ * xb_;
-    next_.noalias() += B_ * u_;
-    xb_ = next_ + s_;
-    rows_.head(lx).noalias() = st.Fx * xb_;
-    if (!rows_hold(rows_.head(lx), st.fx)) return UnconstrainedOutcome::RowViolated;
-    if (i + 1 == j_) {
-      theta_rhs_.noalias() = F_xTheta_ * xb_;
-      theta_rhs_ = f_xTheta_ - theta_rhs_;
-      bool theta_holds = false;
-      if (have_theta) {
-        rows_.head(theta_rhs_.size()).noalias() = F_theta_ * solution.theta;
-        theta_holds = rows_hold(rows_.head(theta_rhs_.size()), theta_rhs_);
-      } else {
-        solution.theta.setZero();
-      }
-      if (!theta_holds && !find_theta(solution)) return UnconstrainedOutcome::NoTheta;
-    }
-    residual_ = xt_ - step.xstar.col(i);
+    residual_ = xt_traj_.col(i) - step.xstar.col(i);
     next_.noalias() = (i + 1 < N_ ? Qt_ : Qtf_) * residual_;
     cost += residual_.dot(next_);
-    solution.xt.col(i) = xt_;
-    solution.xb.col(i) = xb_;
   }
-  if (!std::isfinite(cost) || !solution.c.allFinite()) return UnconstrainedOutcome::NotFinite;
+  solution.xt = xt_traj_;
+  solution.xb = xb_traj_;
+  if (!std::isfinite(cost) || !solution.c.allFinite()) return LqOutcome::NotFinite;
+  max_violation_ = total_rows_ ? (residual_rows_.array() * row_inverse_scale_.array()).maxCoeff() : -1.0;
   objective = cost;
   solution.objective = cost;
-  return UnconstrainedOutcome::Solved;
+  return LqOutcome::Solved;
 }
 
 }  // namespace lbmpc::detail

@@ -1,0 +1,176 @@
+#pragma once
+// The Riccati paths of AutoSolver (docs/performance.md): the unconstrained LQ solution, and a dual
+// active-set method (Goldfarb-Idnani) started from it that uses the same Riccati factorisation.
+//
+// Without its inequalities the QP no longer depends on the nominal state through the cost: u_i is
+// a bijection of c_i along the trajectory (c_i = u_i - K xb_i), so in the variables u the cost is
+// the LQ tracking cost of the learned model (At, Bt, tt) alone, J(u) = u'H u + 2 g'u + const with
+// H SPD (R SPD). A Riccati recursion over the learned state (10 states for the quadrotor, not the
+// 20 of the stacked system the interior point factors) minimises it; the same factorisation
+// applies H^-1 to any vector in O(N n^2). Every stage row (Fu u_i <= fu, Fx xb_{i+1} <= fx, xb
+// linear in u) is a row a'u <= b.
+//
+// Unconstrained: if u_unc = -H^-1 g satisfies every stage row, and some theta satisfies the
+// terminal rows at its xb_j, all KKT conditions of the QP hold with zero multipliers: it is the
+// optimum (c is unique; theta is not, any feasible one is as good).
+// Active set: otherwise the dual method adds violated rows one at a time, keeping the rows of its
+// working set W active and their multipliers >= 0 (dropping a row whose multiplier would become
+// negative): u = u_unc - H^-1 A_W' lambda, with S = A_W H^-1 A_W' (|W| x |W|) refactored per change.
+// Each change costs one H^-1 solve and one simulation of the rows, O(N (n^2 + rows n)). It ends
+// when no row is violated: then KKT holds for the QP in u with theta free, provided the terminal
+// rows hold with zero multipliers for some theta (checked as for the unconstrained solution; if
+// not, the caller solves the full QP). theta never enters the working set.
+//
+// The factorisation depends only on the oracle and the weights; it is cached and redone only when
+// L, M or t change, and the linear terms only when the references change. Nothing allocates after
+// construction.
+#include <Eigen/Dense>
+#include <memory>
+#include <vector>
+
+#include "lbmpc/auto_solver.hpp"
+#include "lbmpc/problem.hpp"
+#include "lbmpc/solution.hpp"
+#include "lbmpc/step_data.hpp"
+
+namespace lbmpc::detail {
+
+// Why the path did or did not give the QP's optimum: AutoSolver's public RiccatiOutcome.
+using LqOutcome = RiccatiOutcome;
+
+// Limits of the active-set part; max_changes = 0 turns it off (unconstrained solution only).
+struct LqActiveSetLimits {
+  double row_tolerance = 1e-9;  // a row holds when a'u - b <= tol (1 + |b|)
+  int max_changes = 0;          // working-set changes (adds plus drops) per solve
+  int max_working_set = 0;      // rows in the working set at once (sizes the workspace)
+};
+
+class LqActiveSetBase {
+ public:
+  virtual ~LqActiveSetBase() = default;
+  // `step` has been validated. On entry `solution.theta` is the candidate theta when
+  // `have_theta`; on Solved it holds a feasible theta and every other field of `solution` and
+  // `objective` are the optimum's. On any other outcome `solution` is partially overwritten.
+  virtual LqOutcome solve(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept = 0;
+  // Riccati factorisations since construction (one per change of the oracle).
+  [[nodiscard]] long factorizations() const noexcept { return factorizations_; }
+  // Working-set changes of the last solve (0: the unconstrained solution was the answer).
+  [[nodiscard]] int changes() const noexcept { return changes_; }
+  // Of those, rows dropped again (their multiplier reached zero).
+  [[nodiscard]] int drops() const noexcept { return drops_; }
+  // Largest row violation of the returned solution (<= 0 when Solved) and its multipliers' sum.
+  [[nodiscard]] double max_violation() const noexcept { return max_violation_; }
+
+ protected:
+  long factorizations_ = 0;
+  int changes_ = 0, drops_ = 0;
+  double max_violation_ = 0;
+};
+
+// Fixed-size blocks for the quadrotor's n = 10, m = 3, else dynamic.
+std::unique_ptr<LqActiveSetBase> make_lq_active_set(const Problem& problem, const LqActiveSetLimits& limits);
+
+template <int NX, int NU>
+class LqActiveSet final : public LqActiveSetBase {
+ public:
+  using MatNN = Eigen::Matrix<double, NX, NX>;
+  using MatNM = Eigen::Matrix<double, NX, NU>;
+  using MatMN = Eigen::Matrix<double, NU, NX>;
+  using MatMM = Eigen::Matrix<double, NU, NU>;
+  using VecN = Eigen::Matrix<double, NX, 1>;
+  using VecM = Eigen::Matrix<double, NU, 1>;
+  using RowsN = Eigen::Matrix<double, Eigen::Dynamic, NX>;
+  using RowsM = Eigen::Matrix<double, Eigen::Dynamic, NU>;
+  static constexpr int kThetaSize = NU == Eigen::Dynamic ? Eigen::Dynamic : NU + 1;
+  using MatY = Eigen::Matrix<double, kThetaSize, kThetaSize>;
+  using VecY = Eigen::Matrix<double, kThetaSize, 1>;
+
+  LqActiveSet(const Problem& problem, const LqActiveSetLimits& limits);
+  LqOutcome solve(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept override;
+
+ private:
+  struct Stage {
+    MatMN gain;              // u_i = gain xt_i + feedforward_i
+    Eigen::LLT<MatMM> quu;   // Cholesky of R + Bt' P_{i+1} Bt
+    MatNM qxu;               // At' P_{i+1} Bt
+    VecN p_next_tt;          // P_{i+1} tt
+    VecM feedforward;
+    VecM ustar;
+    RowsN Fx;
+    Eigen::VectorXd fx;
+    RowsM Fu;
+    Eigen::VectorXd fu;
+    int first_row = 0;       // global index of its first row: lu input rows, then lx state rows
+    // Fx rows with one nonzero each (bounds, as in the quadrotor's box): row r is
+    // fx_coef(r) x(fx_index(r)), a gather instead of a dense product
+    bool fx_bounds = false;
+    Eigen::VectorXi fx_index;
+    Eigen::VectorXd fx_coef;
+  };
+
+  // lq_active_set_impl.hpp
+  bool oracle_changed(const StepData& step) const;
+  bool factor();
+  bool steady_inputs(const StepData& step);
+  void linear_pass(const StepData& step);
+  void unconstrained_inputs(const StepData& step);
+  int evaluate_rows(const StepData& step);
+  LqOutcome finish(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept;
+  bool find_theta(Solution& solution) noexcept;
+  [[nodiscard]] bool rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs, const Eigen::VectorXd& rhs) const noexcept;
+  auto u_block(Eigen::VectorXd& v, int i) const { return v.template segment<NU>(i * m_, m_); }
+  auto u_block(const Eigen::VectorXd& v, int i) const { return v.template segment<NU>(i * m_, m_); }
+
+  // lq_active_set_dual.hpp
+  LqOutcome dual_active_set(const StepData& step, int violated) noexcept;
+  void row_normal(int row, Eigen::VectorXd& normal) noexcept;
+  void apply_inverse_hessian(Eigen::VectorXd& vector, int last_stage) noexcept;
+  void respond(const Eigen::VectorXd& direction) noexcept;
+  double row_response(int row) const noexcept;
+  bool factor_working_set() noexcept;
+
+  int n_, m_, N_, j_, total_rows_ = 0;
+  LqActiveSetLimits limits_;
+  MatNN A_, Qt_, Qtf_, At_;
+  MatNM B_, Bt_;
+  MatMN K_;
+  MatMM R_, BtBt_;
+  VecN s_, tt_;
+  Eigen::MatrixXd L_cached_, M_cached_;
+  Eigen::VectorXd t_cached_;
+  bool factored_ = false;
+  Eigen::MatrixXd xstar_cached_, ustar_cached_;  // references of the cached linear terms
+  bool xstar_cached_has_ustar_ = false, linear_valid_ = false;
+  std::vector<Stage> stages_;
+  std::vector<int> row_stage_;      // stage of each global row
+  RowsN F_xTheta_;
+  RowsM F_theta_;
+  Eigen::VectorXd f_xTheta_;
+  // the current primal point and its rows
+  Eigen::VectorXd u_;         // N m, stacked inputs
+  Eigen::MatrixXd xt_traj_, xb_traj_;  // n x N: xt_1..xt_N, xb_1..xb_N of u_
+  Eigen::VectorXd residual_rows_;      // a'u - b of every stage row
+  Eigen::VectorXd row_inverse_scale_;  // 1 / (1 + |b|) of every stage row
+  Eigen::VectorXd row_threshold_;      // row_tolerance (1 + |b|): a row holds when a'u - b <= this
+  // dual active set: working set, H^-1 A_W' (columns), S = A_W H^-1 A_W', multipliers
+  std::vector<int> working_;
+  std::vector<char> in_working_;
+  Eigen::MatrixXd hinv_normals_, schur_, schur_factor_;
+  Eigen::VectorXd multipliers_, normal_, hinv_normal_, direction_, schur_rhs_, schur_step_;
+  Eigen::MatrixXd response_xb_;        // n x N: xb response to a direction in u
+  // workspace
+  MatNN P_, PA_, P_next_;
+  MatNM PB_;
+  MatMN qux_;
+  MatMM quu_;
+  VecN p_, w_, xt_, xb_, residual_, next_;
+  VecM u_i_, qu_, ru_;
+  Eigen::LLT<MatMM> btbt_llt_;
+  Eigen::VectorXd rows_, theta_rhs_, theta_slack_;
+  Eigen::Matrix<double, Eigen::Dynamic, kThetaSize> theta_rows_, theta_scaled_;  // [F_theta 1]
+  MatY theta_hessian_;
+  VecY theta_y_, theta_gradient_, theta_step_;
+  Eigen::LLT<MatY> theta_llt_;
+};
+
+}  // namespace lbmpc::detail
