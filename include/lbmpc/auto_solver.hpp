@@ -79,7 +79,9 @@ class AutoSolver final : public QpSolver {
   [[nodiscard]] SolverKind kind() const noexcept override { return SolverKind::Auto; }
   /// Validates and copies the step, and passes it on to the inner solvers. Allocates nothing.
   Error update(const StepData& step) override;
-  /// The unconstrained path, then if needed the constrained solver. The reported time covers all.
+  /// The Riccati paths, then if needed the constrained solver. The reported time covers all; a
+  /// time_limit_us of the inner solver's settings bounds the whole solve (the Riccati paths are
+  /// bounded by max_riccati_changes, the constrained solver gets what is left).
   SolveStatus solve() noexcept override;
   [[nodiscard]] const Solution& solution() const override;
   [[nodiscard]] const SolveInfo& info() const override;
@@ -119,6 +121,7 @@ class AutoSolver final : public QpSolver {
   RiccatiOutcome riccati_outcome_ = RiccatiOutcome::NotRun;
   long unconstrained_solves_ = 0, constrained_solves_ = 0;
   bool calibrated_ = true;
+  double ipm_limit_us_ = 0, active_set_limit_us_ = 0;  // the users' budgets, for the whole solve
   int calibration_attempts_ = 0;
 };
 

@@ -57,6 +57,8 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
   if (Error e = ipm_.setup(problem, options.ipm, options.ipm_precision); !e.ok()) return e;
   settings_ = options.automatic;
   dims_ = problem.dims;
+  ipm_limit_us_ = options.ipm.time_limit_us;
+  active_set_limit_us_ = options.active_set.time_limit_us;
   const long dense_variables = static_cast<long>(problem.dims.N) * problem.dims.m;
   const bool want_dense = settings_.constrained == AutoConstrained::DenseActiveSet ||
                           (settings_.constrained == AutoConstrained::Calibrate &&
@@ -158,6 +160,8 @@ Error AutoSolver::update_settings(const IpmSettings& ipm, const ActiveSetSetting
   if (Error e = active_set.validate(); !e.ok()) return e;
   (void)ipm_.update_settings(ipm);
   if (dense_) (void)dense_->update_settings(active_set);
+  ipm_limit_us_ = ipm.time_limit_us;
+  active_set_limit_us_ = active_set.time_limit_us;
   return Error::none();
 }
 
@@ -183,6 +187,21 @@ SolveStatus AutoSolver::solve() noexcept {
   const bool dense = dense_ && (oracle_changed_ ? calibration_.dense_when_oracle_changes
                                                 : calibration_.dense_when_oracle_constant);
   QpSolver& solver = dense ? static_cast<QpSolver&>(*dense_) : static_cast<QpSolver&>(ipm_);
+  // a wall-clock budget covers the whole solve: the constrained solver gets what the Riccati
+  // paths left of it (at least a microsecond, so it still returns its first iterate)
+  const double limit_us = dense ? active_set_limit_us_ : ipm_limit_us_;
+  if (limit_us > 0) {
+    const double left_us = std::max(1.0, limit_us - elapsed_us(start));
+    if (dense) {
+      ActiveSetSettings s = dense_->settings();
+      s.time_limit_us = left_us;
+      (void)dense_->update_settings(s);
+    } else {
+      IpmSettings s = ipm_.settings();
+      s.time_limit_us = left_us;
+      (void)ipm_.update_settings(s);
+    }
+  }
   const SolveStatus status = solver.solve();
   solution_.c = solver.solution().c;
   solution_.u = solver.solution().u;

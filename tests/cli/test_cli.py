@@ -3,6 +3,7 @@ input, convert, scenario. Run by ctest with LBMPC_CLI (the binary) and LBMPC_TES
 import glob
 import json
 import os
+import re
 import subprocess
 
 import numpy as np
@@ -260,3 +261,20 @@ def test_soak_bad_options():
     one_line_error(run("soak", "--fallback", "pray", check=False), "--fallback")
     one_line_error(run("soak", "--solver", "nope", check=False), "--solver", "nope")
     one_line_error(run("soak", "--time-limit-us", "-1", check=False), "--time-limit-us")
+
+
+def test_perf_targets_script_reports_every_scenario(tmp_path):
+    """scripts/perf_targets.py (issue #7's targets beside a bench run): one table per scenario, a
+    row per horizon, the target of N = 5, and the count line. Timing itself is not asserted."""
+    script = os.path.join(os.path.dirname(__file__), "..", "..", "scripts", "perf_targets.py")
+    proc = subprocess.run(["/usr/bin/python3", script, CLI, "--out", str(tmp_path), "--steps", "30",
+                           "--horizons", "5,7"], capture_output=True, text=True, check=True)
+    tables = proc.stdout.split("### ")[1:]
+    assert [t.splitlines()[0].split(" (")[0] for t in tables] == [
+        "hover, constant oracle", "hover, varying oracle", "steps, constant oracle"]
+    for table in tables:
+        rows = [line for line in table.splitlines() if line.startswith("| 5 |") or line.startswith("| 7 |")]
+        assert len(rows) == 2
+        assert rows[0].split("|")[5].strip() != "-" and rows[1].split("|")[5].strip() == "-"  # no target at N = 7
+        assert rows[0].split("|")[7].strip() == "0"  # failures
+    assert re.search(r"targets met: \d+, missed: \d+", proc.stdout)
