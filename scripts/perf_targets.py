@@ -5,12 +5,14 @@ an idle machine, pinned to one core).
 Usage: scripts/perf_targets.py BUILD/lbmpc --out DIR [--pin CPU] [--steps 1000] [--solver auto]
                                [--horizons 5,10,15,30,60,120,240]
 
-Runs `lbmpc bench --solvers all` on the three scenarios of the issue (hover, hover with a varying
-oracle, steps) over N = 5..240, then prints, per scenario and N, the chosen solver's median and
+Runs `lbmpc bench` on the three scenarios of the issue (hover, hover with a varying oracle, steps)
+over N = 5..240, once with the chosen solver alone and once with the sparse interior point alone
+(in the same run, one after the other: a bench of several solvers interleaves them every step, and
+their caches then evict each other's data). It prints, per scenario and N, the solver's median and
 p99 beside the target the issue derives from the reference solvers it measured on this machine
-kind (HPIPM, qpOASES, OSQP and the original LBmpcIPM, none of which Debian packages), the ratio,
-and the same-run ratio to this project's sparse interior point. HPIPM and qpOASES cannot be
-re-run here, so the targets are the issue's published figures.
+kind (HPIPM, qpOASES, OSQP and the original LBmpcIPM, none of which Debian packages, so they
+cannot be re-run here: the targets are the issue's published figures), and the ratio to the
+interior point.
 """
 import argparse
 import json
@@ -26,9 +28,9 @@ VARYING_TARGET = {5: (9, None), 30: (140, None), 240: (1300, None)}
 STEPS_TARGET = {5: (4.4, 24), 30: (46, 585), 240: (2500, 6100)}
 
 
-def run_bench(cli, out, scenario, oracle, steps, pin, horizons):
-    directory = os.path.join(out, f"{scenario}-{oracle}")
-    cmd = [cli, "bench", "--scenario", scenario, "--oracle", oracle, "--solvers", "all", "--horizons",
+def run_bench(cli, out, scenario, oracle, steps, pin, horizons, solver):
+    directory = os.path.join(out, f"{scenario}-{oracle}-{solver}")
+    cmd = [cli, "bench", "--scenario", scenario, "--oracle", oracle, "--solvers", solver, "--horizons",
            ",".join(map(str, horizons)), "--steps", str(steps), "--out", directory, "--quiet"]
     if pin is not None:
         cmd = ["taskset", "-c", pin] + cmd
@@ -50,8 +52,9 @@ def main():
 
     met = missed = 0
     for scenario, oracle in [("hover", "constant"), ("hover", "varying"), ("steps", "constant")]:
-        results = run_bench(args.cli, args.out, scenario, oracle, args.steps, args.pin, horizons)
-        rows = {(r["solver"], r["N"]): r for r in results["results"]}
+        results = run_bench(args.cli, args.out, scenario, oracle, args.steps, args.pin, horizons, args.solver)
+        reference = run_bench(args.cli, args.out, scenario, oracle, args.steps, args.pin, horizons, "sparse-ipm")
+        rows = {(r["solver"], r["N"]): r for r in results["results"] + reference["results"]}
         print(f"\n### {scenario}, {oracle} oracle ({args.solver}; {results['steps']} steps per N)\n")
         print("| N | median us | p99 us | p99/median | target median / p99 | met | failures |"
               " vs sparse-ipm (same run) |")

@@ -70,6 +70,36 @@ class LqActiveSetBase {
 // Fixed-size blocks for the quadrotor's n = 10, m = 3, else dynamic.
 std::unique_ptr<LqActiveSetBase> make_lq_active_set(const Problem& problem, const LqActiveSetLimits& limits);
 
+// Rows with one nonzero each (bounds, as in the quadrotor's boxes): row r is coef(r) x(index(r)),
+// a gather instead of a dense product. `all` is false when any row has another count.
+struct BoundRows {
+  bool all = false;
+  Eigen::VectorXi index;
+  Eigen::VectorXd coef;
+  void detect(const Eigen::Ref<const Eigen::MatrixXd>& F) {
+    all = true;
+    index.setZero(F.rows());
+    coef.setZero(F.rows());
+    for (Eigen::Index r = 0; r < F.rows(); ++r) {
+      Eigen::Index col = 0;
+      F.row(r).cwiseAbs().maxCoeff(&col);
+      all = all && (F.row(r).array() != 0).count() == 1;
+      index(r) = static_cast<int>(col);
+      coef(r) = F(r, col);
+    }
+  }
+  // out = F x - f
+  template <class Out, class X, class Dense>
+  void residual(Out&& out, const X& x, const Dense& F, const Eigen::VectorXd& f) const {
+    if (all) {
+      for (Eigen::Index r = 0; r < f.size(); ++r) out(r) = coef(r) * x(index(r)) - f(r);
+    } else {
+      out.noalias() = F * x;
+      out -= f;
+    }
+  }
+};
+
 template <int NX, int NU>
 class LqActiveSet final : public LqActiveSetBase {
  public:
@@ -101,11 +131,7 @@ class LqActiveSet final : public LqActiveSetBase {
     RowsM Fu;
     Eigen::VectorXd fu;
     int first_row = 0;       // global index of its first row: lu input rows, then lx state rows
-    // Fx rows with one nonzero each (bounds, as in the quadrotor's box): row r is
-    // fx_coef(r) x(fx_index(r)), a gather instead of a dense product
-    bool fx_bounds = false;
-    Eigen::VectorXi fx_index;
-    Eigen::VectorXd fx_coef;
+    BoundRows fx_bounds, fu_bounds;
   };
 
   // lq_active_set_impl.hpp
@@ -132,6 +158,9 @@ class LqActiveSet final : public LqActiveSetBase {
   int n_, m_, N_, j_, total_rows_ = 0;
   LqActiveSetLimits limits_;
   MatNN A_, Qt_, Qtf_, At_;
+  bool diagonal_weights_ = false;  // Qt, Qtf, R diagonal: the cost by elementwise products
+  VecN qt_diagonal_, qtf_diagonal_;
+  VecM r_diagonal_;
   MatNM B_, Bt_;
   MatMN K_;
   MatMM R_, BtBt_;

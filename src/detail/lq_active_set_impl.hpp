@@ -19,6 +19,11 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
   Qt_ = problem.Qt;
   Qtf_ = problem.Qtf;
   R_ = problem.R;
+  const auto is_diagonal = [](const Eigen::MatrixXd& W) { return W.isDiagonal(0.0); };
+  diagonal_weights_ = is_diagonal(problem.Qt) && is_diagonal(problem.Qtf) && is_diagonal(problem.R);
+  qt_diagonal_ = problem.Qt.diagonal();
+  qtf_diagonal_ = problem.Qtf.diagonal();
+  r_diagonal_ = problem.R.diagonal();
   At_.setZero(n, n);
   Bt_.setZero(n, m);
   tt_.setZero(n);
@@ -42,17 +47,8 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
     st.fx = problem.stages[i].fx;
     st.Fu = problem.stages[i].Fu;
     st.fu = problem.stages[i].fu;
-    st.fx_bounds = true;
-    st.fx_index.setZero(st.fx.size());
-    st.fx_coef.setZero(st.fx.size());
-    for (Eigen::Index r = 0; r < st.Fx.rows(); ++r) {
-      Eigen::Index col = 0;
-      const int nonzeros = static_cast<int>((st.Fx.row(r).array() != 0).count());
-      st.Fx.row(r).cwiseAbs().maxCoeff(&col);
-      st.fx_bounds = st.fx_bounds && nonzeros == 1;
-      st.fx_index(r) = static_cast<int>(col);
-      st.fx_coef(r) = st.Fx(r, col);
-    }
+    st.fx_bounds.detect(st.Fx);
+    st.fu_bounds.detect(st.Fu);
     st.first_row = total_rows_;
     total_rows_ += static_cast<int>(st.fu.size() + st.fx.size());
     max_rows = std::max({max_rows, static_cast<int>(st.fx.size()), static_cast<int>(st.fu.size())});
@@ -317,19 +313,12 @@ int LqActiveSet<NX, NU>::evaluate_rows(const StepData& step) {
     const Stage& st = stages_[i];
     const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
     u_i_ = u_block(u_, i);
-    residual_rows_.segment(st.first_row, lu).noalias() = st.Fu * u_i_;
-    residual_rows_.segment(st.first_row, lu) -= st.fu;
+    st.fu_bounds.residual(residual_rows_.segment(st.first_row, lu), u_i_, st.Fu, st.fu);
     next_.noalias() = A_ * xb_;
     next_.noalias() += B_ * u_i_;
     xb_ = next_ + s_;
     xb_traj_.col(i) = xb_;
-    if (st.fx_bounds) {
-      for (Eigen::Index r = 0; r < lx; ++r)
-        residual_rows_(st.first_row + lu + r) = st.fx_coef(r) * xb_(st.fx_index(r)) - st.fx(r);
-    } else {
-      residual_rows_.segment(st.first_row + lu, lx).noalias() = st.Fx * xb_;
-      residual_rows_.segment(st.first_row + lu, lx) -= st.fx;
-    }
+    st.fx_bounds.residual(residual_rows_.segment(st.first_row + lu, lx), xb_, st.Fx, st.fx);
   }
   // (no division per row: rows are compared with their precomputed thresholds first)
   int worst = -1;
@@ -373,11 +362,16 @@ LqOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Sol
     else
       solution.c.col(i).noalias() -= K_ * xb_traj_.col(i - 1);
     qu_ = u_i_ - st.ustar;
-    ru_.noalias() = R_ * qu_;
-    cost += qu_.dot(ru_);
     residual_ = xt_traj_.col(i) - step.xstar.col(i);
-    next_.noalias() = (i + 1 < N_ ? Qt_ : Qtf_) * residual_;
-    cost += residual_.dot(next_);
+    if (diagonal_weights_) {
+      cost += qu_.cwiseAbs2().dot(r_diagonal_);
+      cost += residual_.cwiseAbs2().dot(i + 1 < N_ ? qt_diagonal_ : qtf_diagonal_);
+    } else {
+      ru_.noalias() = R_ * qu_;
+      cost += qu_.dot(ru_);
+      next_.noalias() = (i + 1 < N_ ? Qt_ : Qtf_) * residual_;
+      cost += residual_.dot(next_);
+    }
   }
   solution.xt = xt_traj_;
   solution.xb = xb_traj_;
