@@ -140,7 +140,9 @@ class LqActiveSet final : public LqActiveSetBase {
   bool steady_inputs(const StepData& step);
   void linear_pass(const StepData& step);
   void unconstrained_inputs(const StepData& step);
+  void stage_rows(const Stage& st, int i);
   int evaluate_rows(const StepData& step);
+  int worst_row() const;
   LqOutcome finish(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept;
   bool find_theta(Solution& solution) noexcept;
   [[nodiscard]] bool rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs, const Eigen::VectorXd& rhs) const noexcept;
@@ -177,7 +179,7 @@ class LqActiveSet final : public LqActiveSetBase {
   Eigen::VectorXd f_xTheta_;
   // the current primal point and its rows
   Eigen::VectorXd u_;         // N m, stacked inputs
-  Eigen::MatrixXd xt_traj_, xb_traj_;  // n x N: xt_1..xt_N, xb_1..xb_N of u_
+  Eigen::Matrix<double, NX, Eigen::Dynamic> xt_traj_, xb_traj_;  // n x N: xt_1..xt_N, xb_1..xb_N of u_
   Eigen::VectorXd residual_rows_;      // a'u - b of every stage row
   Eigen::VectorXd row_inverse_scale_;  // 1 / (1 + |b|) of every stage row
   Eigen::VectorXd row_threshold_;      // row_tolerance (1 + |b|): a row holds when a'u - b <= this

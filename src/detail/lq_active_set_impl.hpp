@@ -271,7 +271,7 @@ LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solu
   changes_ = drops_ = 0;
   for (int row : working_) in_working_[row] = 0;  // the last solve's working set
   working_.clear();
-  const int violated = evaluate_rows(step);
+  const int violated = worst_row();
   if (violated >= 0) {
     if (limits_.max_changes <= 0) return LqOutcome::ActiveSetOff;
     const LqOutcome outcome = dual_active_set(step, violated);
@@ -288,10 +288,11 @@ LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solu
   return finish(step, have_theta, solution, objective);
 }
 
-// u_unc, and its learned-model trajectory: u_i = gain_i xt_i + feedforward_i.
+// u_unc with both trajectories and every stage row, in one pass: u_i = gain_i xt_i + feedforward_i.
 template <int NX, int NU>
 void LqActiveSet<NX, NU>::unconstrained_inputs(const StepData& step) {
   xt_ = step.x_hat;
+  xb_ = step.x_hat;
   for (int i = 0; i < N_; ++i) {
     const Stage& st = stages_[i];
     u_i_.noalias() = st.gain * xt_;
@@ -301,26 +302,37 @@ void LqActiveSet<NX, NU>::unconstrained_inputs(const StepData& step) {
     next_.noalias() += Bt_ * u_i_;
     xt_ = next_ + tt_;
     xt_traj_.col(i) = xt_;
+    stage_rows(st, i);
   }
 }
 
-// Simulates the nominal model with u_ and evaluates every stage row: residual_rows_ = a'u - b.
-// Returns the most violated row outside the working set (relative to 1 + |b|), or -1 if all hold.
+// With u_i_ = u_i and xb_ = xb_i: advances xb_ to xb_{i+1} and writes stage i's rows a'u - b.
+template <int NX, int NU>
+void LqActiveSet<NX, NU>::stage_rows(const Stage& st, int i) {
+  const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
+  st.fu_bounds.residual(residual_rows_.segment(st.first_row, lu), u_i_, st.Fu, st.fu);
+  next_.noalias() = A_ * xb_;
+  next_.noalias() += B_ * u_i_;
+  xb_ = next_ + s_;
+  xb_traj_.col(i) = xb_;
+  st.fx_bounds.residual(residual_rows_.segment(st.first_row + lu, lx), xb_, st.Fx, st.fx);
+}
+
+// Simulates the nominal model with u_ and evaluates every stage row; returns worst_row().
 template <int NX, int NU>
 int LqActiveSet<NX, NU>::evaluate_rows(const StepData& step) {
   xb_ = step.x_hat;
   for (int i = 0; i < N_; ++i) {
-    const Stage& st = stages_[i];
-    const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
     u_i_ = u_block(u_, i);
-    st.fu_bounds.residual(residual_rows_.segment(st.first_row, lu), u_i_, st.Fu, st.fu);
-    next_.noalias() = A_ * xb_;
-    next_.noalias() += B_ * u_i_;
-    xb_ = next_ + s_;
-    xb_traj_.col(i) = xb_;
-    st.fx_bounds.residual(residual_rows_.segment(st.first_row + lu, lx), xb_, st.Fx, st.fx);
+    stage_rows(stages_[i], i);
   }
-  // (no division per row: rows are compared with their precomputed thresholds first)
+  return worst_row();
+}
+
+// The most violated row outside the working set (relative to 1 + |b|), or -1 if all hold. No
+// division per row: rows are compared with their precomputed thresholds first.
+template <int NX, int NU>
+int LqActiveSet<NX, NU>::worst_row() const {
   int worst = -1;
   double worst_value = 0;
   for (int r = 0; r < total_rows_; ++r) {
