@@ -142,13 +142,7 @@ Error AutoSolver::update(const StepData& step) {
   oracle_changed_ = !have_step_ || step.L != previous_L_ || step.M != previous_M_;
   previous_L_ = step.L;
   previous_M_ = step.M;
-  step_.x_hat = step.x_hat;
-  step_.L = step.L;
-  step_.M = step.M;
-  step_.t = step.t;
-  step_.xstar = step.xstar;
-  step_.ustar = step.ustar;
-  step_.has_ustar = step.has_ustar;
+  step_ = step;  // validated: same sizes, so Eigen copies in place
   have_step_ = true;
   info_ = SolveInfo{};
   return Error::none();

@@ -80,7 +80,8 @@ double LqActiveSet<NX, NU>::row_response(int row) const noexcept {
 }
 
 // Cholesky of S = A_W H^-1 A_W' into schur_factor_ (lower); false when S is not safely positive
-// definite (rows of the working set nearly dependent).
+// definite (rows of the working set nearly dependent). Not SmallCholesky: S is the leading q x q
+// block of a fixed workspace, q changes with every change, and the pivot test is relative.
 template <int NX, int NU>
 bool LqActiveSet<NX, NU>::factor_working_set() noexcept {
   const int q = static_cast<int>(working_.size());
