@@ -181,7 +181,7 @@ TEST(AutoSolver, AgreesWithTheSparseSolverAlongTheClosedLoops) {
   }
 }
 
-TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheConstrainedOneWhenRollSaturates) {
+TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheRiccatiActiveSetWhenRollSaturates) {
   const Problem p = quadrotor::problem(30);
   AutoSolver solver;
   ASSERT_TRUE(solver.setup(p, auto_options()).ok());
@@ -198,6 +198,7 @@ TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheConstrainedOneWhenRollS
     ASSERT_EQ(solver.solve(), SolveStatus::Solved) << k;
     if (solver.last_path() != AutoPath::Unconstrained) {
       ++saturated_steps;
+      EXPECT_EQ(solver.last_path(), AutoPath::RiccatiActiveSet) << k;  // no hand-over needed
       EXPECT_GT(solver.info().iterations, 0);
     } else if (saturated_steps > 0) {
       ++unconstrained_after_saturation;
