@@ -52,6 +52,7 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
   dense_.reset();
   have_step_ = have_theta_ = false;
   last_path_ = AutoPath::None;
+  riccati_outcome_ = RiccatiOutcome::NotRun;
   unconstrained_solves_ = constrained_solves_ = 0;
   if (Error e = options.automatic.validate(); !e.ok()) return e;
   if (Error e = ipm_.setup(problem, options.ipm, options.ipm_precision); !e.ok()) return e;
