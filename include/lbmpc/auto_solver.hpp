@@ -40,7 +40,6 @@ enum class RiccatiOutcome {
   Infeasible,        ///< a violated row that no step of the method can fix (the constrained
                      ///< solver then decides whether the QP is infeasible)
   NoTheta,           ///< no theta satisfies the terminal rows at the solution: they would bind
-  RankDeficientBt,   ///< the default ustar needs pinv of a rank-deficient Bt
   NotFinite,         ///< a non-finite number, or nearly dependent working rows
 };
 

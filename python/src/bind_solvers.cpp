@@ -151,7 +151,6 @@ void bind_solvers(py::module_& m) {
       .value("WorkingSetFull", RiccatiOutcome::WorkingSetFull)
       .value("Infeasible", RiccatiOutcome::Infeasible)
       .value("NoTheta", RiccatiOutcome::NoTheta)
-      .value("RankDeficientBt", RiccatiOutcome::RankDeficientBt)
       .value("NotFinite", RiccatiOutcome::NotFinite);
   py::class_<AutoCalibration>(m, "AutoCalibration", "what AutoSolver's calibration measured (us) and chose")
       .def_readonly("sparse_ipm_us", &AutoCalibration::sparse_ipm_us)

@@ -35,9 +35,6 @@
 
 namespace lbmpc::detail {
 
-// Why the path did or did not give the QP's optimum: AutoSolver's public RiccatiOutcome.
-using LqOutcome = RiccatiOutcome;
-
 // Limits of the active-set part; max_changes = 0 turns it off (unconstrained solution only).
 struct LqActiveSetLimits {
   double row_tolerance = 1e-9;  // a row holds when a'u - b <= tol (1 + |b|)
@@ -51,7 +48,7 @@ class LqActiveSetBase {
   // `step` has been validated. On entry `solution.theta` is the candidate theta when
   // `have_theta`; on Solved it holds a feasible theta and every other field of `solution` and
   // `objective` are the optimum's. On any other outcome `solution` is partially overwritten.
-  virtual LqOutcome solve(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept = 0;
+  virtual RiccatiOutcome solve(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept = 0;
   // Riccati factorisations since construction (one per change of the oracle).
   [[nodiscard]] long factorizations() const noexcept { return factorizations_; }
   // Working-set changes of the last solve (0: the unconstrained solution was the answer).
@@ -116,7 +113,7 @@ class LqActiveSet final : public LqActiveSetBase {
   using VecY = Eigen::Matrix<double, kThetaSize, 1>;
 
   LqActiveSet(const Problem& problem, const LqActiveSetLimits& limits);
-  LqOutcome solve(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept override;
+  RiccatiOutcome solve(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept override;
 
  private:
   struct Stage {
@@ -125,7 +122,6 @@ class LqActiveSet final : public LqActiveSetBase {
     MatNM qxu;               // At' P_{i+1} Bt
     VecN p_next_tt;          // P_{i+1} tt
     VecM feedforward;
-    VecM ustar;
     RowsN Fx;
     Eigen::VectorXd fx;
     RowsM Fu;
@@ -137,20 +133,20 @@ class LqActiveSet final : public LqActiveSetBase {
   // lq_active_set_impl.hpp
   bool oracle_changed(const StepData& step) const;
   bool factor();
-  bool steady_inputs(const StepData& step);
+  void steady_inputs(const StepData& step);
   void linear_pass(const StepData& step);
   void unconstrained_inputs(const StepData& step);
   void stage_rows(const Stage& st, int i);
   int evaluate_rows(const StepData& step);
   int worst_row() const;
-  LqOutcome finish(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept;
+  RiccatiOutcome finish(const StepData& step, bool have_theta, Solution& solution, double& objective) noexcept;
   bool find_theta(Solution& solution) noexcept;
   [[nodiscard]] bool rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs, const Eigen::VectorXd& rhs) const noexcept;
   auto u_block(Eigen::VectorXd& v, int i) const { return v.template segment<NU>(i * m_, m_); }
   auto u_block(const Eigen::VectorXd& v, int i) const { return v.template segment<NU>(i * m_, m_); }
 
   // lq_active_set_dual.hpp
-  LqOutcome dual_active_set(const StepData& step, int violated) noexcept;
+  RiccatiOutcome dual_active_set(const StepData& step, int violated) noexcept;
   void row_normal(int row, Eigen::VectorXd& normal) noexcept;
   void apply_inverse_hessian(Eigen::VectorXd& vector, int last_stage) noexcept;
   void respond(const Eigen::VectorXd& direction) noexcept;
@@ -171,6 +167,7 @@ class LqActiveSet final : public LqActiveSetBase {
   Eigen::VectorXd t_cached_;
   bool factored_ = false;
   Eigen::MatrixXd xstar_cached_, ustar_cached_;  // references of the cached linear terms
+  Eigen::Matrix<double, NU, Eigen::Dynamic> ustar_;  // m x N input references in use
   bool xstar_cached_has_ustar_ = false, linear_valid_ = false;
   std::vector<Stage> stages_;
   std::vector<int> row_stage_;      // stage of each global row
@@ -197,7 +194,7 @@ class LqActiveSet final : public LqActiveSetBase {
   VecN p_, w_, xt_, xb_, residual_, next_;
   VecM u_i_, qu_, ru_;
   Eigen::LLT<MatMM> btbt_llt_;
-  Eigen::VectorXd rows_, theta_rhs_, theta_slack_;
+  Eigen::VectorXd rows_, theta_rhs_, theta_slack_;  // rows_: F_theta theta (lt)
   Eigen::Matrix<double, Eigen::Dynamic, kThetaSize> theta_rows_, theta_scaled_;  // [F_theta 1]
   MatY theta_hessian_;
   VecY theta_y_, theta_gradient_, theta_step_;

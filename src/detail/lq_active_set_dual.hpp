@@ -101,7 +101,7 @@ bool LqActiveSet<NX, NU>::factor_working_set() noexcept {
 }
 
 template <int NX, int NU>
-LqOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violated) noexcept {
+RiccatiOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violated) noexcept {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
   int p = violated;
   while (p >= 0) {
@@ -110,11 +110,11 @@ LqOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violate
     apply_inverse_hessian(hinv_normal_, row_stage_[p]);
     respond(hinv_normal_);
     const double curvature = row_response(p);  // a_p' H^-1 a_p > 0
-    if (!(curvature > 0)) return LqOutcome::NotFinite;
+    if (!(curvature > 0)) return RiccatiOutcome::NotFinite;
     for (std::size_t k = 0; k < working_.size(); ++k) schur_rhs_(k) = row_response(working_[k]);
     double violation = residual_rows_(p), added = 0;
     while (true) {
-      if (changes_ >= limits_.max_changes) return LqOutcome::TooManyChanges;
+      if (changes_ >= limits_.max_changes) return RiccatiOutcome::TooManyChanges;
       const int q = static_cast<int>(working_.size());
       // r = S^-1 A_W H^-1 a_p: how the working rows' multipliers must move to keep them active
       auto r = schur_step_.head(q);
@@ -130,7 +130,7 @@ LqOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violate
           partial = multipliers_(k) / r(k);
           blocking = k;
         }
-      if (full == kInfinity && partial == kInfinity) return LqOutcome::Infeasible;
+      if (full == kInfinity && partial == kInfinity) return RiccatiOutcome::Infeasible;
       const double t = std::min(full, partial);
       direction_.noalias() = hinv_normals_.leftCols(q) * r;
       direction_ = hinv_normal_ - direction_;
@@ -140,7 +140,7 @@ LqOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violate
       violation -= t * slope;
       ++changes_;
       if (full <= partial) {  // p becomes active: append it to the working set
-        if (q >= limits_.max_working_set) return LqOutcome::WorkingSetFull;
+        if (q >= limits_.max_working_set) return RiccatiOutcome::WorkingSetFull;
         hinv_normals_.col(q) = hinv_normal_;
         schur_.row(q).head(q) = schur_rhs_.head(q).transpose();
         schur_.col(q).head(q) = schur_rhs_.head(q);
@@ -148,7 +148,7 @@ LqOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violate
         multipliers_(q) = added;
         working_.push_back(p);
         in_working_[p] = 1;
-        if (!factor_working_set()) return LqOutcome::NotFinite;
+        if (!factor_working_set()) return RiccatiOutcome::NotFinite;
         break;
       }
       // the blocking row's multiplier reached zero: drop it, and take the next step for p
@@ -163,11 +163,11 @@ LqOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violate
       }
       for (int k = blocking; k + 1 < q; ++k) schur_.row(k).head(q - 1) = schur_.row(k + 1).head(q - 1);
       working_.pop_back();
-      if (!factor_working_set()) return LqOutcome::NotFinite;
+      if (!factor_working_set()) return RiccatiOutcome::NotFinite;
     }
     p = evaluate_rows(step);
   }
-  return LqOutcome::Solved;
+  return RiccatiOutcome::Solved;
 }
 
 }  // namespace lbmpc::detail

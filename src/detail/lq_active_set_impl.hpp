@@ -5,6 +5,7 @@
 
 #include "detail/lq_active_set.hpp"
 #include "detail/lq_active_set_dual.hpp"
+#include "lbmpc/detail/ipm/steady_input.hpp"
 
 namespace lbmpc::detail {
 
@@ -33,7 +34,7 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
   t_cached_.setZero(n);
   xstar_cached_.setZero(n, N_);
   ustar_cached_.setZero(m, N_);
-  int max_rows = problem.dims.lt;
+  ustar_.setZero(m, N_);
   stages_.resize(N_);
   for (int i = 0; i < N_; ++i) {
     Stage& st = stages_[i];
@@ -42,7 +43,6 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
     st.qxu.setZero(n, m);
     st.p_next_tt.setZero(n);
     st.feedforward.setZero(m);
-    st.ustar.setZero(m);
     st.Fx = problem.stages[i].Fx;
     st.fx = problem.stages[i].fx;
     st.Fu = problem.stages[i].Fu;
@@ -51,7 +51,6 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
     st.fu_bounds.detect(st.Fu);
     st.first_row = total_rows_;
     total_rows_ += static_cast<int>(st.fu.size() + st.fx.size());
-    max_rows = std::max({max_rows, static_cast<int>(st.fx.size()), static_cast<int>(st.fu.size())});
   }
   row_stage_.resize(total_rows_);
   residual_rows_.setZero(total_rows_);
@@ -92,7 +91,7 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
   for (VecN* vec : {&p_, &w_, &xt_, &xb_, &residual_, &next_}) vec->setZero(n);
   for (VecM* vec : {&u_i_, &qu_, &ru_}) vec->setZero(m);
   btbt_llt_.compute(MatMM::Identity(m, m));
-  rows_.setZero(max_rows);
+  rows_.setZero(problem.dims.lt);
   const int lt = problem.dims.lt;
   theta_rhs_.setZero(lt);
   theta_slack_.setZero(lt);
@@ -140,29 +139,14 @@ bool LqActiveSet<NX, NU>::factor() {
   return true;
 }
 
-// ustar_i = pinv(Bt)(xstar_i - At xstar_i - tt), as the interior point computes it; a column equal
-// to the previous one (a constant reference) reuses its input. False for a rank-deficient Bt.
+// ustar_i = pinv(Bt)(xstar_i - At xstar_i - tt) by the interior point's own function, so both
+// solve the same QP (it allocates only for a rank-deficient Bt, as documented there).
 template <int NX, int NU>
-bool LqActiveSet<NX, NU>::steady_inputs(const StepData& step) {
-  if (step.has_ustar) {
-    for (int i = 0; i < N_; ++i) stages_[i].ustar = step.ustar.col(i);
-    return true;
-  }
-  BtBt_.noalias() = Bt_.transpose() * Bt_;
-  btbt_llt_.compute(BtBt_);
-  const auto diag = btbt_llt_.matrixLLT().diagonal();
-  if (btbt_llt_.info() != Eigen::Success || !(diag.minCoeff() > 1e-7 * diag.maxCoeff())) return false;
-  for (int i = 0; i < N_; ++i) {
-    if (i > 0 && step.xstar.col(i) == step.xstar.col(i - 1)) {
-      stages_[i].ustar = stages_[i - 1].ustar;
-      continue;
-    }
-    residual_ = step.xstar.col(i) - tt_;
-    residual_.noalias() -= At_ * step.xstar.col(i);
-    stages_[i].ustar.noalias() = Bt_.transpose() * residual_;
-    btbt_llt_.solveInPlace(stages_[i].ustar);
-  }
-  return true;
+void LqActiveSet<NX, NU>::steady_inputs(const StepData& step) {
+  if (step.has_ustar)
+    ustar_ = step.ustar;
+  else
+    detail::steady_inputs(At_, Bt_, tt_, step.xstar, BtBt_, btbt_llt_, residual_, ustar_);
 }
 
 template <int NX, int NU>
@@ -229,7 +213,7 @@ void LqActiveSet<NX, NU>::linear_pass(const StepData& step) {
     Stage& st = stages_[i];
     w_ = st.p_next_tt + p_;
     qu_.noalias() = Bt_.transpose() * w_;
-    qu_.noalias() -= R_ * st.ustar;
+    qu_.noalias() -= R_ * ustar_.col(i);
     st.feedforward = -qu_;
     st.quu.solveInPlace(st.feedforward);
     next_.noalias() = At_.transpose() * w_;
@@ -240,7 +224,7 @@ void LqActiveSet<NX, NU>::linear_pass(const StepData& step) {
 }
 
 template <int NX, int NU>
-LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solution& solution,
+RiccatiOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solution& solution,
                                                       double& objective) noexcept {
   const bool refactored = oracle_changed(step);
   if (refactored) {
@@ -252,7 +236,7 @@ LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solu
     tt_ = s_ + step.t;
     linear_valid_ = false;
     factored_ = factor();
-    if (!factored_) return LqOutcome::NotFinite;
+    if (!factored_) return RiccatiOutcome::NotFinite;
   }
   // The linear terms depend on the oracle and the references only: with both unchanged since the
   // last solve (a constant reference held), only the forward pass below is left to do.
@@ -260,7 +244,7 @@ LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solu
                                step.xstar == xstar_cached_ && (!step.has_ustar || step.ustar == ustar_cached_);
   if (!references_same) {
     linear_valid_ = false;
-    if (!steady_inputs(step)) return LqOutcome::RankDeficientBt;
+    steady_inputs(step);
     linear_pass(step);
     xstar_cached_ = step.xstar;
     ustar_cached_ = step.ustar;
@@ -273,9 +257,9 @@ LqOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta, Solu
   working_.clear();
   const int violated = worst_row();
   if (violated >= 0) {
-    if (limits_.max_changes <= 0) return LqOutcome::ActiveSetOff;
-    const LqOutcome outcome = dual_active_set(step, violated);
-    if (outcome != LqOutcome::Solved) return outcome;
+    if (limits_.max_changes <= 0) return RiccatiOutcome::ActiveSetOff;
+    const RiccatiOutcome outcome = dual_active_set(step, violated);
+    if (outcome != RiccatiOutcome::Solved) return outcome;
     // u_ changed: its learned-model trajectory
     xt_ = step.x_hat;
     for (int i = 0; i < N_; ++i) {
@@ -350,7 +334,7 @@ int LqActiveSet<NX, NU>::worst_row() const {
 // The solution of u_ (its trajectories are in xt_traj_, xb_traj_): a theta for the terminal rows,
 // c_i = u_i - K xb_i, and the cost of lbmpc-qp.md.
 template <int NX, int NU>
-LqOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Solution& solution,
+RiccatiOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Solution& solution,
                                       double& objective) noexcept {
   xb_ = xb_traj_.col(j_ - 1);
   theta_rhs_.noalias() = F_xTheta_ * xb_;
@@ -362,7 +346,7 @@ LqOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Sol
   } else {
     solution.theta.setZero();
   }
-  if (!theta_holds && !find_theta(solution)) return LqOutcome::NoTheta;
+  if (!theta_holds && !find_theta(solution)) return RiccatiOutcome::NoTheta;
   double cost = 0;
   for (int i = 0; i < N_; ++i) {
     const Stage& st = stages_[i];
@@ -373,7 +357,7 @@ LqOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Sol
       solution.c.col(i).noalias() -= K_ * step.x_hat;
     else
       solution.c.col(i).noalias() -= K_ * xb_traj_.col(i - 1);
-    qu_ = u_i_ - st.ustar;
+    qu_ = u_i_ - ustar_.col(i);
     residual_ = xt_traj_.col(i) - step.xstar.col(i);
     if (diagonal_weights_) {
       cost += qu_.cwiseAbs2().dot(r_diagonal_);
@@ -387,11 +371,11 @@ LqOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Sol
   }
   solution.xt = xt_traj_;
   solution.xb = xb_traj_;
-  if (!std::isfinite(cost) || !solution.c.allFinite()) return LqOutcome::NotFinite;
+  if (!std::isfinite(cost) || !solution.c.allFinite()) return RiccatiOutcome::NotFinite;
   max_violation_ = total_rows_ ? (residual_rows_.array() * row_inverse_scale_.array()).maxCoeff() : -1.0;
   objective = cost;
   solution.objective = cost;
-  return LqOutcome::Solved;
+  return RiccatiOutcome::Solved;
 }
 
 }  // namespace lbmpc::detail
