@@ -76,7 +76,8 @@ class AutoSolver final : public QpSolver {
   Error update_settings(const IpmSettings& ipm, const ActiveSetSettings& active_set);
 
   [[nodiscard]] SolverKind kind() const noexcept override { return SolverKind::Auto; }
-  /// Validates and copies the step, and passes it on to the inner solvers. Allocates nothing.
+  /// Validates and copies the step (the constrained solver gets it in solve(), only when it runs).
+  /// Allocates nothing.
   Error update(const StepData& step) override;
   /// The Riccati paths, then if needed the constrained solver. The reported time covers all; a
   /// time_limit_us of the inner solver's settings bounds the whole solve (the Riccati paths are
@@ -112,7 +113,6 @@ class AutoSolver final : public QpSolver {
   std::unique_ptr<DenseActiveSetSolver> dense_;
   AutoCalibration calibration_;
   StepData step_;
-  Eigen::MatrixXd previous_L_, previous_M_;
   bool set_up_ = false, have_step_ = false, have_theta_ = false, oracle_changed_ = true;
   Solution solution_;
   SolveInfo info_;

@@ -87,8 +87,6 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
     limits.max_working_set = settings_.max_riccati_working_set;
     path_ = detail::make_lq_active_set(problem, limits);
   }
-  previous_L_ = step_.L;
-  previous_M_ = step_.M;
   oracle_changed_ = true;
   const int n = dims_.n, m = dims_.m, N = dims_.N;
   solution_.c.setZero(m, N);
@@ -133,16 +131,11 @@ Error AutoSolver::update(const StepData& step) {
   if (!set_up_)
     return {ErrorCode::NotSetUp, "solver: update() called before a successful setup()"};
   if (Error e = step.validate(dims_); !e.ok()) return e;
+  oracle_changed_ = !have_step_ || step.L != step_.L || step.M != step_.M;  // step_: the previous step
   if (!calibrated_) {
     step_ = step;  // same sizes: no allocation
     calibrate();
   }
-  (void)ipm_.update(step);
-  if (dense_ && (calibration_.dense_when_oracle_changes || calibration_.dense_when_oracle_constant || !calibrated_))
-    (void)dense_->update(step);
-  oracle_changed_ = !have_step_ || step.L != previous_L_ || step.M != previous_M_;
-  previous_L_ = step.L;
-  previous_M_ = step.M;
   step_ = step;  // validated: same sizes, so Eigen copies in place
   have_step_ = true;
   info_ = SolveInfo{};
@@ -182,6 +175,8 @@ SolveStatus AutoSolver::solve() noexcept {
   const bool dense = dense_ && (oracle_changed_ ? calibration_.dense_when_oracle_changes
                                                 : calibration_.dense_when_oracle_constant);
   QpSolver& solver = dense ? static_cast<QpSolver&>(*dense_) : static_cast<QpSolver&>(ipm_);
+  // only the solver that runs gets the step (validated in update(), so this cannot fail)
+  (void)solver.update(step_);
   // a wall-clock budget covers the whole solve: the constrained solver gets what the Riccati
   // paths left of it (at least a microsecond, so it still returns its first iterate)
   const double limit_us = dense ? active_set_limit_us_ : ipm_limit_us_;
