@@ -14,11 +14,17 @@
 namespace lbmpc {
 
 std::string_view to_string(Scenario scenario) {
-  return scenario == Scenario::Hover ? "hover" : "steps";
+  switch (scenario) {
+    case Scenario::Hover: return "hover";
+    case Scenario::Steps: return "steps";
+    case Scenario::Disturbed: return "disturbed";
+  }
+  return "?";
 }
 std::optional<Scenario> scenario_from_string(std::string_view name) {
   if (name == "hover") return Scenario::Hover;
   if (name == "steps") return Scenario::Steps;
+  if (name == "disturbed") return Scenario::Disturbed;
   return std::nullopt;
 }
 std::string_view to_string(OracleMode mode) {
@@ -53,10 +59,13 @@ namespace {
 
 // The loop shared by the scenarios and `tune`: before step k, `prepare(k, step)` sets the oracle
 // and references; after it, the plant moves with the first solver's u0 plus `disturb(x)`.
+using StepDataHook = std::function<void(int, const StepData&)>;
+
 template <class Prepare, class Disturb>
 std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eigen::VectorXd x, int steps,
                                      const std::vector<SolverOptions>& solvers, const SafeControllerSettings& safety,
-                                     Prepare&& prepare, Disturb&& disturb, const std::function<void(int)>& on_step) {
+                                     Prepare&& prepare, Disturb&& disturb, const std::function<void(int)>& on_step,
+                                     const StepDataHook& on_step_data = {}) {
   if (steps < 1) throw InputError("steps: must be >= 1");
   if (solvers.empty()) throw InputError("solvers: at least one solver is needed");
   std::vector<SafeController> controllers(solvers.size());
@@ -79,6 +88,7 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
   for (int k = 0; k < steps; ++k) {
     prepare(k, step);
     step.x_hat = x;
+    if (on_step_data) on_step_data(k, step);
     for (std::size_t s = 0; s < solvers.size(); ++s) {
       SafeController& controller = controllers[s];
       throw_if_error(controller.update(step));
@@ -122,6 +132,25 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
   return results;
 }
 
+// The model-mismatch box W of quadrotor.md, per state.
+constexpr double kMismatchBox[quadrotor::kStates] = {0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1};
+
+// A random hover target of the soak and disturbed loops: x in [-1.5, 1.5], y in [-2, 2],
+// z in [-2.5, -0.5] m (NED), other states 0.
+Eigen::VectorXd random_target(std::mt19937& rng) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Eigen::VectorXd target = quadrotor::hover_state(-1.5 + unit(rng));
+  target(0) = 1.5 * unit(rng);
+  target(4) = 2.0 * unit(rng);
+  return target;
+}
+
+void check_disturbance(double fraction, int hold_steps) {
+  if (!(std::isfinite(fraction) && fraction >= 0 && fraction <= 1))
+    throw InputError("disturbance_fraction: must be in [0, 1]");
+  if (hold_steps < 1) throw InputError("hold_steps: must be >= 1");
+}
+
 }  // namespace
 
 std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
@@ -134,6 +163,23 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
   quadrotor::set_constant_oracle(step);
   const bool steps_scenario = settings.scenario == Scenario::Steps;
   const Eigen::VectorXd hold = quadrotor::hover_state(-1.0);
+  if (settings.scenario == Scenario::Disturbed) {
+    check_disturbance(settings.disturbance_fraction, settings.hold_steps);
+    // one generator for targets and noise, drawn in a fixed order: deterministic from the seed
+    std::mt19937 rng(settings.seed);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    Eigen::VectorXd target = hold;
+    const auto prepare = [&](int k, StepData& data) {
+      quadrotor::set_constant_oracle(data, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
+      if (k % settings.hold_steps == 0) target = random_target(rng);
+      data.set_constant_reference(target);
+    };
+    const auto disturb = [&](int, Eigen::VectorXd& x) {
+      for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += settings.disturbance_fraction * kMismatchBox[i] * unit(rng);
+    };
+    return run_loop(problem, step, hold, settings.steps, solvers, settings.safety, prepare, disturb,
+                    settings.on_step, settings.on_step_data);
+  }
   Eigen::VectorXd left = hold;
   left(4) = -1.0;  // y = -1: 1 m left in north-east-down axes
   const auto prepare = [&](int k, StepData& data) {
@@ -143,7 +189,7 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
     data.set_constant_reference(go_left ? left : hold);
   };
   return run_loop(problem, step, quadrotor::hover_state(steps_scenario ? -1.0 : -2.0), settings.steps, solvers,
-                  settings.safety, prepare, [](int, Eigen::VectorXd&) {}, settings.on_step);
+                  settings.safety, prepare, [](int, Eigen::VectorXd&) {}, settings.on_step, settings.on_step_data);
 }
 
 std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepData& step,
@@ -164,31 +210,22 @@ std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepDa
 }
 
 ScenarioResult run_soak(const SoakSettings& settings) {
-  if (!(std::isfinite(settings.disturbance_fraction) && settings.disturbance_fraction >= 0 &&
-        settings.disturbance_fraction <= 1))
-    throw InputError("disturbance_fraction: must be in [0, 1]");
-  if (settings.hold_steps < 1) throw InputError("hold_steps: must be >= 1");
+  check_disturbance(settings.disturbance_fraction, settings.hold_steps);
   const Problem problem = quadrotor::problem(settings.N);
   StepData step = StepData::zeros(problem.dims);
   std::mt19937 rng(settings.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  // The model-mismatch box W of quadrotor.md, per state.
-  const double w[] = {0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1};
   Eigen::VectorXd target = quadrotor::hover_state(-1.0);
   const auto prepare = [&](int k, StepData& data) {
     quadrotor::set_constant_oracle(data, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
-    if (k % settings.hold_steps == 0 && k > 0) {
-      target = quadrotor::hover_state(-1.5 + unit(rng));
-      target(0) = 1.5 * unit(rng);
-      target(4) = 2.0 * unit(rng);
-    }
+    if (k % settings.hold_steps == 0 && k > 0) target = random_target(rng);
     data.set_constant_reference(target);
   };
   const auto disturb = [&](int, Eigen::VectorXd& x) {
-    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += settings.disturbance_fraction * w[i] * unit(rng);
+    for (Eigen::Index i = 0; i < x.size(); ++i) x(i) += settings.disturbance_fraction * kMismatchBox[i] * unit(rng);
   };
   return run_loop(problem, step, quadrotor::hover_state(-1.0), settings.steps, {settings.solver}, settings.safety,
-                  prepare, disturb, settings.on_step)
+                  prepare, disturb, settings.on_step, settings.on_step_data)
       .front();
 }
 

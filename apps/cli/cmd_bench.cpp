@@ -14,13 +14,16 @@ namespace lbmpc::cli {
 Action add_bench(CLI::App& app) {
   struct Options {
     std::string scenario = "steps", oracle = "constant", solvers = "all", horizons = "5,10,15,30,60,120,240", out;
-    int steps = 1000;
+    int steps = 1000, hold = 40;
+    unsigned seed = 1;
+    double disturbance = 0.5;
     double skip_above_us = 50000, deadline_us = 25000;
     bool no_plot = false, quiet = false;
     SolverFlags flags;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("--scenario", o->scenario, "hover or steps (lbmpc-qp.md)")->check(CLI::IsMember({"hover", "steps"}));
+  app.add_option("--scenario", o->scenario, "hover, steps or disturbed (lbmpc-qp.md)")
+      ->check(CLI::IsMember({"hover", "steps", "disturbed"}));
   app.add_option("--oracle", o->oracle, "constant or varying")->check(CLI::IsMember({"constant", "varying"}));
   app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
   app.add_option("--horizons", o->horizons, "comma-separated horizons N");
@@ -33,6 +36,7 @@ Action add_bench(CLI::App& app) {
       ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_flag("--no-plot", o->no_plot, "skip the PNG plots");
   app.add_flag("--quiet", o->quiet, "no progress bar");
+  add_disturbed_flags(app, o->seed, o->hold, o->disturbance);
   add_solver_flags(app, o->flags);
   return [o]() {
     const std::vector<SolverKind> kinds = parse_solver_list(o->solvers);
@@ -59,6 +63,9 @@ Action add_bench(CLI::App& app) {
       s.oracle = *oracle_mode_from_string(o->oracle);
       s.N = N;
       s.steps = o->steps;
+      s.seed = o->seed;
+      s.hold_steps = o->hold;
+      s.disturbance_fraction = o->disturbance;
       if (!o->quiet) {
         const int stride = std::max(1, o->steps / 50);
         s.on_step = [&, N, h, stride](int done) {

@@ -16,12 +16,15 @@ Action add_scenario(CLI::App& app) {
   struct Options {
     std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm", problem;
     SolverFlags flags;
-    int N = 30, steps = 1000;
+    int N = 30, steps = 1000, hold = 40;
+    unsigned seed = 1;
+    double disturbance = 0.5;
     bool json = false;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("SCENARIO", o->scenario, "hover (2 m -> 1 m) or steps (1 m left/right)")
-      ->check(CLI::IsMember({"hover", "steps"}));
+  app.add_option("SCENARIO", o->scenario,
+                 "hover (2 m -> 1 m), steps (1 m left/right) or disturbed (random targets, noise, varying oracle)")
+      ->check(CLI::IsMember({"hover", "steps", "disturbed"}));
   CLI::Option* horizon = app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
   app.add_option("--problem", o->problem,
                  "fly this problem file (n = 10, m = 3, e.g. from lbmpc design) instead of the built-in one; "
@@ -29,7 +32,8 @@ Action add_scenario(CLI::App& app) {
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
   app.add_option("--oracle", o->oracle, "constant or varying (each entry x (1 + 0.2 sin(2 pi k/100)))")
       ->check(CLI::IsMember({"constant", "varying"}));
-  app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
+  app.add_option("--solver", o->solver, solver_names());
+  add_disturbed_flags(app, o->seed, o->hold, o->disturbance);
   add_solver_flags(app, o->flags);
   app.add_flag("--json", o->json, "print the statistics as one JSON object");
   return [o, horizon]() {
@@ -42,6 +46,9 @@ Action add_scenario(CLI::App& app) {
       s.problem = horizon->count() > 0 ? p.with_horizon(o->N) : std::move(p);
     }
     s.steps = o->steps;
+    s.seed = o->seed;
+    s.hold_steps = o->hold;
+    s.disturbance_fraction = o->disturbance;
     s.solver = solver_options(parse_solver(o->solver), o->flags);
     const ScenarioResult r = run_scenario(s);
     if (o->json) {

@@ -123,4 +123,11 @@ std::vector<int> parse_positive_list(const std::string& list, const std::string&
   return values;
 }
 
+void add_disturbed_flags(CLI::App& app, unsigned& seed, int& hold, double& disturbance) {
+  app.add_option("--seed", seed, "disturbed: seed of the random targets and the plant noise (default 1)");
+  app.add_option("--hold", hold, "disturbed: steps between target jumps (default 40)")->check(CLI::Range(1, 100000000));
+  app.add_option("--disturbance", disturbance, "disturbed: noise bound as a fraction of the box W of quadrotor.md (default 0.5)")
+      ->check(kFinite)->check(CLI::Range(0.0, 1.0));
+}
+
 }  // namespace lbmpc::cli

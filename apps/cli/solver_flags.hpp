@@ -34,5 +34,7 @@ std::vector<SolverKind> parse_solver_list(const std::string& list);
 std::vector<int> parse_positive_list(const std::string& list, const std::string& field);
 /// The solver names, comma-separated.
 std::string solver_names();
+/// Registers --seed, --hold and --disturbance of the disturbed loop (scenario, bench).
+void add_disturbed_flags(CLI::App& app, unsigned& seed, int& hold, double& disturbance);
 
 }  // namespace lbmpc::cli

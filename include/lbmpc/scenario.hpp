@@ -22,6 +22,11 @@ namespace lbmpc {
 enum class Scenario {
   Hover,  ///< from 2 m to 1 m altitude; no constraint becomes active
   Steps,  ///< from hover at 1 m, 1 m left for 80 steps, back for 80, ...; roll saturates
+  /// The hard steps of lbmpc-qp.md: from hover at 1 m, a new random hover target every
+  /// `ScenarioSettings::hold_steps` steps (from step 0), the varying oracle whatever
+  /// `ScenarioSettings::oracle` says, and plant noise uniform in `disturbance_fraction` times the
+  /// box W of quadrotor.md; deterministic from `ScenarioSettings::seed`.
+  Disturbed,
 };
 /// How the oracle behaves along the run.
 enum class OracleMode {
@@ -45,8 +50,17 @@ struct ScenarioSettings {
   std::optional<Problem> problem;
   SolverOptions solver;                  ///< solver driving the loop (and its settings)
   SafeControllerSettings safety;         ///< fallback policy when a solve fails
+  /// Disturbed only: seed of the targets and the noise. Default 1.
+  unsigned seed = 1;
+  /// Disturbed only: steps between target jumps, >= 1. Default 40.
+  int hold_steps = 40;
+  /// Disturbed only: noise bound as a fraction of W, in [0, 1]. Default 0.5.
+  double disturbance_fraction = 0.5;
   /// Called after every step with the number of steps done (progress display); may be empty.
   std::function<void(int)> on_step;
+  /// Called before every step is solved with its index and its data (x_hat, oracle, references):
+  /// `--record` writes them out. May be empty.
+  std::function<void(int, const StepData&)> on_step_data;
 };
 
 /// Per-run statistics and per-step records.
@@ -117,6 +131,8 @@ struct SoakSettings {
   int hold_steps = 80;              ///< steps between reference jumps, >= 1
   unsigned seed = 1;                ///< seed of references and noise
   std::function<void(int)> on_step; ///< progress callback; may be empty
+  /// Called before every step is solved with its index and data; may be empty (as in ScenarioSettings).
+  std::function<void(int, const StepData&)> on_step_data;
 };
 /// Runs the soak; throws InputError on bad settings.
 ScenarioResult run_soak(const SoakSettings& settings);
