@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <random>
@@ -57,22 +58,21 @@ ScenarioResult run_scenario(const ScenarioSettings& settings) {
 
 namespace {
 
-// The loop shared by the scenarios and `tune`: before step k, `prepare(k, step)` sets the oracle
-// and references; after it, the plant moves with the first solver's u0 plus `disturb(x)`.
-using StepDataHook = std::function<void(int, const StepData&)>;
+// What every solver of a loop or a replay carries from step to step: its controller (which keeps
+// the warm start) and the result it fills.
+struct SolverRuns {
+  std::vector<SafeController> controllers;
+  std::vector<ScenarioResult> results;
+};
 
-template <class Prepare, class Disturb>
-std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eigen::VectorXd x, int steps,
-                                     const std::vector<SolverOptions>& solvers, const SafeControllerSettings& safety,
-                                     Prepare&& prepare, Disturb&& disturb, const std::function<void(int)>& on_step,
-                                     const StepDataHook& on_step_data = {}) {
+SolverRuns start_runs(const Problem& problem, const std::vector<SolverOptions>& solvers,
+                      const SafeControllerSettings& safety, int steps) {
   if (steps < 1) throw InputError("steps: must be >= 1");
   if (solvers.empty()) throw InputError("solvers: at least one solver is needed");
-  std::vector<SafeController> controllers(solvers.size());
-  std::vector<ScenarioResult> results(solvers.size());
+  SolverRuns runs{std::vector<SafeController>(solvers.size()), std::vector<ScenarioResult>(solvers.size())};
   for (std::size_t s = 0; s < solvers.size(); ++s) {
-    throw_if_error(controllers[s].setup(problem, solvers[s], safety));
-    ScenarioResult& r = results[s];
+    throw_if_error(runs.controllers[s].setup(problem, solvers[s], safety));
+    ScenarioResult& r = runs.results[s];
     r.solver = solvers[s].kind;
     r.N = problem.dims.N;
     r.steps = steps;
@@ -82,42 +82,48 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
     r.status.reserve(steps);
     r.source.reserve(steps);
   }
+  return runs;
+}
+
+// One step: every controller solves `step` and its result records what happened. The closed loops
+// and replay_steps share this, so a replay fills exactly what the flight did.
+void solve_with_all(const Problem& problem, const StepData& step, SolverRuns& runs) {
   const Eigen::MatrixXd& Fu = problem.stages[0].Fu;
   const Eigen::VectorXd& fu = problem.stages[0].fu;
-  Eigen::VectorXd next(x.size());
-  for (int k = 0; k < steps; ++k) {
-    prepare(k, step);
-    step.x_hat = x;
-    if (on_step_data) on_step_data(k, step);
-    for (std::size_t s = 0; s < solvers.size(); ++s) {
-      SafeController& controller = controllers[s];
-      throw_if_error(controller.update(step));
-      const ControlSource source = controller.compute();
-      const SolveInfo& info = controller.solver().info();
-      ScenarioResult& r = results[s];
-      r.solve_us.push_back(info.solve_time_us);
-      r.iterations.push_back(info.iterations);
-      r.status.push_back(info.status);
-      r.source.push_back(source);
-      if (info.status != SolveStatus::Solved) ++r.failures;
-      if (source != ControlSource::Solver) ++r.fallbacks;
-      if (controller.projected()) ++r.projections;
-      const Eigen::VectorXd& u = controller.input();
-      if (!detail::rows_hold(Fu, fu, u, 1e-9)) ++r.input_violations;
-      r.x.push_back(x);
-      r.u0.push_back(controller.solver().solution().u.col(0));
-      r.applied.push_back(u);
-      if (s > 0 && info.status == SolveStatus::Solved && results[0].status.back() == SolveStatus::Solved)
-        r.max_u0_difference =
-            std::max(r.max_u0_difference, (r.u0.back() - results[0].u0.back()).cwiseAbs().maxCoeff());
+  std::vector<ScenarioResult>& results = runs.results;
+  for (std::size_t s = 0; s < runs.controllers.size(); ++s) {
+    SafeController& controller = runs.controllers[s];
+    throw_if_error(controller.update(step));
+    const ControlSource source = controller.compute();
+    const SolveInfo& info = controller.solver().info();
+    ScenarioResult& r = results[s];
+    r.solve_us.push_back(info.solve_time_us);
+    r.iterations.push_back(info.iterations);
+    r.status.push_back(info.status);
+    r.source.push_back(source);
+    if (info.status != SolveStatus::Solved) ++r.failures;
+    if (source != ControlSource::Solver) ++r.fallbacks;
+    if (controller.projected()) ++r.projections;
+    const Eigen::VectorXd& u = controller.input();
+    if (!detail::rows_hold(Fu, fu, u, 1e-9)) ++r.input_violations;
+    r.x.push_back(step.x_hat);
+    r.u0.push_back(controller.solver().solution().u.col(0));
+    r.applied.push_back(u);
+    if (const auto* automatic = dynamic_cast<const AutoSolver*>(&controller.solver())) {
+      const AutoPath path = automatic->last_path();
+      r.paths.push_back(path);
+      r.unconstrained_steps += path == AutoPath::Unconstrained;
+      r.riccati_active_set_steps += path == AutoPath::RiccatiActiveSet;
+      r.handed_over_steps += path == AutoPath::SparseIpm || path == AutoPath::DenseActiveSet;
     }
-    next.noalias() = problem.A * x;
-    next.noalias() += problem.B * controllers[0].input();
-    next += problem.s;
-    disturb(k, next);
-    x.swap(next);
-    if (on_step) on_step(k + 1);
+    if (s > 0 && info.status == SolveStatus::Solved && results[0].status.back() == SolveStatus::Solved)
+      r.max_u0_difference =
+          std::max(r.max_u0_difference, (r.u0.back() - results[0].u0.back()).cwiseAbs().maxCoeff());
   }
+}
+
+// The statistics of every result once all steps are in; final_z is x_final(8).
+void finish_runs(std::vector<ScenarioResult>& results, const Eigen::VectorXd& x_final) {
   for (ScenarioResult& r : results) {
     const TimingStats t = timing_stats(r.solve_us);
     r.median_us = t.median;
@@ -125,11 +131,37 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
     r.p99_us = t.p99;
     r.max_us = t.max;
     r.mean_iterations =
-        std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(steps);
+        std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(r.steps);
     r.max_iterations = *std::max_element(r.iterations.begin(), r.iterations.end());
-    r.final_z = x.size() > 8 ? x(8) : 0.0;
+    r.final_z = x_final.size() > 8 ? x_final(8) : 0.0;
   }
-  return results;
+}
+
+// The loop shared by the scenarios and `tune`: before step k, `prepare(k, step)` sets the oracle
+// and references; after it, the plant moves with the first solver's u0 plus `disturb(x)`.
+using StepDataHook = std::function<void(int, const StepData&)>;
+
+template <class Prepare, class Disturb>
+std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eigen::VectorXd x, int steps,
+                                     const std::vector<SolverOptions>& solvers, const SafeControllerSettings& safety,
+                                     Prepare&& prepare, Disturb&& disturb, const std::function<void(int)>& on_step,
+                                     const StepDataHook& on_step_data = {}) {
+  SolverRuns runs = start_runs(problem, solvers, safety, steps);
+  Eigen::VectorXd next(x.size());
+  for (int k = 0; k < steps; ++k) {
+    prepare(k, step);
+    step.x_hat = x;
+    if (on_step_data) on_step_data(k, step);
+    solve_with_all(problem, step, runs);
+    next.noalias() = problem.A * x;
+    next.noalias() += problem.B * runs.controllers[0].input();
+    next += problem.s;
+    disturb(k, next);
+    x.swap(next);
+    if (on_step) on_step(k + 1);
+  }
+  finish_runs(runs.results, x);
+  return std::move(runs.results);
 }
 
 // The model-mismatch box W of quadrotor.md, per state.
@@ -227,6 +259,33 @@ ScenarioResult run_soak(const SoakSettings& settings) {
   return run_loop(problem, step, quadrotor::hover_state(-1.0), settings.steps, {settings.solver}, settings.safety,
                   prepare, disturb, settings.on_step, settings.on_step_data)
       .front();
+}
+
+std::vector<ScenarioResult> replay_steps(const Problem& problem, const std::vector<StepData>& steps,
+                                         const std::vector<SolverOptions>& solvers,
+                                         const SafeControllerSettings& safety,
+                                         const std::function<void(int)>& on_step) {
+  if (steps.empty()) throw InputError("steps: no recorded steps to replay");
+  if (steps.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw InputError("steps: more than " + std::to_string(std::numeric_limits<int>::max()) + " steps");
+  throw_if_error(problem.validate());
+  // Every step is checked before the first solve: a bad record far down a long file should not
+  // cost the whole replay first.
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const std::string where = "steps[" + std::to_string(k) + "]";
+    if (steps[k].xstar.cols() != problem.dims.N)
+      throw InputError(where + ".xstar: " + std::to_string(steps[k].xstar.cols()) +
+                       " stages (recorded horizon), the problem has N = " + std::to_string(problem.dims.N));
+    if (const Error e = steps[k].validate(problem.dims); !e.ok())  // "step.x_hat: ..." -> "steps[3].x_hat: ..."
+      throw InputError(e.message.rfind("step.", 0) == 0 ? where + e.message.substr(4) : where + ": " + e.message);
+  }
+  SolverRuns runs = start_runs(problem, solvers, safety, static_cast<int>(steps.size()));
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    solve_with_all(problem, steps[k], runs);
+    if (on_step) on_step(static_cast<int>(k) + 1);
+  }
+  finish_runs(runs.results, steps.back().x_hat);
+  return std::move(runs.results);
 }
 
 }  // namespace lbmpc

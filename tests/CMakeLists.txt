@@ -73,6 +73,12 @@ if(LBMPC_BUILD_CLI)
   lbmpc_add_cli_pytest(cli_simulate cli/test_cli_simulate.py)
 endif()
 
+# Recorded loops (--record, step records) replayed through every solver (issue 16).
+lbmpc_add_test(test_replay sim/test_replay.cpp)
+if(LBMPC_BUILD_CLI)
+  lbmpc_add_cli_pytest(cli_replay cli/test_cli_replay.py)
+endif()
+
 # The design toolchain (issue 5): LQR, polytopes, terminal sets, spec -> problem, and the CLI.
 lbmpc_add_test(test_design design/test_lqr.cpp design/test_polytope.cpp design/test_design.cpp design/test_spec.cpp)
 if(LBMPC_BUILD_CLI)

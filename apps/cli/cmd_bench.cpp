@@ -1,34 +1,207 @@
-// lbmpc bench: the paper's comparison (Tables I/II, Fig. 2) for any solvers and horizons.
+// lbmpc bench: the paper's comparison (Tables I/II, Fig. 2) for any solvers and horizons, and
+// `--replay`: the same reports for the steps of a recorded loop (`--record`) solved by every solver.
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <sstream>
 #include <string>
 
 #include "commands.hpp"
+#include "lbmpc/io.hpp"
+#include "lbmpc/quadrotor.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
 
 namespace lbmpc::cli {
 
-Action add_bench(CLI::App& app) {
-  struct Options {
-    std::string scenario = "steps", oracle = "constant", solvers = "all", horizons = "5,10,15,30,60,120,240", out;
-    int steps = 1000, hold = 40;
-    unsigned seed = 1;
-    double disturbance = 0.5;
-    double skip_above_us = 50000, deadline_us = 25000;
-    bool no_plot = false, quiet = false;
-    SolverFlags flags;
+namespace {
+
+struct BenchOptions {
+  std::string scenario = "steps", oracle = "constant", solvers = "all", horizons = "5,10,15,30,60,120,240", out;
+  std::string replay, problem;
+  int steps = 1000, hold = 40, N = 0;
+  unsigned seed = 1;
+  double disturbance = 0.5;
+  double skip_above_us = 50000, deadline_us = 25000;
+  bool no_plot = false, quiet = false;
+  SolverFlags flags;
+};
+
+// Created once the input is known to be good, so a bad option leaves nothing behind.
+void make_out_dir(const std::string& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InputError("--out: cannot create " + out + ": " + ec.message());
+}
+
+std::vector<SolverOptions> solver_list(const std::vector<SolverKind>& kinds, const SolverFlags& flags) {
+  std::vector<SolverOptions> solvers;
+  for (SolverKind kind : kinds) solvers.push_back(solver_options(kind, flags));
+  return solvers;
+}
+
+// "\rLABEL [####      ] done/total" on stderr, redrawn about 50 times over the run.
+std::function<void(int)> progress_bar(const BenchOptions& o, std::string label, int total) {
+  if (o.quiet) return {};
+  const int stride = std::max(1, total / 50);
+  return [label = std::move(label), total, stride](int done) {
+    if (done % stride != 0 && done != total) return;
+    const int width = 30, filled = static_cast<int>(static_cast<long long>(width) * done / total);
+    std::cerr << "\r" << label << " [" << std::string(filled, '#') << std::string(width - filled, ' ') << "] "
+              << done << "/" << total << std::flush;
   };
-  auto o = std::make_shared<Options>();
-  app.add_option("--scenario", o->scenario, "hover, steps or disturbed (lbmpc-qp.md)")
+}
+
+void print_summary_line(const ScenarioResult& r) {
+  std::cout << std::left << std::setw(18) << to_string(r.solver) << " N = " << std::setw(4) << r.N << std::right
+            << std::fixed << std::setprecision(1) << " median " << std::setw(9) << r.median_us << " us, p99 "
+            << std::setw(9) << r.p99_us << " us, mean it. " << std::setprecision(2) << r.mean_iterations
+            << ", failures " << r.failures << ", max |du0| " << std::scientific << std::setprecision(1)
+            << r.max_u0_difference << std::fixed << "\n";
+}
+
+// results.json, solves.csv, table.md, the u0 agreement line and the plots: the same for a scenario
+// bench and a replay.
+int write_reports(const BenchOptions& o, const BenchMeta& meta, const std::vector<ScenarioResult>& results,
+                  const std::vector<Skipped>& skipped, const std::vector<int>& step_numbers = {}) {
+  const std::string& dir = o.out;
+  write_results_json(dir + "/results.json", meta, results, skipped);
+  write_solves_csv(dir + "/solves.csv", results, step_numbers);
+  {
+    std::ofstream md(dir + "/table.md");
+    if (!md) throw InputError(dir + "/table.md: cannot write");
+    md << markdown_tables(meta, results, skipped);
+  }
+  double largest = 0;
+  for (const auto& r : results) largest = std::max(largest, r.max_u0_difference);
+  std::cout << "largest |u0 - u0 of " << to_string(results.front().solver) << "| over all steps: " << std::scientific
+            << std::setprecision(2) << largest << "\n";
+  std::cout << "wrote " << dir << "/results.json, solves.csv, table.md" << std::endl;
+  if (!o.no_plot) {
+    const int rc = run_plot_script(dir, o.deadline_us);
+    if (rc == 0)
+      std::cout << "wrote " << dir << "/time_vs_N.png, solve_time_histogram.png\n";
+    else
+      std::cerr << "lbmpc bench: warning: plots not made (" << (rc < 0 ? "plot script or python3 not found" : "plot script failed")
+                << "); the other files are complete\n";
+  }
+  return kExitOk;
+}
+
+int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds) {
+  std::vector<int> horizons = parse_positive_list(o.horizons, "--horizons");
+  for (int N : horizons)
+    if (N > 100000) throw InputError("--horizons: " + std::to_string(N) + " is above 100000");
+  std::sort(horizons.begin(), horizons.end());
+  horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
+  make_out_dir(o.out);
+
+  BenchMeta meta{o.scenario, o.oracle, o.steps, o.deadline_us, {}};
+  std::vector<ScenarioResult> results;
+  std::vector<Skipped> skipped;
+  std::vector<SolverKind> running = kinds;
+  for (std::size_t h = 0; h < horizons.size(); ++h) {
+    const int N = horizons[h];
+    if (running.empty()) break;
+    ScenarioSettings s;
+    s.scenario = *scenario_from_string(o.scenario);
+    s.oracle = *oracle_mode_from_string(o.oracle);
+    s.N = N;
+    s.steps = o.steps;
+    s.seed = o.seed;
+    s.hold_steps = o.hold;
+    s.disturbance_fraction = o.disturbance;
+    std::ostringstream label;
+    label << "N = " << std::setw(4) << N << " (" << h + 1 << "/" << horizons.size() << ")";
+    s.on_step = progress_bar(o, label.str(), o.steps);
+    const std::vector<ScenarioResult> at_N = run_scenario_with(s, solver_list(running, o.flags));
+    if (!o.quiet) std::cerr << "\n";
+    std::vector<SolverKind> still;
+    for (const ScenarioResult& r : at_N) {
+      results.push_back(r);
+      print_summary_line(r);
+      if (r.median_us <= o.skip_above_us) {
+        still.push_back(r.solver);
+      } else {
+        std::ostringstream why;
+        why << "median " << std::fixed << std::setprecision(0) << r.median_us << " us above " << o.skip_above_us
+            << " us at N = " << N;
+        for (std::size_t later = h + 1; later < horizons.size(); ++later)
+          skipped.push_back({r.solver, horizons[later], why.str()});
+      }
+    }
+    running = still;
+  }
+  return write_reports(o, meta, results, skipped);
+}
+
+// The problem a record is replayed on: --problem's file, else the built-in quadrotor at --N or at
+// the recorded horizon. Both given must agree on N.
+Problem replay_problem(const BenchOptions& o) {
+  if (!o.problem.empty()) {
+    Problem p = read_problem_file(o.problem);
+    if (o.N > 0 && o.N != p.dims.N)
+      throw InputError("--N: " + std::to_string(o.N) + " disagrees with the N = " + std::to_string(p.dims.N) +
+                       " of --problem " + o.problem);
+    return p;
+  }
+  return quadrotor::problem(o.N > 0 ? o.N : recorded_horizon(o.replay));
+}
+
+// The recorded step of each solver's slowest solve: where to look first when a step was slow.
+void print_slowest_steps(const std::vector<ScenarioResult>& results, const std::vector<int>& k) {
+  for (const ScenarioResult& r : results) {
+    const auto slowest = static_cast<std::size_t>(
+        std::max_element(r.solve_us.begin(), r.solve_us.end()) - r.solve_us.begin());
+    std::cout << std::left << std::setw(18) << to_string(r.solver) << std::right << " slowest: step k = " << k[slowest]
+              << ", " << std::fixed << std::setprecision(1)
+              << r.solve_us[slowest] << " us, " << r.iterations[slowest] << " iterations, "
+              << to_string(r.status[slowest]) << "\n";
+  }
+}
+
+int run_replay(const BenchOptions& o, const std::vector<SolverKind>& kinds) {
+  const Problem problem = replay_problem(o);
+  std::vector<int> k;
+  const std::vector<StepData> steps = read_step_records(o.replay, problem.dims, &k);
+  const int count = static_cast<int>(steps.size());
+  make_out_dir(o.out);
+  const std::vector<ScenarioResult> results = replay_steps(
+      problem, steps, solver_list(kinds, o.flags), {}, progress_bar(o, "replay N = " + std::to_string(problem.dims.N), count));
+  if (!o.quiet) std::cerr << "\n";
+  std::cout << "replay of " << o.replay << ": " << count << " steps, N = " << problem.dims.N << "\n";
+  for (const ScenarioResult& r : results) print_summary_line(r);
+  print_slowest_steps(results, k);
+  BenchMeta meta{"replay", "recorded", count, o.deadline_us, std::filesystem::path(o.replay).filename().string()};
+  return write_reports(o, meta, results, {}, k);
+}
+
+}  // namespace
+
+Action add_bench(CLI::App& app) {
+  auto o = std::make_shared<BenchOptions>();
+  app.add_option("--scenario", o->scenario, "hover, steps or disturbed (lbmpc-qp.md); ignored with --replay")
       ->check(CLI::IsMember({"hover", "steps", "disturbed"}));
-  app.add_option("--oracle", o->oracle, "constant or varying")->check(CLI::IsMember({"constant", "varying"}));
+  app.add_option("--oracle", o->oracle, "constant or varying; ignored with --replay")
+      ->check(CLI::IsMember({"constant", "varying"}));
   app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
-  app.add_option("--horizons", o->horizons, "comma-separated horizons N");
-  app.add_option("--steps", o->steps, "closed-loop steps per horizon")->check(CLI::Range(1, 100000000));
+  app.add_option("--horizons", o->horizons, "comma-separated horizons N; ignored with --replay");
+  app.add_option("--steps", o->steps, "closed-loop steps per horizon; ignored with --replay")
+      ->check(CLI::Range(1, 100000000));
   app.add_option("--out", o->out, "output directory (created)")->required();
+  app.add_option("--replay", o->replay,
+                 "instead of a scenario, solve the steps of this record (lbmpc scenario|soak|simulate --record) "
+                 "with every solver; --scenario, --oracle, --horizons, --steps, --seed, --hold, --disturbance "
+                 "and --skip-above-us are then ignored");
+  app.add_option("--problem", o->problem,
+                 "--replay: the problem the record was flown on (its N must be the record's); default: the "
+                 "built-in quadrotor");
+  app.add_option("--N", o->N, "--replay: horizon of the built-in quadrotor (default: the record's)")
+      ->check(CLI::Range(1, 100000));
   app.add_option("--skip-above-us", o->skip_above_us,
                  "a solver whose median exceeds this at one horizon is not run at longer ones")
       ->check(kFinite)->check(CLI::PositiveNumber);
@@ -40,86 +213,10 @@ Action add_bench(CLI::App& app) {
   add_solver_flags(app, o->flags);
   return [o]() {
     const std::vector<SolverKind> kinds = parse_solver_list(o->solvers);
-    std::vector<int> horizons = parse_positive_list(o->horizons, "--horizons");
-    for (int N : horizons)
-      if (N > 100000) throw InputError("--horizons: " + std::to_string(N) + " is above 100000");
-    std::sort(horizons.begin(), horizons.end());
-    horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
-    std::error_code ec;
-    std::filesystem::create_directories(o->out, ec);
-    if (ec) throw InputError("--out: cannot create " + o->out + ": " + ec.message());
-
-    BenchMeta meta{o->scenario, o->oracle, o->steps, o->deadline_us};
-    std::vector<ScenarioResult> results;
-    std::vector<Skipped> skipped;
-    std::vector<SolverKind> running = kinds;
-    for (std::size_t h = 0; h < horizons.size(); ++h) {
-      const int N = horizons[h];
-      if (running.empty()) break;
-      std::vector<SolverOptions> solvers;
-      for (SolverKind kind : running) solvers.push_back(solver_options(kind, o->flags));
-      ScenarioSettings s;
-      s.scenario = *scenario_from_string(o->scenario);
-      s.oracle = *oracle_mode_from_string(o->oracle);
-      s.N = N;
-      s.steps = o->steps;
-      s.seed = o->seed;
-      s.hold_steps = o->hold;
-      s.disturbance_fraction = o->disturbance;
-      if (!o->quiet) {
-        const int stride = std::max(1, o->steps / 50);
-        s.on_step = [&, N, h, stride](int done) {
-          if (done % stride != 0 && done != o->steps) return;
-          const int width = 30, filled = width * done / o->steps;
-          std::cerr << "\rN = " << std::setw(4) << N << " (" << h + 1 << "/" << horizons.size() << ") ["
-                    << std::string(filled, '#') << std::string(width - filled, ' ') << "] " << done << "/"
-                    << o->steps << std::flush;
-        };
-      }
-      const std::vector<ScenarioResult> at_N = run_scenario_with(s, solvers);
-      if (!o->quiet) std::cerr << "\n";
-      std::vector<SolverKind> still;
-      for (const ScenarioResult& r : at_N) {
-        results.push_back(r);
-        std::cout << std::left << std::setw(18) << to_string(r.solver) << " N = " << std::setw(4) << N << std::right
-                  << std::fixed << std::setprecision(1) << " median " << std::setw(9) << r.median_us << " us, p99 "
-                  << std::setw(9) << r.p99_us << " us, mean it. " << std::setprecision(2) << r.mean_iterations
-                  << ", failures " << r.failures << ", max |du0| " << std::scientific << std::setprecision(1)
-                  << r.max_u0_difference << std::fixed << "\n";
-        if (r.median_us <= o->skip_above_us) {
-          still.push_back(r.solver);
-        } else {
-          std::ostringstream why;
-          why << "median " << std::fixed << std::setprecision(0) << r.median_us << " us above " << o->skip_above_us
-              << " us at N = " << N;
-          for (std::size_t later = h + 1; later < horizons.size(); ++later)
-            skipped.push_back({r.solver, horizons[later], why.str()});
-        }
-      }
-      running = still;
-    }
-    const std::string dir = o->out;
-    write_results_json(dir + "/results.json", meta, results, skipped);
-    write_solves_csv(dir + "/solves.csv", results);
-    {
-      std::ofstream md(dir + "/table.md");
-      if (!md) throw InputError(dir + "/table.md: cannot write");
-      md << markdown_tables(meta, results, skipped);
-    }
-    double largest = 0;
-    for (const auto& r : results) largest = std::max(largest, r.max_u0_difference);
-    std::cout << "largest |u0 - u0 of " << to_string(kinds.front()) << "| over all steps: " << std::scientific
-              << std::setprecision(2) << largest << "\n";
-    std::cout << "wrote " << dir << "/results.json, solves.csv, table.md" << std::endl;
-    if (!o->no_plot) {
-      const int rc = run_plot_script(dir, o->deadline_us);
-      if (rc == 0)
-        std::cout << "wrote " << dir << "/time_vs_N.png, solve_time_histogram.png\n";
-      else
-        std::cerr << "lbmpc bench: warning: plots not made (" << (rc < 0 ? "plot script or python3 not found" : "plot script failed")
-                  << "); the other files are complete\n";
-    }
-    return kExitOk;
+    if (o->replay.empty() && !o->problem.empty())
+      throw InputError("--problem: only with --replay (scenario benches fly the built-in quadrotor)");
+    if (o->replay.empty() && o->N > 0) throw InputError("--N: only with --replay (scenario benches use --horizons)");
+    return o->replay.empty() ? run_scenario_bench(*o, kinds) : run_replay(*o, kinds);
   };
 }
 

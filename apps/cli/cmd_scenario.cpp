@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "lbmpc/io.hpp"
 #include "lbmpc/scenario.hpp"
+#include "record.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
 
@@ -14,7 +15,7 @@ namespace lbmpc::cli {
 
 Action add_scenario(CLI::App& app) {
   struct Options {
-    std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm", problem;
+    std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm", problem, record;
     SolverFlags flags;
     int N = 30, steps = 1000, hold = 40;
     unsigned seed = 1;
@@ -35,6 +36,7 @@ Action add_scenario(CLI::App& app) {
   app.add_option("--solver", o->solver, solver_names());
   add_disturbed_flags(app, o->seed, o->hold, o->disturbance);
   add_solver_flags(app, o->flags);
+  add_record_option(app, o->record);
   app.add_flag("--json", o->json, "print the statistics as one JSON object");
   return [o, horizon]() {
     ScenarioSettings s;
@@ -50,16 +52,21 @@ Action add_scenario(CLI::App& app) {
     s.hold_steps = o->hold;
     s.disturbance_fraction = o->disturbance;
     s.solver = solver_options(parse_solver(o->solver), o->flags);
+    const auto recorder = open_recorder(o->record);
+    s.on_step_data = record_hook(recorder);
     const ScenarioResult r = run_scenario(s);
+    finish_recording(recorder);
+    // disturbed flies the varying oracle whatever --oracle says; report what was flown
+    const std::string oracle = s.scenario == Scenario::Disturbed ? "varying" : o->oracle;
     if (o->json) {
-      nlohmann::ordered_json j = {{"scenario", o->scenario}, {"oracle", o->oracle}};
+      nlohmann::ordered_json j = {{"scenario", o->scenario}, {"oracle", oracle}};
       j.update(result_json(r));
       j["final_z"] = r.final_z;
       std::cout << j.dump() << "\n";
       return kExitOk;
     }
     std::cout << std::fixed << std::setprecision(1);
-    std::cout << "scenario " << o->scenario << ", oracle " << o->oracle << ", solver " << o->solver << ", N = " << r.N
+    std::cout << "scenario " << o->scenario << ", oracle " << oracle << ", solver " << o->solver << ", N = " << r.N
               << ", " << r.steps << " steps\n"
               << "solve time (us): median " << r.median_us << ", mean " << r.mean_us << ", p99 " << r.p99_us
               << ", max " << r.max_us << "\n"

@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/sim/flight.hpp"
+#include "record.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
 
@@ -75,7 +76,7 @@ void print_flight(const SimulationLog& log, const FlightMetrics& m, bool steps_s
 Action add_simulate(CLI::App& app) {
   struct Options {
     std::string estimator = "none";
-    std::string scenario = "hover", oracle = "rls", solver = "sparse-ipm", solvers = "all", out;
+    std::string scenario = "hover", oracle = "rls", solver = "sparse-ipm", solvers = "all", out, record;
     SolverFlags flags;
     int N = 5, steps = 0;
     unsigned seed = 1;
@@ -111,6 +112,7 @@ Action add_simulate(CLI::App& app) {
   app.add_flag("--no-plot", o->no_plot, "skip the PNG plots");
   app.add_flag("--json", o->json, "print summary.json to stdout instead of the text summary");
   add_solver_flags(app, o->flags);
+  add_record_option(app, o->record);
   return [o]() {
     FlightSettings s;
     s.scenario = *flight_scenario_from_string(o->scenario);
@@ -143,7 +145,10 @@ Action add_simulate(CLI::App& app) {
     fs::create_directories(o->out, ec);
     if (ec || !fs::is_directory(o->out)) throw InputError("--out: cannot create directory '" + o->out + "'");
 
+    const auto recorder = open_recorder(o->record);  // compare: the first solver's flight
+    s.on_step_data = record_hook(recorder);
     const FlightResult result = fly(s);
+    finish_recording(recorder);
 
     std::vector<std::string> states, inputs;
     for (int i = 0; i < quadrotor::kStates; ++i) states.emplace_back(quadrotor::state_name(i));

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "record.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
 
@@ -13,7 +14,7 @@ namespace lbmpc::cli {
 
 Action add_soak(CLI::App& app) {
   struct Options {
-    std::string solver = "sparse-ipm", fallback = "shifted-plan";
+    std::string solver = "sparse-ipm", fallback = "shifted-plan", record;
     int N = 30, steps = 100000, hold = 80;
     unsigned seed = 1;
     double disturbance = 0.5;
@@ -33,6 +34,7 @@ Action add_soak(CLI::App& app) {
   app.add_flag("--json", o->json, "print the figures as one JSON object");
   app.add_flag("--quiet", o->quiet, "no progress on stderr");
   add_solver_flags(app, o->flags);
+  add_record_option(app, o->record);
   return [o]() {
     SoakSettings s;
     s.N = o->N;
@@ -49,7 +51,10 @@ Action add_soak(CLI::App& app) {
           std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
       };
     }
+    const auto recorder = open_recorder(o->record);
+    s.on_step_data = record_hook(recorder);
     const ScenarioResult r = run_soak(s);
+    finish_recording(recorder);
     std::map<std::string, int> statuses;
     for (SolveStatus st : r.status) ++statuses[std::string(to_string(st))];
     if (o->json) {

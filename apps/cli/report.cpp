@@ -60,6 +60,10 @@ nlohmann::ordered_json result_json(const ScenarioResult& r) {
   j["fallbacks"] = r.fallbacks;
   j["input_violations"] = r.input_violations;
   j["max_u0_difference"] = r.max_u0_difference;
+  if (r.solver == SolverKind::Auto)
+    j["auto_paths"] = {{"unconstrained", r.unconstrained_steps},
+                       {"riccati_active_set", r.riccati_active_set_steps},
+                       {"handed_over", r.handed_over_steps}};
   return j;
 }
 
@@ -77,6 +81,7 @@ void write_results_json(const std::string& path, const BenchMeta& meta, const st
   nlohmann::ordered_json j;
   j["scenario"] = meta.scenario;
   j["oracle"] = meta.oracle;
+  if (!meta.replay.empty()) j["replay"] = meta.replay;
   j["steps"] = meta.steps;
   j["deadline_us"] = meta.deadline_us;
   j["build"] = build_json();
@@ -92,18 +97,20 @@ void write_results_json(const std::string& path, const BenchMeta& meta, const st
   open_for_writing(path) << j.dump(2) << "\n";
 }
 
-void write_solves_csv(const std::string& path, const std::vector<ScenarioResult>& results) {
+void write_solves_csv(const std::string& path, const std::vector<ScenarioResult>& results,
+                      const std::vector<int>& step_numbers) {
   std::ofstream out = open_for_writing(path);
   const Eigen::Index m = results.empty() || results[0].u0.empty() ? 0 : results[0].u0[0].size();
   out << "solver,N,step,iterations,solve_us,status";
   for (Eigen::Index i = 0; i < m; ++i) out << ",u0_" << i;
-  out << "\n";
+  out << ",path\n";  // auto's path of the step (empty for the other solvers)
   for (const auto& r : results) {
     for (int k = 0; k < r.steps; ++k) {
-      out << to_string(r.solver) << "," << r.N << "," << k << "," << r.iterations[k] << "," << r.solve_us[k] << ","
+      const int step = k < static_cast<int>(step_numbers.size()) ? step_numbers[k] : k;
+      out << to_string(r.solver) << "," << r.N << "," << step << "," << r.iterations[k] << "," << r.solve_us[k] << ","
           << to_string(r.status[k]);
       for (Eigen::Index i = 0; i < m; ++i) out << "," << r.u0[k](i);
-      out << "\n";
+      out << "," << (k < static_cast<int>(r.paths.size()) ? to_string(r.paths[k]) : std::string_view{}) << "\n";
     }
   }
 }
@@ -121,8 +128,12 @@ std::string markdown_tables(const BenchMeta& meta, const std::vector<ScenarioRes
   std::sort(horizons.begin(), horizons.end());
   std::ostringstream md;
   md << std::fixed;
-  md << "Scenario `" << meta.scenario << "`, oracle `" << meta.oracle << "`, " << meta.steps
-     << " closed-loop steps per horizon; every solver solves every step's QP.\n\n";
+  if (meta.replay.empty())
+    md << "Scenario `" << meta.scenario << "`, oracle `" << meta.oracle << "`, " << meta.steps
+       << " closed-loop steps per horizon; every solver solves every step's QP.\n\n";
+  else
+    md << "Replay of `" << meta.replay << "`: " << meta.steps
+       << " recorded steps; every solver solves every recorded step's QP, in order.\n\n";
   md << "Median solve time per step in microseconds, p99 in brackets (the paper's Tables I and II give the mean in ms).\n\n";
   md << "| N |";
   for (SolverKind s : solvers) md << " " << to_string(s) << " |";

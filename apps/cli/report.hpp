@@ -17,9 +17,10 @@ struct Skipped {
 
 /// What the benchmark ran, for the report headers.
 struct BenchMeta {
-  std::string scenario, oracle;
-  int steps = 0;
-  double deadline_us = 25000;
+  std::string scenario, oracle;  ///< "replay", "recorded" for a replay
+  int steps = 0;                 ///< steps per horizon (a replay: the records)
+  double deadline_us = 25000;    ///< drawn in the plots
+  std::string replay;            ///< the record file's name of `bench --replay`; empty otherwise
 };
 
 /// {"compiler", "flags", "build_type", "version"} of the library build.
@@ -31,7 +32,10 @@ nlohmann::ordered_json result_json(const ScenarioResult& r);
 
 void write_results_json(const std::string& path, const BenchMeta& meta, const std::vector<ScenarioResult>& results,
                         const std::vector<Skipped>& skipped);
-void write_solves_csv(const std::string& path, const std::vector<ScenarioResult>& results);
+/// One row per solve; `step_numbers`, when not empty, gives the step column (a replay's recorded
+/// k), else it is the index of the solve.
+void write_solves_csv(const std::string& path, const std::vector<ScenarioResult>& results,
+                      const std::vector<int>& step_numbers = {});
 /// Markdown tables shaped like the paper's Tables I and II: rows N, one column per solver.
 std::string markdown_tables(const BenchMeta& meta, const std::vector<ScenarioResult>& results,
                             const std::vector<Skipped>& skipped);

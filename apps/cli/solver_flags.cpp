@@ -41,6 +41,9 @@ void add_solver_flags(CLI::App& app, SolverFlags& flags) {
       ->check(CLI::IsMember({"calibrate", "sparse-ipm", "dense-active-set"}));
   app.add_flag("--no-unconstrained-first", flags.no_unconstrained_first,
                "auto: skip the unconstrained Riccati pass (always run the constrained solver)");
+  app.add_flag("--no-hot-start", flags.no_hot_start,
+               "auto: start the Riccati active set from an empty working set every step, not from the last "
+               "step's shifted one");
 }
 
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
@@ -67,6 +70,7 @@ SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
     o.active_set.warm_start = ActiveSetWarmStart::Previous;
   }
   o.automatic.unconstrained_first = !flags.no_unconstrained_first;
+  o.automatic.riccati_hot_start = !flags.no_hot_start;
   if (flags.auto_constrained == "sparse-ipm") o.automatic.constrained = AutoConstrained::SparseIpm;
   if (flags.auto_constrained == "dense-active-set") o.automatic.constrained = AutoConstrained::DenseActiveSet;
   throw_if_error(o.ipm.validate());

@@ -16,13 +16,14 @@ struct SolverFlags {
   std::string precision = "double";  // sparse-ipm arithmetic: double or float
   std::string auto_constrained = "calibrate";  // auto: calibrate, sparse-ipm or dense-active-set
   bool no_unconstrained_first = false;         // auto: skip the unconstrained pass
+  bool no_hot_start = false;                   // auto: Riccati active set from an empty working set
 };
 
 /// Rejects NaN and +-Inf (CLI11's PositiveNumber and Range let NaN through).
 extern const CLI::Validator kFinite;
 
 /// Registers --warm-start, --max-iterations, --eps, --time-limit-us, --precision,
-/// --auto-constrained and --no-unconstrained-first on `app`.
+/// --auto-constrained, --no-unconstrained-first and --no-hot-start on `app`.
 void add_solver_flags(CLI::App& app, SolverFlags& flags);
 /// The options of solver `kind` with the flags applied. Throws InputError.
 SolverOptions solver_options(SolverKind kind, const SolverFlags& flags);

@@ -9,6 +9,7 @@
 /// point or the dense active set, whichever a calibration found faster for the case at hand
 /// (oracle changed since the last step or not).
 #include <memory>
+#include <string_view>
 
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/settings.hpp"
@@ -30,6 +31,9 @@ enum class AutoPath {
   DenseActiveSet,  ///< the dense active set
 };
 
+/// "none", "unconstrained", "riccati-active-set", "sparse-ipm", "dense-active-set".
+std::string_view to_string(AutoPath path);
+
 /// What the Riccati paths of the last solve found (why the constrained solver ran, if it did).
 enum class RiccatiOutcome {
   NotRun,            ///< no solve yet, or the paths are off (AutoSettings::unconstrained_first)
@@ -39,8 +43,21 @@ enum class RiccatiOutcome {
   WorkingSetFull,    ///< more rows active at once than max_riccati_working_set
   Infeasible,        ///< a violated row that no step of the method can fix (the constrained
                      ///< solver then decides whether the QP is infeasible)
-  NoTheta,           ///< no theta satisfies the terminal rows at the solution: they would bind
+  NoTheta,           ///< terminal rows bind and the proximal rounds for theta did not make it
+                     ///< stationary within their cap
   NotFinite,         ///< a non-finite number, or nearly dependent working rows
+  TimeLimit,         ///< the solve's time_limit_us ran out in the active set (the constrained
+                     ///< solver then returns its first iterate with TimeLimit)
+};
+
+/// What the Riccati active set did in the last solve (all zero when it did not run).
+struct RiccatiStats {
+  int changes = 0;               ///< working-set changes of the dual method (adds plus drops)
+  int drops = 0;                 ///< rows dropped again (multiplier reached zero), the hot start's included
+  int hot_start_rows = 0;        ///< rows of the shifted previous working set the solve started from
+  int active_rows = 0;           ///< rows in the working set at the end (Solved only)
+  int active_terminal_rows = 0;  ///< of those, terminal rows: theta was in the working set
+  int theta_rounds = 0;          ///< proximal rounds for theta (0 when no terminal row bound)
 };
 
 /// Median times of the calibration solves at setup, microseconds (0 when not measured).
@@ -91,6 +108,8 @@ class AutoSolver final : public QpSolver {
   [[nodiscard]] AutoPath last_path() const noexcept { return last_path_; }
   /// Rows the Riccati active set dropped again in the last solve (of its info().iterations changes).
   [[nodiscard]] int riccati_drops() const noexcept;
+  /// What the Riccati active set did in the last solve.
+  [[nodiscard]] RiccatiStats riccati_stats() const noexcept;
   /// What the Riccati paths found in the last solve.
   [[nodiscard]] RiccatiOutcome riccati_outcome() const noexcept { return riccati_outcome_; }
   /// What the calibration measured and chose (all zero until it ran).

@@ -1,9 +1,10 @@
 #pragma once
 /// \file io.hpp
-/// Readers and writers of the JSON problem, step and solution files (docs/file-formats.md) and a
-/// reader of the original LBmpcIPM `.bin` format. Readers throw `InputError` with a one-line
+/// Readers and writers of the JSON problem, step and solution files and of the JSONL step records
+/// of `--record` (docs/file-formats.md), and a reader of the original LBmpcIPM `.bin` format. Readers throw `InputError` with a one-line
 /// message naming the field (and file) on malformed input.
 #include <string>
+#include <vector>
 
 #include "lbmpc/problem.hpp"
 #include "lbmpc/solution.hpp"
@@ -29,6 +30,21 @@ std::string read_text_file(const std::string& path);
 Problem read_problem_file(const std::string& path);
 /// Reads a step file for the given dimensions.
 StepData read_step_file(const std::string& path, const Dimensions& dims);
+
+/// One line of a step record file (JSONL, docs/file-formats.md): the step object of the step file
+/// format (x_hat, L, M, t, xstar as N vectors, ustar only when `has_ustar`) plus "k", the step
+/// index. No newline; numbers in shortest round-trip form, so reading it back is exact.
+std::string step_record_to_json(const StepData& step, int k);
+/// Reads a step record file, one step per line (blank lines ignored), for the given dimensions;
+/// `k`, when given, receives each record's "k" (its position in the file when a record has none).
+/// Throws InputError naming the file, the line and the field on a malformed line, a horizon that is
+/// not dims.N (both named) or a file without records.
+std::vector<StepData> read_step_records(const std::string& path, const Dimensions& dims,
+                                        std::vector<int>* k = nullptr);
+/// The horizon a step record file was recorded with: the number of xstar vectors of its first
+/// record, so a replay can build the problem before reading the file. Throws InputError (no
+/// records, bad first line, or an xstar given once for all stages, which does not tell N).
+int recorded_horizon(const std::string& path);
 
 /// Solver settings stored in an original `.bin` file beside the problem data.
 struct BinSolverSettings {

@@ -1,8 +1,9 @@
 #pragma once
 /// \file scenario.hpp
-/// The reference closed loops of lbmpc-qp.md on the built-in quadrotor: `hover` (2 m -> 1 m) and
-/// `steps` (1 m left/right every 80 steps), with a constant or a varying oracle. The plant is the
-/// nominal model, x(k+1) = A x(k) + B u_0(k) + s.
+/// The reference closed loops of lbmpc-qp.md on the built-in quadrotor: `hover` (2 m -> 1 m),
+/// `steps` (1 m left/right every 80 steps) and `disturbed`, with a constant or a varying oracle.
+/// The plant is the nominal model, x(k+1) = A x(k) + B u_0(k) + s (+ noise for `disturbed`).
+/// Also the soak, the closed loop of `lbmpc tune`, and `replay_steps`, which solves recorded steps.
 #include <string_view>
 #include <optional>
 #include <vector>
@@ -11,6 +12,7 @@
 
 #include <functional>
 
+#include "lbmpc/auto_solver.hpp"
 #include "lbmpc/safe_controller.hpp"
 #include "lbmpc/settings.hpp"
 #include "lbmpc/solver.hpp"
@@ -34,9 +36,13 @@ enum class OracleMode {
   Varying,   ///< each entry times (1 + 0.2 sin(2 pi k / 100)) at step k
 };
 
+/// The CLI name of a scenario: hover, steps, disturbed.
 std::string_view to_string(Scenario scenario);
+/// The scenario of a CLI name; nullopt when unknown.
 std::optional<Scenario> scenario_from_string(std::string_view name);
+/// The CLI name of an oracle mode: constant, varying.
 std::string_view to_string(OracleMode mode);
+/// The oracle mode of a CLI name; nullopt when unknown.
 std::optional<OracleMode> oracle_mode_from_string(std::string_view name);
 
 /// What to run.
@@ -90,6 +96,11 @@ struct ScenarioResult {
   std::vector<Eigen::VectorXd> applied; ///< the input applied (the controller's safe input)
   std::vector<ControlSource> source;    ///< where each applied input came from
   std::vector<Eigen::VectorXd> x;  ///< state before every step
+  /// auto only: the path that answered every step (empty for the other solvers)
+  std::vector<AutoPath> paths;
+  /// auto only: steps answered by the unconstrained solution / the Riccati active set / a
+  /// hand-over to the constrained solver
+  int unconstrained_steps = 0, riccati_active_set_steps = 0, handed_over_steps = 0;
 };
 
 /// Runs the closed loop with `settings.solver`. Throws InputError on bad settings.
@@ -136,6 +147,18 @@ struct SoakSettings {
 };
 /// Runs the soak; throws InputError on bad settings.
 ScenarioResult run_soak(const SoakSettings& settings);
+
+/// Solves recorded steps (e.g. read by `read_step_records` from a `--record` file) in order with
+/// every solver of `solvers`, each inside its own `SafeController`, as the closed loop did:
+/// open loop (x_hat is the record's, no plant), warm starts carried from one step to the next.
+/// One result per solver, in order, with the closed loops' fields (x is each step's x_hat,
+/// max_u0_difference is against the first solver, final_z is the last step's x_hat(8)).
+/// `on_step` gets the number of steps done (progress); may be empty. Throws InputError: no steps,
+/// no solvers, or a step not of the problem's dimensions (the message names the step and field).
+std::vector<ScenarioResult> replay_steps(const Problem& problem, const std::vector<StepData>& steps,
+                                         const std::vector<SolverOptions>& solvers,
+                                         const SafeControllerSettings& safety = {},
+                                         const std::function<void(int)>& on_step = {});
 
 /// Median, mean, p99 (nearest rank) and max of `values` (which it sorts a copy of).
 struct TimingStats {

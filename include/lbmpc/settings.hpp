@@ -131,12 +131,17 @@ struct AutoSettings {
   bool unconstrained_first = true;
   /// When the unconstrained solution violates rows: working-set changes (rows added plus rows
   /// dropped) a dual active-set method on the same Riccati factorisation may make before the
-  /// constrained solver takes over. Each costs O(N (n^2 + rows n)). 0 turns it off. Default 40,
-  /// range >= 0.
-  int max_riccati_changes = 40;
-  /// Rows that method may hold active at once (sizes its workspace, N m x this). Default 64,
+  /// constrained solver takes over. Each costs O(N (n^2 + rows n)); the hot start below makes most
+  /// steps need none, and a jump of the reference on the quadrotor needs up to about 80. 0 turns
+  /// the method off. Default 200, range >= 0.
+  int max_riccati_changes = 200;
+  /// Rows that method may hold active at once, terminal rows included (sizes its workspace,
+  /// (N m + m) x this; capped at N m + m, the most independent rows there can be). Default 256,
   /// range >= 1.
-  int max_riccati_working_set = 64;
+  int max_riccati_working_set = 256;
+  /// Start the method from the last solve's working set shifted one stage (the MPC shift); rows
+  /// whose multipliers come out negative are dropped first. Default true.
+  bool riccati_hot_start = true;
   /// A row of the Riccati paths' solution counts as satisfied when F z - f <= row_tolerance
   /// (1 + |f|). Default 1e-9, range [0, 1e-3].
   double row_tolerance = 1e-9;

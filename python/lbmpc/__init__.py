@@ -7,9 +7,11 @@ The C++ toolkit's names, as in the C++ headers (docs/api.md, docs/python.md):
   QpSolver interface, SolverKind, SolverOptions, make_solver
 - safety: SafeController, SafeControllerSettings, FallbackPolicy, ControlSource
 - files: problem_from_json, problem_to_json, step_from_json, step_to_json, read_problem_file,
-  read_step_file, save_problem_file, save_step_file, read_bin_problem, solution_to_json
+  read_step_file, save_problem_file, save_step_file, read_bin_problem, solution_to_json, and the
+  step records of `--record`: step_record_to_json, read_step_records, recorded_horizon
 - tools: quadrotor (problem, set_constant_oracle, hover_state), run_scenario, run_scenario_with,
-  run_closed_loop, run_soak and their settings, Condenser, build_info
+  run_closed_loop, run_soak and their settings, replay_steps (recorded steps through every
+  solver), Condenser, build_info
 
 Matrices are NumPy arrays. A field of Problem or StepData is a view of the C++ storage
 (``p.A[0, 1] = 2`` writes through); assigning a whole array checks its shape and raises

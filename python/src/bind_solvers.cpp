@@ -85,6 +85,7 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("unconstrained_first", &AutoSettings::unconstrained_first)
       .def_readwrite("max_riccati_changes", &AutoSettings::max_riccati_changes)
       .def_readwrite("max_riccati_working_set", &AutoSettings::max_riccati_working_set)
+      .def_readwrite("riccati_hot_start", &AutoSettings::riccati_hot_start)
       .def_readwrite("row_tolerance", &AutoSettings::row_tolerance)
       .def_readwrite("constrained", &AutoSettings::constrained)
       .def_readwrite("dense_preference", &AutoSettings::dense_preference)
@@ -143,6 +144,13 @@ void bind_solvers(py::module_& m) {
       .value("RiccatiActiveSet", AutoPath::RiccatiActiveSet)
       .value("SparseIpm", AutoPath::SparseIpm)
       .value("DenseActiveSet", AutoPath::DenseActiveSet);
+  py::class_<RiccatiStats>(m, "RiccatiStats", "what AutoSolver's Riccati active set did in the last solve")
+      .def_readonly("changes", &RiccatiStats::changes)
+      .def_readonly("drops", &RiccatiStats::drops)
+      .def_readonly("hot_start_rows", &RiccatiStats::hot_start_rows)
+      .def_readonly("active_rows", &RiccatiStats::active_rows)
+      .def_readonly("active_terminal_rows", &RiccatiStats::active_terminal_rows)
+      .def_readonly("theta_rounds", &RiccatiStats::theta_rounds);
   py::enum_<RiccatiOutcome>(m, "RiccatiOutcome", "what AutoSolver's Riccati paths found in the last solve")
       .value("NotRun", RiccatiOutcome::NotRun)
       .value("Solved", RiccatiOutcome::Solved)
@@ -151,7 +159,8 @@ void bind_solvers(py::module_& m) {
       .value("WorkingSetFull", RiccatiOutcome::WorkingSetFull)
       .value("Infeasible", RiccatiOutcome::Infeasible)
       .value("NoTheta", RiccatiOutcome::NoTheta)
-      .value("NotFinite", RiccatiOutcome::NotFinite);
+      .value("NotFinite", RiccatiOutcome::NotFinite)
+      .value("TimeLimit", RiccatiOutcome::TimeLimit);
   py::class_<AutoCalibration>(m, "AutoCalibration", "what AutoSolver's calibration measured (us) and chose")
       .def_readonly("sparse_ipm_us", &AutoCalibration::sparse_ipm_us)
       .def_readonly("dense_refactor_us", &AutoCalibration::dense_refactor_us)
@@ -183,6 +192,7 @@ void bind_solvers(py::module_& m) {
       .def_property_readonly("last_path", &AutoSolver::last_path)
       .def_property_readonly("riccati_outcome", &AutoSolver::riccati_outcome)
       .def_property_readonly("riccati_drops", &AutoSolver::riccati_drops)
+      .def_property_readonly("riccati_stats", &AutoSolver::riccati_stats)
       .def_property_readonly("calibration", &AutoSolver::calibration)
       .def_property_readonly("unconstrained_solves", &AutoSolver::unconstrained_solves)
       .def_property_readonly("constrained_solves", &AutoSolver::constrained_solves)

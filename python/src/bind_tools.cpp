@@ -35,6 +35,13 @@ void bind_tools(py::module_& m) {
         "the object `lbmpc solve` prints");
   m.def("read_problem_file", &read_problem_file, py::arg("path"));
   m.def("read_step_file", &read_step_file, py::arg("path"), py::arg("dims"));
+  m.def("step_record_to_json", &step_record_to_json, py::arg("step"), py::arg("k"),
+        "one line of a step record file (JSONL, no newline): the step plus its index k");
+  m.def(
+      "read_step_records", [](const std::string& path, const Dimensions& d) { return read_step_records(path, d); },
+      py::arg("path"), py::arg("dims"),
+      "the steps of a record file (--record), a list of StepData; ValueError naming file, line and field");
+  m.def("recorded_horizon", &recorded_horizon, py::arg("path"), "the horizon N a record file was recorded with");
   m.def(
       "read_bin_problem", [](const std::string& path, const Dimensions& d) { return read_bin_problem(path, d); },
       py::arg("path"), py::arg("dims"), "the original LBmpcIPM .bin format (dimensions given)");
@@ -61,7 +68,10 @@ void bind_tools(py::module_& m) {
            "the constant oracle of lbmpc-qp.md, every entry times factor");
   quad.def("hover_state", &quadrotor::hover_state, py::arg("z"), "hover at altitude z (negative up)");
 
-  py::enum_<Scenario>(m, "Scenario").value("Hover", Scenario::Hover).value("Steps", Scenario::Steps);
+  py::enum_<Scenario>(m, "Scenario")
+      .value("Hover", Scenario::Hover)
+      .value("Steps", Scenario::Steps)
+      .value("Disturbed", Scenario::Disturbed);
   py::enum_<OracleMode>(m, "OracleMode").value("Constant", OracleMode::Constant).value("Varying", OracleMode::Varying);
   py::class_<ScenarioSettings>(m, "ScenarioSettings", "A reference closed loop of lbmpc-qp.md")
       .def(py::init<>())
@@ -70,7 +80,13 @@ void bind_tools(py::module_& m) {
       .def_readwrite("N", &ScenarioSettings::N)
       .def_readwrite("steps", &ScenarioSettings::steps)
       .def_readwrite("solver", &ScenarioSettings::solver)
-      .def_readwrite("safety", &ScenarioSettings::safety);
+      .def_readwrite("safety", &ScenarioSettings::safety)
+      .def_readwrite("seed", &ScenarioSettings::seed, "Disturbed: seed of the targets and the noise")
+      .def_readwrite("hold_steps", &ScenarioSettings::hold_steps, "Disturbed: steps between target jumps")
+      .def_readwrite("disturbance_fraction", &ScenarioSettings::disturbance_fraction,
+                     "Disturbed: noise bound as a fraction of W, in [0, 1]")
+      .def_readwrite("on_step_data", &ScenarioSettings::on_step_data,
+                     "called as f(k, step) before every step is solved (a copy of the step), e.g. to record it");
   py::class_<ClosedLoopSettings>(m, "ClosedLoopSettings", "A closed loop on any problem (nominal plant + noise)")
       .def(py::init<>())
       .def_readwrite("steps", &ClosedLoopSettings::steps)
@@ -116,6 +132,12 @@ void bind_tools(py::module_& m) {
   m.def("run_closed_loop", &run_closed_loop, py::arg("problem"), py::arg("step"), py::arg("settings"),
         py::arg("solvers"), run_guard);
   m.def("run_soak", &run_soak, py::arg("settings"), run_guard);
+  m.def(
+      "replay_steps",
+      [](const Problem& p, const std::vector<StepData>& steps, const std::vector<SolverOptions>& solvers,
+         const SafeControllerSettings& safety) { return replay_steps(p, steps, solvers, safety); },
+      py::arg("problem"), py::arg("steps"), py::arg("solvers"), py::arg("safety") = SafeControllerSettings{},
+      run_guard, "solves recorded steps in order with every solver (open loop, warm starts carried over)");
 
   py::class_<Condenser>(m, "Condenser", "The dense QP in w = [c; theta]: 0.5 w'Hw + g'w + constant, G w <= b")
       .def(py::init([](const Problem& p) {

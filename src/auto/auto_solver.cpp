@@ -41,6 +41,17 @@ constexpr int kCalibrationAttempts = 3;
 
 }  // namespace
 
+std::string_view to_string(AutoPath path) {
+  switch (path) {
+    case AutoPath::None: return "none";
+    case AutoPath::Unconstrained: return "unconstrained";
+    case AutoPath::RiccatiActiveSet: return "riccati-active-set";
+    case AutoPath::SparseIpm: return "sparse-ipm";
+    case AutoPath::DenseActiveSet: return "dense-active-set";
+  }
+  return "?";
+}
+
 AutoSolver::AutoSolver() = default;
 AutoSolver::~AutoSolver() = default;
 AutoSolver::AutoSolver(AutoSolver&&) noexcept = default;
@@ -85,6 +96,7 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
     limits.row_tolerance = settings_.row_tolerance;
     limits.max_changes = settings_.max_riccati_changes;
     limits.max_working_set = settings_.max_riccati_working_set;
+    limits.hot_start = settings_.riccati_hot_start;
     path_ = detail::make_lq_active_set(problem, limits);
   }
   oracle_changed_ = true;
@@ -157,11 +169,17 @@ SolveStatus AutoSolver::solve() noexcept {
   if (!have_step_) return SolveStatus::NotRun;
   const auto start = std::chrono::steady_clock::now();
   if (path_) {
+    // the Riccati active set gets the whole budget; the constrained solver what it leaves
+    const double limit_us = std::max(ipm_limit_us_, active_set_limit_us_);
+    path_->set_deadline(limit_us > 0 ? start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                               std::chrono::duration<double, std::micro>(limit_us))
+                                     : std::chrono::steady_clock::time_point::max());
     double objective = 0;
     riccati_outcome_ = path_->solve(step_, have_theta_, solution_, objective);
     if (riccati_outcome_ == RiccatiOutcome::Solved) {
       have_theta_ = true;
-      last_path_ = path_->changes() ? AutoPath::RiccatiActiveSet : AutoPath::Unconstrained;
+      last_path_ = path_->changes() > 0 || path_->active_rows() > 0 ? AutoPath::RiccatiActiveSet
+                                                                     : AutoPath::Unconstrained;
       ++unconstrained_solves_;
       info_ = SolveInfo{};
       info_.status = SolveStatus::Solved;
@@ -213,10 +231,25 @@ const SolveInfo& AutoSolver::info() const { return info_; }
 void AutoSolver::reset_warm_start() noexcept {
   ipm_.reset_warm_start();
   if (dense_) dense_->reset_warm_start();
+  if (path_) path_->reset_working_set();
   have_theta_ = false;
 }
 
 int AutoSolver::riccati_drops() const noexcept { return path_ ? path_->drops() : 0; }
+
+RiccatiStats AutoSolver::riccati_stats() const noexcept {
+  RiccatiStats stats;
+  if (!path_ || riccati_outcome_ == RiccatiOutcome::NotRun) return stats;
+  stats.changes = path_->changes();
+  stats.drops = path_->drops();
+  stats.hot_start_rows = path_->hot_start_rows();
+  if (riccati_outcome_ == RiccatiOutcome::Solved) {
+    stats.active_rows = path_->active_rows();
+    stats.active_terminal_rows = path_->active_terminal_rows();
+  }
+  stats.theta_rounds = path_->theta_rounds();
+  return stats;
+}
 
 long AutoSolver::unconstrained_factorizations() const noexcept { return path_ ? path_->factorizations() : 0; }
 

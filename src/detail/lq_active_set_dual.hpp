@@ -1,6 +1,7 @@
 #pragma once
-// The dual active-set method of LqActiveSet (Goldfarb-Idnani in the Schur-complement form): see
-// lq_active_set.hpp for what it solves and why its answer is the QP's.
+// The dual active-set method of LqActiveSet (Goldfarb-Idnani in the Schur-complement form), its
+// hot start and the proximal rounds for theta: see lq_active_set.hpp for what it solves and why
+// its answer is the QP's.
 #include <cmath>
 #include <limits>
 
@@ -8,30 +9,41 @@
 
 namespace lbmpc::detail {
 
-// normal = a_row, the row's gradient in u. An input row of stage i is Fu_r on block i; a state
-// row of stage i acts on xb_{i+1} = ... + sum_{k <= i} A^{i-k} B u_k, so block k is
-// B'(A')^{i-k} Fx_r' (an adjoint recursion).
+// normal = a_row, the row's gradient in v = (u, theta). An input row of stage i is Fu_r on block
+// i; a state row of stage i acts on xb_{i+1} = ... + sum_{k <= i} A^{i-k} B u_k, so block k is
+// B'(A')^{i-k} Fx_r' (an adjoint recursion); a terminal row acts on xb_j the same way, and on
+// theta through F_theta.
 template <int NX, int NU>
 void LqActiveSet<NX, NU>::row_normal(int row, Eigen::VectorXd& normal) noexcept {
-  const int i = row_stage_[row];
-  const Stage& st = stages_[i];
-  const Eigen::Index local = row - st.first_row, lu = st.fu.size();
   normal.setZero();
-  if (local < lu) {
-    u_block(normal, i) = st.Fu.row(local).transpose();
-    return;
+  int last = 0;
+  if (is_terminal(row)) {
+    const int t = row - total_rows_;
+    theta_block(normal) = F_theta_.row(t).transpose();
+    w_ = F_xTheta_.row(t).transpose();
+    last = j_ - 1;
+  } else {
+    const int i = row_stage_[row];
+    const Stage& st = stages_[i];
+    const Eigen::Index local = row - st.first_row, lu = st.fu.size();
+    if (local < lu) {
+      u_block(normal, i) = st.Fu.row(local).transpose();
+      return;
+    }
+    w_ = st.Fx.row(local - lu).transpose();
+    last = i;
   }
-  w_ = st.Fx.row(local - lu).transpose();
-  for (int k = i; k >= 0; --k) {
+  for (int k = last; k >= 0; --k) {
     u_block(normal, k).noalias() = B_.transpose() * w_;
     next_.noalias() = A_.transpose() * w_;
     w_ = next_;
   }
 }
 
-// vector <- H^-1 vector, for a vector whose blocks after `last_stage` are zero: the minimiser of
-// u'H u - 2 a'u, the LQ problem with zero state, references and offsets and the linear cost
-// -2 a_k'u_k, by the cached factorisation (backward linear pass, forward simulation).
+// vector <- H^-1 vector, for a vector whose u blocks after `last_stage` are zero. The u part is the
+// minimiser of u'H u - 2 a'u, the LQ problem with zero state, references and offsets and the
+// linear cost -2 a_k'u_k, by the cached factorisation (backward linear pass, forward simulation);
+// the theta part is divided by the proximal weight.
 template <int NX, int NU>
 void LqActiveSet<NX, NU>::apply_inverse_hessian(Eigen::VectorXd& vector, int last_stage) noexcept {
   p_.setZero();
@@ -55,6 +67,7 @@ void LqActiveSet<NX, NU>::apply_inverse_hessian(Eigen::VectorXd& vector, int las
     next_.noalias() += Bt_ * u_i_;
     xt_ = next_;
   }
+  theta_block(vector) /= rho_;
 }
 
 // response_xb_ = the nominal states' response to a change `direction` of u (zero initial state).
@@ -71,58 +84,192 @@ void LqActiveSet<NX, NU>::respond(const Eigen::VectorXd& direction) noexcept {
 
 // a_row' direction, from the response of the last respond(direction).
 template <int NX, int NU>
-double LqActiveSet<NX, NU>::row_response(int row) const noexcept {
+double LqActiveSet<NX, NU>::row_response(int row, const Eigen::VectorXd& direction) const noexcept {
+  if (is_terminal(row)) {
+    const int t = row - total_rows_;
+    return F_xTheta_.row(t).dot(response_xb_.col(j_ - 1)) + F_theta_.row(t).dot(theta_block(direction));
+  }
   const int i = row_stage_[row];
   const Stage& st = stages_[i];
   const Eigen::Index local = row - st.first_row, lu = st.fu.size();
-  if (local < lu) return st.Fu.row(local).dot(u_block(hinv_normal_, i));
+  if (local < lu) return st.Fu.row(local).dot(u_block(direction, i));
   return st.Fx.row(local - lu).dot(response_xb_.col(i));
 }
 
-// Cholesky of S = A_W H^-1 A_W' into schur_factor_ (lower); false when S is not safely positive
-// definite (rows of the working set nearly dependent). Not SmallCholesky: S is the leading q x q
-// block of a fixed workspace, q changes with every change, and the pivot test is relative.
+// For row p: normal_, hinv_normal_ = H^-1 a_p, curvature_ = a_p' H^-1 a_p and schur_rhs_ =
+// A_W H^-1 a_p. False when the curvature is not positive (non-finite numbers).
 template <int NX, int NU>
-bool LqActiveSet<NX, NU>::factor_working_set() noexcept {
+bool LqActiveSet<NX, NU>::prepare_row(int row) noexcept {
+  row_normal(row, normal_);
+  hinv_normal_ = normal_;
+  apply_inverse_hessian(hinv_normal_, row_last_stage(row));
+  respond(hinv_normal_);
+  curvature_ = row_response(row, hinv_normal_);
+  for (std::size_t k = 0; k < working_.size(); ++k) schur_rhs_(k) = row_response(working_[k], hinv_normal_);
+  return curvature_ > 0 && std::isfinite(curvature_);
+}
+
+// Appends the prepared row to the working set: one new row of the Cholesky factor of S, O(q^2).
+// False (nothing changed) when the row is nearly dependent on the working rows: its pivot is
+// below 1e-13 of its curvature. The caller has checked the capacity.
+template <int NX, int NU>
+bool LqActiveSet<NX, NU>::append_row(int row, double multiplier, double unconstrained_residual) noexcept {
   const int q = static_cast<int>(working_.size());
+  auto l = schur_factor_.row(q).head(q);
   for (int c = 0; c < q; ++c) {
-    double d = schur_(c, c);
-    for (int k = 0; k < c; ++k) d -= schur_factor_(c, k) * schur_factor_(c, k);
-    if (!(d > 1e-13 * schur_(c, c))) return false;
-    const double root = std::sqrt(d);
-    schur_factor_(c, c) = root;
-    for (int r = c + 1; r < q; ++r) {
-      double v = schur_(r, c);
-      for (int k = 0; k < c; ++k) v -= schur_factor_(r, k) * schur_factor_(c, k);
-      schur_factor_(r, c) = v / root;
-    }
+    double v = schur_rhs_(c);
+    for (int k = 0; k < c; ++k) v -= schur_factor_(c, k) * l(k);
+    l(c) = v / schur_factor_(c, c);
   }
+  const double pivot = curvature_ - l.squaredNorm();
+  if (!(pivot > 1e-13 * curvature_)) return false;
+  schur_factor_(q, q) = std::sqrt(pivot);
+  hinv_normals_.col(q) = hinv_normal_;
+  multipliers_(q) = multiplier;
+  unconstrained_residuals_(q) = unconstrained_residual;
+  working_.push_back(row);
+  in_working_[row] = 1;
   return true;
 }
 
+// Removes working row k: the factor of S without row and column k is the factor's rows below k
+// moved up, with the trailing block updated by the rank-one term of the removed column (Givens-
+// style update, O((q - k)^2)). schur_rhs_ moves with the rows.
 template <int NX, int NU>
-RiccatiOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int violated) noexcept {
+void LqActiveSet<NX, NU>::remove_row(int k) noexcept {
+  const int q = static_cast<int>(working_.size());
+  in_working_[working_[k]] = 0;
+  const int trailing = q - 1 - k;
+  for (int b = 0; b < trailing; ++b) update_(b) = schur_factor_(k + 1 + b, k);
+  for (int i = k + 1; i < q; ++i) {
+    for (int c = 0; c < k; ++c) schur_factor_(i - 1, c) = schur_factor_(i, c);
+    for (int c = k + 1; c <= i; ++c) schur_factor_(i - 1, c - 1) = schur_factor_(i, c);
+  }
+  for (int a = 0; a < trailing; ++a) {
+    double& diagonal = schur_factor_(k + a, k + a);
+    const double r = std::hypot(diagonal, update_(a));
+    const double cos = r / diagonal, sin = update_(a) / diagonal;
+    diagonal = r;
+    for (int b = a + 1; b < trailing; ++b) {
+      double& entry = schur_factor_(k + b, k + a);
+      entry = (entry + sin * update_(b)) / cos;
+      update_(b) = cos * update_(b) - sin * entry;
+    }
+  }
+  for (int i = k; i + 1 < q; ++i) {
+    working_[i] = working_[i + 1];
+    hinv_normals_.col(i) = hinv_normals_.col(i + 1);
+    multipliers_(i) = multipliers_(i + 1);
+    unconstrained_residuals_(i) = unconstrained_residuals_(i + 1);
+    schur_rhs_(i) = schur_rhs_(i + 1);
+  }
+  working_.pop_back();
+}
+
+// The multipliers of the working rows held as equalities: S lambda = A_W v_unc - b_W.
+template <int NX, int NU>
+bool LqActiveSet<NX, NU>::equality_multipliers() noexcept {
+  const int q = static_cast<int>(working_.size());
+  auto lambda = multipliers_.head(q);
+  lambda = unconstrained_residuals_.head(q);
+  schur_factor_.topLeftCorner(q, q).template triangularView<Eigen::Lower>().solveInPlace(lambda);
+  schur_factor_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Upper>().solveInPlace(lambda);
+  return lambda.allFinite();
+}
+
+// v = v_unc - H^-1 A_W' lambda: the minimiser with the working rows held as equalities.
+template <int NX, int NU>
+void LqActiveSet<NX, NU>::move_to_multipliers() noexcept {
+  const int q = static_cast<int>(working_.size());
+  v_ = v_unc_;
+  if (q > 0) v_.noalias() -= hinv_normals_.leftCols(q) * multipliers_.head(q);
+}
+
+// Drops working rows with negative multipliers (the most negative first, re-solving each time)
+// until the equality solution is dual feasible; false on non-finite multipliers.
+template <int NX, int NU>
+bool LqActiveSet<NX, NU>::make_dual_feasible() noexcept {
+  while (true) {
+    if (!equality_multipliers()) return false;
+    const int q = static_cast<int>(working_.size());
+    if (q == 0) return true;
+    Eigen::Index worst = 0;
+    if (multipliers_.head(q).minCoeff(&worst) >= 0) return true;
+    remove_row(static_cast<int>(worst));
+    ++drops_;
+  }
+}
+
+// Hot start: the last solve's working set moved one stage ahead (stage i's rows become stage
+// i - 1's, stage 0's leave; terminal rows stay), factored at the unconstrained point, then made
+// dual feasible. Rows nearly dependent on those before them are skipped.
+template <int NX, int NU>
+bool LqActiveSet<NX, NU>::hot_start() noexcept {
+  const int capacity = static_cast<int>(hinv_normals_.cols());
+  const int per_stage = N_ > 0 ? static_cast<int>(stages_[0].fu.size() + stages_[0].fx.size()) : 0;
+  for (int previous : previous_working_) {
+    if (static_cast<int>(working_.size()) >= capacity) break;
+    int row = previous;
+    if (!is_terminal(previous)) {
+      if (!uniform_stages_ || row_stage_[previous] == 0) continue;
+      row = previous - per_stage;
+    }
+    if (!prepare_row(row)) return false;
+    if (append_row(row, 0.0, residual_rows_(row)) && is_terminal(row)) terminal_active_ = true;
+  }
+  if (!make_dual_feasible()) return false;
+  hot_start_rows_ = static_cast<int>(working_.size());
+  move_to_multipliers();
+  return true;
+}
+
+// rho |theta - theta_ref| within tolerance of the terms F_theta' lambda it balances: the
+// stationarity of the QP itself in theta.
+template <int NX, int NU>
+bool LqActiveSet<NX, NU>::theta_stationary() const noexcept {
+  double term = 0;
+  for (std::size_t k = 0; k < working_.size(); ++k)
+    if (is_terminal(working_[k]))
+      term = std::max(term, std::abs(multipliers_(k)) * F_theta_.row(working_[k] - total_rows_).cwiseAbs().maxCoeff());
+  const double error = rho_ * (theta_block(v_) - theta_block(v_unc_)).cwiseAbs().maxCoeff();
+  return error <= limits_.theta_tolerance * (1.0 + term);
+}
+
+// theta_ref <- theta, and the equality solution of the same working set for it (theta_ref enters
+// only the terminal rows' residuals at the unconstrained point), made dual feasible again.
+template <int NX, int NU>
+bool LqActiveSet<NX, NU>::proximal_round() noexcept {
+  theta_step_.head(m_) = theta_block(v_) - theta_block(v_unc_);
+  theta_block(v_unc_) = theta_block(v_);
+  for (std::size_t k = 0; k < working_.size(); ++k)
+    if (is_terminal(working_[k]))
+      unconstrained_residuals_(k) += F_theta_.row(working_[k] - total_rows_).dot(theta_step_.head(m_));
+  if (!make_dual_feasible()) return false;
+  move_to_multipliers();
+  return true;
+}
+
+// Goldfarb-Idnani from the current dual feasible point: adds violated rows (the most violated
+// first), dropping rows whose multiplier reaches zero, until no row is violated.
+template <int NX, int NU>
+RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated) noexcept {
   constexpr double kInfinity = std::numeric_limits<double>::infinity();
+  const int capacity = static_cast<int>(hinv_normals_.cols());
   int p = violated;
   while (p >= 0) {
-    row_normal(p, normal_);
-    hinv_normal_ = normal_;
-    apply_inverse_hessian(hinv_normal_, row_stage_[p]);
-    respond(hinv_normal_);
-    const double curvature = row_response(p);  // a_p' H^-1 a_p > 0
-    if (!(curvature > 0)) return RiccatiOutcome::NotFinite;
-    for (std::size_t k = 0; k < working_.size(); ++k) schur_rhs_(k) = row_response(working_[k]);
+    if (!prepare_row(p)) return RiccatiOutcome::NotFinite;
     double violation = residual_rows_(p), added = 0;
     while (true) {
       if (changes_ >= limits_.max_changes) return RiccatiOutcome::TooManyChanges;
+      if (changes_ > 0 && std::chrono::steady_clock::now() >= deadline_) return RiccatiOutcome::TimeLimit;
       const int q = static_cast<int>(working_.size());
       // r = S^-1 A_W H^-1 a_p: how the working rows' multipliers must move to keep them active
       auto r = schur_step_.head(q);
       r = schur_rhs_.head(q);
       schur_factor_.topLeftCorner(q, q).template triangularView<Eigen::Lower>().solveInPlace(r);
       schur_factor_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Upper>().solveInPlace(r);
-      const double slope = curvature - schur_rhs_.head(q).dot(r);  // a_p' z, z = H^-1 a_p - D r
-      const double full = slope > 1e-12 * curvature ? violation / slope : kInfinity;
+      const double slope = curvature_ - schur_rhs_.head(q).dot(r);  // a_p' z, z = H^-1 a_p - D r
+      const double full = slope > 1e-12 * curvature_ ? violation / slope : kInfinity;
       double partial = kInfinity;
       int blocking = -1;
       for (int k = 0; k < q; ++k)
@@ -132,42 +279,56 @@ RiccatiOutcome LqActiveSet<NX, NU>::dual_active_set(const StepData& step, int vi
         }
       if (full == kInfinity && partial == kInfinity) return RiccatiOutcome::Infeasible;
       const double t = std::min(full, partial);
-      direction_.noalias() = hinv_normals_.leftCols(q) * r;
-      direction_ = hinv_normal_ - direction_;
-      u_ -= t * direction_;
+      direction_ = hinv_normal_;
+      if (q > 0) direction_.noalias() -= hinv_normals_.leftCols(q) * r;
+      v_ -= t * direction_;
       multipliers_.head(q) -= t * r;
       added += t;
       violation -= t * slope;
       ++changes_;
       if (full <= partial) {  // p becomes active: append it to the working set
-        if (q >= limits_.max_working_set) return RiccatiOutcome::WorkingSetFull;
-        hinv_normals_.col(q) = hinv_normal_;
-        schur_.row(q).head(q) = schur_rhs_.head(q).transpose();
-        schur_.col(q).head(q) = schur_rhs_.head(q);
-        schur_(q, q) = curvature;
-        multipliers_(q) = added;
-        working_.push_back(p);
-        in_working_[p] = 1;
-        if (!factor_working_set()) return RiccatiOutcome::NotFinite;
+        if (q >= capacity) return RiccatiOutcome::WorkingSetFull;
+        // its residual at the unconstrained point, from v = v_unc - H^-1 A_W' lambda_W - H^-1 a_p added:
+        // a_p'v - b_p + a_p' H^-1 A_W' lambda_W + a_p' H^-1 a_p added
+        const double unconstrained = violation + schur_rhs_.head(q).dot(multipliers_.head(q)) + curvature_ * added;
+        if (!append_row(p, added, unconstrained)) return RiccatiOutcome::NotFinite;
         break;
       }
       // the blocking row's multiplier reached zero: drop it, and take the next step for p
-      in_working_[working_[blocking]] = 0;
+      remove_row(blocking);
       ++drops_;
-      for (int k = blocking; k + 1 < q; ++k) {
-        working_[k] = working_[k + 1];
-        hinv_normals_.col(k) = hinv_normals_.col(k + 1);
-        multipliers_(k) = multipliers_(k + 1);
-        schur_rhs_(k) = schur_rhs_(k + 1);
-        schur_.col(k).head(q) = schur_.col(k + 1).head(q);
-      }
-      for (int k = blocking; k + 1 < q; ++k) schur_.row(k).head(q - 1) = schur_.row(k + 1).head(q - 1);
-      working_.pop_back();
-      if (!factor_working_set()) return RiccatiOutcome::NotFinite;
     }
     p = evaluate_rows(step);
   }
   return RiccatiOutcome::Solved;
+}
+
+// The whole method from the current point (unconstrained, or hot started): stage rows first; then
+// a theta for the terminal rows if one exists with their multipliers zero (the previous one, or a
+// barrier search), else the terminal rows join and the proximal rounds run until theta is
+// stationary.
+template <int NX, int NU>
+RiccatiOutcome LqActiveSet<NX, NU>::active_set(const StepData& step) noexcept {
+  int p = worst_row();
+  for (int round = 0;;) {
+    if (p >= 0) {
+      if (limits_.max_changes <= 0) return RiccatiOutcome::ActiveSetOff;
+      const RiccatiOutcome outcome = add_rows(step, p);
+      if (outcome != RiccatiOutcome::Solved) return outcome;
+    }
+    if (!terminal_active_) {
+      if (terminal_rows_hold() || find_theta()) return RiccatiOutcome::Solved;
+      terminal_active_ = true;  // no theta without them: they bind
+      terminal_rows();
+    } else {
+      if (theta_stationary()) return RiccatiOutcome::Solved;
+      if (++round > limits_.max_theta_rounds) return RiccatiOutcome::NoTheta;
+      ++theta_rounds_;
+      if (!proximal_round()) return RiccatiOutcome::NotFinite;
+      evaluate_rows(step);
+    }
+    p = worst_row();
+  }
 }
 
 }  // namespace lbmpc::detail

@@ -11,7 +11,8 @@ namespace lbmpc::detail {
 
 template <int NX, int NU>
 LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits& limits)
-    : n_(problem.dims.n), m_(problem.dims.m), N_(problem.dims.N), j_(problem.dims.j), limits_(limits) {
+    : n_(problem.dims.n), m_(problem.dims.m), N_(problem.dims.N), j_(problem.dims.j), lt_(problem.dims.lt),
+      limits_(limits) {
   const int n = n_, m = m_;
   A_ = problem.A;
   B_ = problem.B;
@@ -52,38 +53,45 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
     st.first_row = total_rows_;
     total_rows_ += static_cast<int>(st.fu.size() + st.fx.size());
   }
+  all_rows_ = total_rows_ + lt_;
   row_stage_.resize(total_rows_);
-  residual_rows_.setZero(total_rows_);
-  Eigen::VectorXd row_bound_scale(total_rows_);
+  residual_rows_.setZero(all_rows_);
+  Eigen::VectorXd row_bound_scale(all_rows_);
   for (int i = 0; i < N_; ++i) {
     const Stage& st = stages_[i];
     const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
     for (Eigen::Index r = 0; r < lu + lx; ++r) row_stage_[st.first_row + r] = i;
     row_bound_scale.segment(st.first_row, lu) = 1.0 + st.fu.cwiseAbs().array();
     row_bound_scale.segment(st.first_row + lu, lx) = 1.0 + st.fx.cwiseAbs().array();
+    uniform_stages_ = uniform_stages_ && lu == stages_[0].fu.size() && lx == stages_[0].fx.size();
   }
-  row_inverse_scale_ = row_bound_scale.cwiseInverse();
-  row_threshold_ = limits_.row_tolerance * row_bound_scale;
-  const Eigen::Index nu = static_cast<Eigen::Index>(N_) * m;
-  u_.setZero(nu);
-  xt_traj_.setZero(n, N_);
-  xb_traj_.setZero(n, N_);
-  const int q = std::max(limits_.max_working_set, 0);
-  working_.reserve(q);
-  in_working_.assign(total_rows_, 0);
-  hinv_normals_.setZero(nu, q);
-  schur_.setZero(q, q);
-  schur_factor_.setZero(q, q);
-  multipliers_.setZero(q);
-  schur_rhs_.setZero(q);
-  schur_step_.setZero(q);
-  normal_.setZero(nu);
-  hinv_normal_.setZero(nu);
-  direction_.setZero(nu);
-  response_xb_.setZero(n, N_);
   F_xTheta_ = problem.terminal.F_xTheta;
   F_theta_ = problem.terminal.F_theta;
   f_xTheta_ = problem.terminal.f_xTheta;
+  row_bound_scale.tail(lt_) = 1.0 + f_xTheta_.cwiseAbs().array();
+  row_inverse_scale_ = row_bound_scale.cwiseInverse();
+  row_threshold_ = limits_.row_tolerance * row_bound_scale;
+  // v = (u, theta); at most that many linearly independent rows can be active at once
+  const Eigen::Index nv = static_cast<Eigen::Index>(N_) * m + m;
+  v_.setZero(nv);
+  v_unc_.setZero(nv);
+  xt_traj_.setZero(n, N_);
+  xb_traj_.setZero(n, N_);
+  const int q = static_cast<int>(std::min<Eigen::Index>(std::max(limits_.max_working_set, 0), nv));
+  working_.reserve(q);
+  previous_working_.reserve(q);
+  in_working_.assign(all_rows_, 0);
+  hinv_normals_.setZero(nv, q);
+  schur_factor_.setZero(q, q);
+  multipliers_.setZero(q);
+  unconstrained_residuals_.setZero(q);
+  schur_rhs_.setZero(q);
+  schur_step_.setZero(q);
+  update_.setZero(q);
+  normal_.setZero(nv);
+  hinv_normal_.setZero(nv);
+  direction_.setZero(nv);
+  response_xb_.setZero(n, N_);
   for (MatNN* mat : {&P_, &PA_, &P_next_}) mat->setZero(n, n);
   PB_.setZero(n, m);
   qux_.setZero(m, n);
@@ -91,8 +99,7 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
   for (VecN* vec : {&p_, &w_, &xt_, &xb_, &residual_, &next_}) vec->setZero(n);
   for (VecM* vec : {&u_i_, &qu_, &ru_}) vec->setZero(m);
   btbt_llt_.compute(MatMM::Identity(m, m));
-  rows_.setZero(problem.dims.lt);
-  const int lt = problem.dims.lt;
+  const int lt = lt_;
   theta_rhs_.setZero(lt);
   theta_slack_.setZero(lt);
   theta_rows_.setZero(lt, m + 1);
@@ -116,6 +123,7 @@ bool LqActiveSet<NX, NU>::oracle_changed(const StepData& step) const {
 template <int NX, int NU>
 bool LqActiveSet<NX, NU>::factor() {
   P_ = Qtf_;
+  double curvature = 0;
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
     PB_.noalias() = P_ * Bt_;
@@ -125,6 +133,7 @@ bool LqActiveSet<NX, NU>::factor() {
     qux_.noalias() = PB_.transpose() * At_;
     st.quu.compute(quu_);
     if (st.quu.info() != Eigen::Success) return false;
+    curvature += quu_.trace();
     st.gain = qux_;
     st.quu.solveInPlace(st.gain);
     st.gain *= -1.0;
@@ -135,6 +144,8 @@ bool LqActiveSet<NX, NU>::factor() {
     if (i >= 1) P_next_ += Qt_;
     P_ = 0.5 * (P_next_ + P_next_.transpose());
   }
+  // the proximal weight of theta, relative to the curvature of the inputs
+  rho_ = limits_.theta_regularization * std::max(curvature / (static_cast<double>(N_) * m_), 1e-300);
   ++factorizations_;
   return true;
 }
@@ -149,11 +160,11 @@ void LqActiveSet<NX, NU>::steady_inputs(const StepData& step) {
     detail::steady_inputs(At_, Bt_, tt_, step.xstar, BtBt_, btbt_llt_, residual_, ustar_);
 }
 
+// Every terminal row holds at the current (xb_j, theta) (residuals from terminal_rows()).
 template <int NX, int NU>
-bool LqActiveSet<NX, NU>::rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs,
-                                          const Eigen::VectorXd& rhs) const noexcept {
-  for (Eigen::Index r = 0; r < rhs.size(); ++r)
-    if (!(lhs(r) - rhs(r) <= limits_.row_tolerance * (1.0 + std::abs(rhs(r))))) return false;
+bool LqActiveSet<NX, NU>::terminal_rows_hold() const noexcept {
+  for (int r = total_rows_; r < all_rows_; ++r)
+    if (!(residual_rows_(r) <= row_threshold_(r))) return false;
   return true;
 }
 
@@ -162,13 +173,15 @@ bool LqActiveSet<NX, NU>::rows_hold(const Eigen::Ref<const Eigen::VectorXd>& lhs
 // the candidate theta (tau below the smallest slack). Stops once tau > 0 and the barrier's gap is
 // below half of tau, so theta keeps a margin for the following steps.
 template <int NX, int NU>
-bool LqActiveSet<NX, NU>::find_theta(Solution& solution) noexcept {
+bool LqActiveSet<NX, NU>::find_theta() noexcept {
   const int m = m_;
   const Eigen::Index lt = theta_rhs_.size();
   if (lt == 0) return true;
-  if (!solution.theta.allFinite()) solution.theta.setZero();
-  theta_y_.head(m) = solution.theta;
-  theta_slack_.noalias() = F_theta_ * solution.theta;
+  xb_ = xb_traj_.col(j_ - 1);
+  theta_rhs_.noalias() = F_xTheta_ * xb_;
+  theta_rhs_ = f_xTheta_ - theta_rhs_;
+  theta_y_.head(m) = theta_block(v_);
+  theta_slack_.noalias() = F_theta_ * theta_y_.head(m);
   theta_slack_ = theta_rhs_ - theta_slack_;
   theta_y_(m) = theta_slack_.minCoeff() - 1.0;
   double mu = std::max(1e-12, (theta_slack_.array() - theta_y_(m)).mean());
@@ -198,7 +211,8 @@ bool LqActiveSet<NX, NU>::find_theta(Solution& solution) noexcept {
     mu *= 0.3;
   }
   if (!(theta_y_(m) > 0) || !theta_y_.allFinite()) return false;
-  solution.theta = theta_y_.head(m);
+  theta_block(v_) = theta_y_.head(m);
+  terminal_rows();
   return true;
 }
 
@@ -252,24 +266,40 @@ RiccatiOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta,
     linear_valid_ = true;
   }
   unconstrained_inputs(step);
-  changes_ = drops_ = 0;
+  // theta_ref: the candidate theta (the last solution's), the centre of the proximal term
+  if (have_theta && solution.theta.allFinite())
+    theta_block(v_) = solution.theta;
+  else
+    theta_block(v_).setZero();
+  v_unc_ = v_;
+  terminal_rows();
+  changes_ = drops_ = hot_start_rows_ = theta_rounds_ = 0;
   for (int row : working_) in_working_[row] = 0;  // the last solve's working set
   working_.clear();
-  const int violated = worst_row();
-  if (violated >= 0) {
-    if (limits_.max_changes <= 0) return RiccatiOutcome::ActiveSetOff;
-    const RiccatiOutcome outcome = dual_active_set(step, violated);
-    if (outcome != RiccatiOutcome::Solved) return outcome;
-    // u_ changed: its learned-model trajectory
+  terminal_active_ = false;
+  RiccatiOutcome outcome = RiccatiOutcome::Solved;
+  if (limits_.hot_start && limits_.max_changes > 0 && !previous_working_.empty()) {
+    if (!hot_start()) outcome = RiccatiOutcome::NotFinite;
+    if (hot_start_rows_ > 0) evaluate_rows(step);
+  }
+  if (outcome == RiccatiOutcome::Solved) outcome = active_set(step);
+  previous_working_.clear();
+  if (outcome != RiccatiOutcome::Solved) return outcome;
+  previous_working_ = working_;  // capacity reserved at construction: no allocation
+  active_rows_ = static_cast<int>(working_.size());
+  active_terminal_rows_ = 0;
+  for (int row : working_) active_terminal_rows_ += is_terminal(row);
+  if (!working_.empty() || changes_ > 0) {
+    // v_ moved from the unconstrained point: its learned-model trajectory
     xt_ = step.x_hat;
     for (int i = 0; i < N_; ++i) {
       next_.noalias() = At_ * xt_;
-      next_.noalias() += Bt_ * u_block(u_, i);
+      next_.noalias() += Bt_ * u_block(v_, i);
       xt_ = next_ + tt_;
       xt_traj_.col(i) = xt_;
     }
   }
-  return finish(step, have_theta, solution, objective);
+  return finish(step, solution, objective);
 }
 
 // u_unc with both trajectories and every stage row, in one pass: u_i = gain_i xt_i + feedforward_i.
@@ -281,7 +311,7 @@ void LqActiveSet<NX, NU>::unconstrained_inputs(const StepData& step) {
     const Stage& st = stages_[i];
     u_i_.noalias() = st.gain * xt_;
     u_i_ += st.feedforward;
-    u_block(u_, i) = u_i_;
+    u_block(v_, i) = u_i_;
     next_.noalias() = At_ * xt_;
     next_.noalias() += Bt_ * u_i_;
     xt_ = next_ + tt_;
@@ -302,24 +332,37 @@ void LqActiveSet<NX, NU>::stage_rows(const Stage& st, int i) {
   st.fx_bounds.residual(residual_rows_.segment(st.first_row + lu, lx), xb_, st.Fx, st.fx);
 }
 
-// Simulates the nominal model with u_ and evaluates every stage row; returns worst_row().
+// The terminal rows' residuals at (xb_j, theta) of the current point.
+template <int NX, int NU>
+void LqActiveSet<NX, NU>::terminal_rows() {
+  if (lt_ == 0) return;
+  auto out = residual_rows_.segment(total_rows_, lt_);
+  out.noalias() = F_xTheta_ * xb_traj_.col(j_ - 1);
+  out.noalias() += F_theta_ * theta_block(v_);
+  out -= f_xTheta_;
+}
+
+// Simulates the nominal model with v_ and evaluates every row; returns worst_row().
 template <int NX, int NU>
 int LqActiveSet<NX, NU>::evaluate_rows(const StepData& step) {
   xb_ = step.x_hat;
   for (int i = 0; i < N_; ++i) {
-    u_i_ = u_block(u_, i);
+    u_i_ = u_block(v_, i);
     stage_rows(stages_[i], i);
   }
+  terminal_rows();
   return worst_row();
 }
 
-// The most violated row outside the working set (relative to 1 + |b|), or -1 if all hold. No
-// division per row: rows are compared with their precomputed thresholds first.
+// The most violated row outside the working set (relative to 1 + |b|), or -1 if all hold; the
+// terminal rows only once they take part. No division per row: rows are compared with their
+// precomputed thresholds first.
 template <int NX, int NU>
 int LqActiveSet<NX, NU>::worst_row() const {
   int worst = -1;
   double worst_value = 0;
-  for (int r = 0; r < total_rows_; ++r) {
+  const int rows = terminal_active_ ? all_rows_ : total_rows_;
+  for (int r = 0; r < rows; ++r) {
     if (!(residual_rows_(r) <= row_threshold_(r)) && !in_working_[r]) {  // NaN counts as violated
       const double value = residual_rows_(r) * row_inverse_scale_(r);
       if (worst < 0 || !(value <= worst_value)) {
@@ -331,26 +374,14 @@ int LqActiveSet<NX, NU>::worst_row() const {
   return worst;
 }
 
-// The solution of u_ (its trajectories are in xt_traj_, xb_traj_): a theta for the terminal rows,
-// c_i = u_i - K xb_i, and the cost of lbmpc-qp.md.
+// The solution of v_ (its trajectories are in xt_traj_, xb_traj_, theta found): c_i = u_i - K xb_i
+// and the cost of lbmpc-qp.md.
 template <int NX, int NU>
-RiccatiOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta, Solution& solution,
-                                      double& objective) noexcept {
-  xb_ = xb_traj_.col(j_ - 1);
-  theta_rhs_.noalias() = F_xTheta_ * xb_;
-  theta_rhs_ = f_xTheta_ - theta_rhs_;
-  bool theta_holds = false;
-  if (have_theta) {
-    rows_.head(theta_rhs_.size()).noalias() = F_theta_ * solution.theta;
-    theta_holds = rows_hold(rows_.head(theta_rhs_.size()), theta_rhs_);
-  } else {
-    solution.theta.setZero();
-  }
-  if (!theta_holds && !find_theta(solution)) return RiccatiOutcome::NoTheta;
+RiccatiOutcome LqActiveSet<NX, NU>::finish(const StepData& step, Solution& solution, double& objective) noexcept {
+  solution.theta = theta_block(v_);
   double cost = 0;
   for (int i = 0; i < N_; ++i) {
-    const Stage& st = stages_[i];
-    u_i_ = u_block(u_, i);
+    u_i_ = u_block(v_, i);
     solution.u.col(i) = u_i_;
     solution.c.col(i) = u_i_;
     if (i == 0)
@@ -371,8 +402,8 @@ RiccatiOutcome LqActiveSet<NX, NU>::finish(const StepData& step, bool have_theta
   }
   solution.xt = xt_traj_;
   solution.xb = xb_traj_;
-  if (!std::isfinite(cost) || !solution.c.allFinite()) return RiccatiOutcome::NotFinite;
-  max_violation_ = total_rows_ ? (residual_rows_.array() * row_inverse_scale_.array()).maxCoeff() : -1.0;
+  if (!std::isfinite(cost) || !solution.c.allFinite() || !solution.theta.allFinite()) return RiccatiOutcome::NotFinite;
+  max_violation_ = all_rows_ ? (residual_rows_.array() * row_inverse_scale_.array()).maxCoeff() : -1.0;
   objective = cost;
   solution.objective = cost;
   return RiccatiOutcome::Solved;

@@ -1,4 +1,4 @@
-// JSON problem, step and solution files (docs/file-formats.md). Readers report every defect as a
+// JSON problem, step and solution files and JSONL step records (docs/file-formats.md). Readers report every defect as a
 // one-line InputError naming the field, e.g. "problem.stages[3].Fx: row 2 has 9 entries, expected
 // 10"; no nlohmann exception escapes. Unknown keys are ignored so newer files stay readable.
 #include <algorithm>
@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -115,7 +116,8 @@ std::string strip_nlohmann_prefix(std::string msg) {
   return msg;
 }
 
-json parse_text(const std::string& text, const std::string& root) {
+// `with_line`: false for a record, which is one line of its file (the caller names that line).
+json parse_text(const std::string& text, const std::string& root, bool with_line = true) {
   try {
     return json::parse(text);
   } catch (const json::exception& original) {
@@ -138,7 +140,8 @@ json parse_text(const std::string& text, const std::string& root) {
         ++column;
       }
     }
-    std::string where = "line " + std::to_string(line) + ", column " + std::to_string(column);
+    std::string where = with_line ? "line " + std::to_string(line) + ", column " + std::to_string(column)
+                                  : "column " + std::to_string(column);
     if (!tracker.path_.empty()) where += ", near " + root + tracker.path_;
     fail(root + ": invalid JSON at byte " + std::to_string(tracker.position_) + " (" + where +
          "): " + strip_nlohmann_prefix(tracker.what_));
@@ -236,6 +239,72 @@ Eigen::MatrixXd read_references(const json& v, const std::string& path, Eigen::I
   return X;
 }
 
+// The sizes a step reader allocates; refuse dimensions that did not come from a valid problem.
+void check_step_dimensions(const Dimensions& dims, const std::string& root) {
+  if (const Error e = dims.validate(); !e.ok()) fail(root + ": invalid problem dimensions: " + e.message);
+  if (dims.n > kMaxDimension || dims.m > kMaxDimension || dims.N > kMaxDimension)
+    fail(root + ": problem dimensions exceed the limit " + std::to_string(kMaxDimension));
+}
+
+// The step object of a parsed document: the one parser of step files and of every record line.
+StepData step_from_document(const json& doc, const Dimensions& dims, const std::string& root) {
+  if (!doc.is_object()) fail(root + ": expected a JSON object, got " + doc.type_name());
+  const int n = dims.n, m = dims.m, N = dims.N;
+  StepData s = StepData::zeros(dims);
+  s.x_hat = read_vector(require(doc, "x_hat", root), root + ".x_hat", n);
+  if (const json* v = optional(doc, "L")) s.L = read_matrix(*v, root + ".L", n, n);
+  if (const json* v = optional(doc, "M")) s.M = read_matrix(*v, root + ".M", n, m);
+  if (const json* v = optional(doc, "t")) s.t = read_vector(*v, root + ".t", n);
+  s.xstar = read_references(require(doc, "xstar", root), root + ".xstar", n, N);
+  if (const json* v = optional(doc, "ustar")) {
+    s.ustar = read_references(*v, root + ".ustar", m, N);
+    s.has_ustar = true;
+  }
+  if (const Error e = s.validate(dims); !e.ok())
+    fail(e.message.rfind(root, 0) == 0 ? e.message : root + "." + e.message);
+  return s;
+}
+
+// The number of per-stage xstar vectors of a record (0: one vector for all stages, no horizon).
+std::size_t record_horizon(const json& doc, const std::string& root) {
+  if (!doc.is_object()) fail(root + ": expected a JSON object, got " + doc.type_name());
+  const json& xstar = require(doc, "xstar", root);
+  require_array(xstar, root + ".xstar", "an array");
+  return !xstar.empty() && xstar.front().is_array() ? xstar.size() : 0;
+}
+
+// One record line: the step, and its "k" (`fallback` when it has none).
+StepData step_record_from_line(const std::string& line, const Dimensions& dims, int fallback, int& k) {
+  const std::string root = "step";
+  const json doc = parse_text(line, root, false);
+  // The generic message ("expected 1 vector or 5 vectors") would hide that the file was recorded
+  // at another horizon, the usual mistake.
+  const std::size_t recorded = record_horizon(doc, root);
+  if (recorded != 0 && recorded != static_cast<std::size_t>(dims.N))
+    fail(root + ".xstar: recorded with horizon N = " + std::to_string(recorded) + ", expected N = " +
+         std::to_string(dims.N) + " (the problem's)");
+  const json* index = optional(doc, "k");
+  k = index ? static_cast<int>(read_integer(*index, root + ".k", 0, std::numeric_limits<int>::max())) : fallback;
+  return step_from_document(doc, dims, root);
+}
+
+bool blank(const std::string& line) {
+  return line.find_first_not_of(" \t\r") == std::string::npos;
+}
+
+// Opens a file for reading; InputError naming the path (and why) if it cannot.
+std::ifstream open_input(const std::string& path) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) fail(path + ": is a directory, not a file");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    const int err = errno;
+    fail(path + ": cannot open file" + (err ? std::string(": ") + std::strerror(err) : std::string()));
+  }
+  return in;
+}
+
 // ---- writing ----
 
 ojson number(double x) { return std::isfinite(x) ? ojson(x) : ojson(nullptr); }
@@ -257,6 +326,16 @@ ojson columns_json(const Eigen::MatrixXd& x) {
   ojson a = ojson::array();
   for (Eigen::Index i = 0; i < x.cols(); ++i) a.push_back(vector_json(x.col(i)));
   return a;
+}
+
+// The step file's members in its order, after whatever `doc` already holds.
+void put_step(ojson& doc, const StepData& s) {
+  doc["x_hat"] = vector_json(s.x_hat);
+  doc["L"] = matrix_json(s.L);
+  doc["M"] = matrix_json(s.M);
+  doc["t"] = vector_json(s.t);
+  doc["xstar"] = columns_json(s.xstar);
+  if (s.has_ustar) doc["ustar"] = columns_json(s.ustar);
 }
 
 // Like dump(2), but an array of scalars (a vector or a matrix row) stays on one line; dump(2) would
@@ -399,27 +478,9 @@ std::string problem_to_json(const Problem& p) {
 
 StepData step_from_json(const std::string& text, const Dimensions& dims) {
   const std::string root = "step";
-  // The sizes below allocate; refuse dimensions that did not come from a valid problem.
-  if (const Error e = dims.validate(); !e.ok()) fail(root + ": invalid problem dimensions: " + e.message);
-  if (dims.n > kMaxDimension || dims.m > kMaxDimension || dims.N > kMaxDimension)
-    fail(root + ": problem dimensions exceed the limit " + std::to_string(kMaxDimension));
+  check_step_dimensions(dims, root);
   try {
-    const json doc = parse_text(text, root);
-    if (!doc.is_object()) fail(root + ": expected a JSON object, got " + doc.type_name());
-    const int n = dims.n, m = dims.m, N = dims.N;
-    StepData s = StepData::zeros(dims);
-    s.x_hat = read_vector(require(doc, "x_hat", root), root + ".x_hat", n);
-    if (const json* v = optional(doc, "L")) s.L = read_matrix(*v, root + ".L", n, n);
-    if (const json* v = optional(doc, "M")) s.M = read_matrix(*v, root + ".M", n, m);
-    if (const json* v = optional(doc, "t")) s.t = read_vector(*v, root + ".t", n);
-    s.xstar = read_references(require(doc, "xstar", root), root + ".xstar", n, N);
-    if (const json* v = optional(doc, "ustar")) {
-      s.ustar = read_references(*v, root + ".ustar", m, N);
-      s.has_ustar = true;
-    }
-    if (const Error e = s.validate(dims); !e.ok())
-      fail(e.message.rfind(root, 0) == 0 ? e.message : root + "." + e.message);
-    return s;
+    return step_from_document(parse_text(text, root), dims, root);
   } catch (const json::exception& e) {
     fail(root + ": " + strip_nlohmann_prefix(e.what()));
   }
@@ -427,13 +488,15 @@ StepData step_from_json(const std::string& text, const Dimensions& dims) {
 
 std::string step_to_json(const StepData& s) {
   ojson doc;
-  doc["x_hat"] = vector_json(s.x_hat);
-  doc["L"] = matrix_json(s.L);
-  doc["M"] = matrix_json(s.M);
-  doc["t"] = vector_json(s.t);
-  doc["xstar"] = columns_json(s.xstar);
-  if (s.has_ustar) doc["ustar"] = columns_json(s.ustar);
+  put_step(doc, s);
   return pretty(doc);
+}
+
+std::string step_record_to_json(const StepData& s, int k) {
+  ojson doc;
+  doc["k"] = k;
+  put_step(doc, s);
+  return doc.dump();  // one line; nlohmann prints the shortest digits that read back to the same double
 }
 
 std::string solution_to_json(const Solution& sol, const SolveInfo& info) {
@@ -454,14 +517,7 @@ std::string solution_to_json(const Solution& sol, const SolveInfo& info) {
 }
 
 std::string read_text_file(const std::string& path) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) fail(path + ": is a directory, not a file");
-  errno = 0;
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    const int err = errno;
-    fail(path + ": cannot open file" + (err ? std::string(": ") + std::strerror(err) : std::string()));
-  }
+  std::ifstream in = open_input(path);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) fail(path + ": read error");
   return text;
@@ -483,6 +539,50 @@ StepData read_step_file(const std::string& path, const Dimensions& dims) {
   } catch (const InputError& e) {
     fail(path + ": " + e.what());
   }
+}
+
+std::vector<StepData> read_step_records(const std::string& path, const Dimensions& dims, std::vector<int>* k) {
+  check_step_dimensions(dims, path);
+  std::ifstream in = open_input(path);
+  std::vector<StepData> steps;
+  if (k) k->clear();
+  std::string line;
+  for (long number = 1; std::getline(in, line); ++number) {
+    if (blank(line)) continue;
+    try {
+      int index = 0;
+      steps.push_back(step_record_from_line(line, dims, static_cast<int>(steps.size()), index));
+      if (k) k->push_back(index);
+    } catch (const InputError& e) {
+      fail(path + ": line " + std::to_string(number) + ": " + e.what());
+    } catch (const json::exception& e) {
+      fail(path + ": line " + std::to_string(number) + ": step: " + strip_nlohmann_prefix(e.what()));
+    }
+  }
+  if (in.bad()) fail(path + ": read error");
+  if (steps.empty()) fail(path + ": no step records (the file is empty)");
+  return steps;
+}
+
+int recorded_horizon(const std::string& path) {
+  std::ifstream in = open_input(path);
+  std::string line;
+  for (long number = 1; std::getline(in, line); ++number) {
+    if (blank(line)) continue;
+    const std::string where = path + ": line " + std::to_string(number) + ": ";
+    std::size_t N = 0;
+    try {
+      N = record_horizon(parse_text(line, "step", false), "step");
+    } catch (const InputError& e) {
+      fail(where + e.what());
+    }
+    if (N == 0) fail(where + "step.xstar: one vector for every stage does not tell the horizon N");
+    if (N > static_cast<std::size_t>(kMaxDimension))
+      fail(where + "step.xstar: " + std::to_string(N) + " vectors exceed the limit " + std::to_string(kMaxDimension));
+    return static_cast<int>(N);
+  }
+  if (in.bad()) fail(path + ": read error");
+  fail(path + ": no step records (the file is empty)");
 }
 
 }  // namespace lbmpc

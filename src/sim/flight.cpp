@@ -140,6 +140,9 @@ FlightResult fly(const FlightSettings& settings) {
       const int offset = static_cast<int>(f) * result.total_steps;
       sim.on_step = [&, offset](int k) { settings.on_step(offset + k); };
     }
+    // One flight's steps make a replayable record; compare's later flights would append another
+    // trajectory from its start.
+    sim.on_step_data = f == 0 ? settings.on_step_data : nullptr;
     result.logs.push_back(simulate(problem, *plant, *oracle, initial, x0, settings.solvers[f], sim));
     result.logs.back().oracle = std::string(to_string(settings.oracle));
   }

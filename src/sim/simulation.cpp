@@ -94,6 +94,7 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
     oracle.write(step);
     if (settings.references) settings.references(k, step);
     step.x_hat = x_hat;
+    if (settings.on_step_data) settings.on_step_data(k, step);
     throw_if_error(controller.update(step));
     const ControlSource source = controller.compute();
     const SolveInfo& info = controller.solver().info();

@@ -173,17 +173,26 @@ def test_bench_writes_every_output_and_the_solvers_agree(tmp_path):
         assert r["failures"] == 0
         assert r["max_u0_difference"] < 1e-6
         assert 0 < r["median_us"] <= r["p99_us"] <= r["max_us"]
+    for N in (5, 30):  # auto's path counts add up to the steps, and the steps scenario saturates
+        paths = rows[("auto", N)]["auto_paths"]
+        assert sum(paths.values()) == 200
+        assert paths["unconstrained"] > 0 and paths["riccati_active_set"] > 0
         assert r["max_iterations"] >= r["mean_iterations"]
     assert results["max_u0_difference"] < 1e-6
     # one CSV row per solve, and the u0 columns agree across solvers step by step
     lines = open(out / "solves.csv").read().strip().splitlines()
-    assert lines[0] == "solver,N,step,iterations,solve_us,status,u0_0,u0_1,u0_2"
+    assert lines[0] == "solver,N,step,iterations,solve_us,status,u0_0,u0_1,u0_2,path"
     assert len(lines) == 1 + len(SOLVERS) * 2 * 200
     u0 = {}
     for line in lines[1:]:
         f = line.split(",")
         assert f[5] == "solved"
-        u0[(f[0], int(f[1]), int(f[2]))] = np.array(f[6:], float)
+        # auto says which of its paths answered the step; the other solvers leave the column empty
+        if f[0] == "auto":
+            assert f[9] in ("unconstrained", "riccati-active-set", "sparse-ipm", "dense-active-set")
+        else:
+            assert f[9] == ""
+        u0[(f[0], int(f[1]), int(f[2]))] = np.array(f[6:9], float)
     for N in (5, 30):
         for k in range(200):
             for other in SOLVERS[1:]:

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -19,7 +20,9 @@ namespace lbmpc {
 namespace {
 
 using json = nlohmann::json;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 bool same(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return a.rows() == b.rows() && a.cols() == b.cols() && (a.array() == b.array()).all();
@@ -465,6 +468,124 @@ TEST(JsonSolution, EmptySolutionDoesNotCrash) {
   const json doc = json::parse(solution_to_json(Solution{}, SolveInfo{}));
   EXPECT_EQ(doc["status"], "not_run");
   EXPECT_TRUE(doc["u0"].empty());
+}
+
+// ---- step records (JSONL, --record) ----
+
+// A step whose every entry is a random double of any exponent: a writer printing fewer than the
+// shortest round-trip digits, or a reader that rounds, changes at least one of them.
+StepData random_record_step(std::mt19937_64& rng, bool with_ustar) {
+  std::uniform_real_distribution<double> mantissa(-1.0, 1.0);
+  std::uniform_int_distribution<int> exponent(-300, 300);
+  const auto fill = [&](auto& x) {
+    for (Eigen::Index i = 0; i < x.size(); ++i) x.data()[i] = std::ldexp(mantissa(rng), exponent(rng));
+  };
+  StepData s = StepData::zeros(step_dims());
+  fill(s.x_hat);
+  fill(s.L);
+  fill(s.M);
+  fill(s.t);
+  fill(s.xstar);
+  s.has_ustar = with_ustar;
+  if (with_ustar) fill(s.ustar);
+  s.x_hat(0) = 1.0 / 3.0;
+  s.t(1) = -0.0;
+  s.L(0, 1) = 5e-324;  // the smallest subnormal
+  return s;
+}
+
+bool same_bits(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         std::memcmp(a.data(), b.data(), sizeof(double) * static_cast<std::size_t>(a.size())) == 0;
+}
+
+std::string records_error(const std::string& text, const Dimensions& dims = step_dims()) {
+  const TempFile file(text);
+  std::string msg = error_of([&] { (void)read_step_records(file.path.string(), dims); });
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << "not one line: " << msg;
+  EXPECT_THAT(msg, HasSubstr(file.path.string() + ": ")) << "the file is not named";
+  return msg;
+}
+
+TEST(StepRecords, JsonlRoundTripIsExactToTheLastBit) {
+  std::mt19937_64 rng(7);
+  std::vector<StepData> written;
+  std::string text;
+  for (int k = 0; k < 40; ++k) {
+    written.push_back(random_record_step(rng, k % 3 == 0));
+    const std::string line = step_record_to_json(written.back(), 100 + k);
+    ASSERT_EQ(line.find('\n'), std::string::npos);
+    EXPECT_EQ(json::parse(line).at("k"), 100 + k);
+    EXPECT_EQ(json::parse(line).contains("ustar"), k % 3 == 0);
+    text += line + (k == 5 ? "\n\n  \r\n" : "\n");  // blank lines are skipped
+  }
+  const TempFile file(text);
+  std::vector<int> k;
+  const std::vector<StepData> read = read_step_records(file.path.string(), step_dims(), &k);
+  ASSERT_EQ(read.size(), written.size());
+  ASSERT_EQ(k.size(), written.size());
+  for (std::size_t i = 0; i < read.size(); ++i) {
+    SCOPED_TRACE("record " + std::to_string(i));
+    EXPECT_EQ(k[i], 100 + static_cast<int>(i));
+    EXPECT_TRUE(same_bits(read[i].x_hat, written[i].x_hat));
+    EXPECT_TRUE(same_bits(read[i].L, written[i].L));
+    EXPECT_TRUE(same_bits(read[i].M, written[i].M));
+    EXPECT_TRUE(same_bits(read[i].t, written[i].t));
+    EXPECT_TRUE(same_bits(read[i].xstar, written[i].xstar));
+    EXPECT_EQ(read[i].has_ustar, written[i].has_ustar);
+    if (written[i].has_ustar) {
+      EXPECT_TRUE(same_bits(read[i].ustar, written[i].ustar));
+    }
+  }
+  EXPECT_EQ(recorded_horizon(file.path.string()), 3);
+}
+
+TEST(StepRecords, AHandWrittenRecordNeedsNeitherKNorTheOracle) {
+  const TempFile file("{\"x_hat\": [1, 2], \"xstar\": [0, 0]}\n{\"x_hat\": [3, 4], \"xstar\": [0, 0]}");
+  std::vector<int> k;
+  const auto steps = read_step_records(file.path.string(), step_dims(), &k);
+  ASSERT_EQ(steps.size(), 2u);
+  EXPECT_EQ(k, (std::vector<int>{0, 1}));  // no "k": the position in the file
+  EXPECT_EQ(steps[1].x_hat(1), 4.0);
+  // One xstar for every stage does not say which horizon was flown.
+  EXPECT_THAT(error_of([&] { (void)recorded_horizon(file.path.string()); }), HasSubstr("line 1: step.xstar"));
+}
+
+TEST(StepRecords, MalformedLinesAreNamedByLineAndField) {
+  std::mt19937_64 rng(3);
+  const std::string good = step_record_to_json(random_record_step(rng, false), 0) + "\n";
+  const auto with_line3 = [&](const std::string& bad) { return good + "\n" + bad + "\n" + good; };
+  EXPECT_THAT(records_error(with_line3(R"({"x_hat": [1, 2], "xstar": [0, 0)")),
+              AllOf(HasSubstr(": line 3: step: invalid JSON at byte"), Not(HasSubstr("line 1,"))));
+  EXPECT_THAT(records_error(with_line3(R"({"xstar": [0, 0]})")), HasSubstr(": line 3: step: missing key \"x_hat\""));
+  EXPECT_THAT(records_error(with_line3(R"({"x_hat": [1, 2, 3], "xstar": [0, 0]})")),
+              HasSubstr(": line 3: step.x_hat: expected 2 entries, got 3"));
+  EXPECT_THAT(records_error(with_line3(R"({"x_hat": [1, 2], "xstar": [0, 0], "L": [[0, 0], [0]]})")),
+              HasSubstr(": line 3: step.L: row 1 has 1 entries, expected 2"));
+  // A NaN is written as null, an overflow is not a double: both are named, not read as numbers.
+  EXPECT_THAT(records_error(with_line3(R"({"x_hat": [null, 2], "xstar": [0, 0]})")),
+              HasSubstr(": line 3: step.x_hat[0]: expected a number, got null"));
+  EXPECT_THAT(records_error(with_line3(R"({"x_hat": [1, 2], "xstar": [0, 0], "t": [0, -1e999]})")),
+              HasSubstr(": line 3: step.t[1]: not a finite number"));
+  EXPECT_THAT(records_error(with_line3(R"({"k": -1, "x_hat": [1, 2], "xstar": [0, 0]})")),
+              HasSubstr(": line 3: step.k: must be >= 0"));
+  EXPECT_THAT(records_error(with_line3("[1, 2]")), HasSubstr(": line 3: step: expected a JSON object"));
+}
+
+TEST(StepRecords, AnotherHorizonNamesTheExpectedAndTheRecordedN) {
+  std::mt19937_64 rng(5);
+  const std::string line = step_record_to_json(random_record_step(rng, false), 0);  // N = 3
+  const Dimensions five = Dimensions::uniform(2, 1, 5, 4, 2, 2, 3);
+  EXPECT_THAT(records_error(line + "\n", five), HasSubstr(": line 1: step.xstar: recorded with horizon N = 3, expected N = 5"));
+}
+
+TEST(StepRecords, AnEmptyOrMissingFileIsAnError) {
+  EXPECT_THAT(records_error(""), HasSubstr("no step records"));
+  EXPECT_THAT(records_error("\n  \n\n"), HasSubstr("no step records"));
+  const TempFile empty("");
+  EXPECT_THAT(error_of([&] { (void)recorded_horizon(empty.path.string()); }), HasSubstr("no step records"));
+  const std::string missing = (std::filesystem::temp_directory_path() / "lbmpc_no_such_record.jsonl").string();
+  EXPECT_THAT(error_of([&] { (void)read_step_records(missing, step_dims()); }), HasSubstr(missing + ": cannot open"));
 }
 
 }  // namespace

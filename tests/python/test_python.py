@@ -239,3 +239,38 @@ def test_single_precision_solver_agrees_with_cvxopt():
         options = lbmpc.SolverOptions()
         options.ipm_precision = lbmpc.Precision.Single
         assert options.ipm_precision == lbmpc.Precision.Single
+
+
+def test_record_a_disturbed_loop_and_replay_it_through_every_solver(tmp_path):
+    """Scenario.Disturbed with its settings, recorded from Python through on_step_data and the JSONL
+    records, replayed: the driving solver gives the flight's u0 exactly, the others agree."""
+    settings = lbmpc.ScenarioSettings()
+    settings.scenario, settings.N, settings.steps = lbmpc.Scenario.Disturbed, 5, 40
+    settings.seed, settings.hold_steps, settings.disturbance_fraction = 3, 10, 0.25
+    path = tmp_path / "disturbed.jsonl"
+    with open(path, "w") as f:
+        settings.on_step_data = lambda k, step: f.write(lbmpc.step_record_to_json(step, k) + "\n")
+        flown = lbmpc.run_scenario(settings)
+    assert flown.failures == 0
+    p = lbmpc.quadrotor.problem(5)
+    assert lbmpc.recorded_horizon(str(path)) == 5
+    steps = lbmpc.read_step_records(str(path), p.dims)
+    assert len(steps) == 40 and isinstance(steps[0], lbmpc.StepData)
+    assert np.array_equal(np.array([s.x_hat for s in steps]), flown.x)
+    targets = {tuple(s.xstar[:, 0]) for s in steps}
+    assert len(targets) == 4  # a new random target every 10 steps
+    solvers = [lbmpc.SolverOptions(kind) for kind in (lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet)]
+    replayed = lbmpc.replay_steps(p, steps, solvers)
+    assert [r.solver for r in replayed] == [lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet]
+    assert np.array_equal(replayed[0].u0, flown.u0)
+    assert replayed[1].failures == 0 and replayed[1].max_u0_difference < 1e-6
+    # another seed flies another loop
+    settings.on_step_data, settings.seed = None, 4
+    assert not np.array_equal(lbmpc.run_scenario(settings).x, flown.x)
+
+    with open(path, "a") as f:
+        f.write('{"x_hat": [1]}\n')
+    with pytest.raises(ValueError, match="line 41: step"):
+        lbmpc.read_step_records(str(path), p.dims)
+    with pytest.raises(ValueError, match="steps: no recorded steps"):
+        lbmpc.replay_steps(p, [], solvers)

@@ -69,7 +69,7 @@ TEST(AutoSolver, AgreesWithCvxoptReferencesWithEitherConstrainedSolver) {
   int all_drops = 0;
   for (const char* set : {"random", "quad"}) {
     for (AutoConstrained constrained : {AutoConstrained::SparseIpm, AutoConstrained::DenseActiveSet}) {
-      int unconstrained = 0, riccati = 0, constrained_solves = 0, drops = 0;
+      int unconstrained = 0, riccati = 0, terminal = 0, drops = 0;
       for (const auto& ref : test::load_reference_cases(set)) {
         if (ref.status != "solved") continue;
         AutoSolver solver;
@@ -83,12 +83,14 @@ TEST(AutoSolver, AgreesWithCvxoptReferencesWithEitherConstrainedSolver) {
         if (solver.last_path() == AutoPath::Unconstrained) ++unconstrained;
         if (solver.last_path() == AutoPath::RiccatiActiveSet) ++riccati;
         if (solver.last_path() == AutoPath::RiccatiActiveSet) drops += solver.riccati_drops();
-        if (solver.last_path() == AutoPath::SparseIpm || solver.last_path() == AutoPath::DenseActiveSet)
-          ++constrained_solves;
+        // binding terminal rows are kept in the Riccati working set with theta, no hand-over
+        EXPECT_EQ(solver.riccati_outcome(), RiccatiOutcome::Solved) << ref.name;
+        if (solver.riccati_stats().active_terminal_rows > 0) ++terminal;
       }
-      // every path is exercised by the reference sets (the constrained solvers where the terminal
-      // rows bind, which the Riccati paths leave to them)
-      EXPECT_GT(constrained_solves, 0) << set;
+      // every Riccati path is exercised by the reference sets: unconstrained, stage rows active,
+      // terminal rows active with theta in the working set (random cases; the quadrotor's
+      // terminal set never binds in them)
+      if (std::string(set) == "random") EXPECT_GT(terminal, 0) << set;
       EXPECT_GT(riccati, 0) << set;
       RecordProperty(std::string("drops_") + set, drops);
       if (std::string(set) == "quad") EXPECT_GT(unconstrained, 0) << set;
@@ -141,22 +143,37 @@ TEST(AutoSolver, RiccatiActiveSetSolvesLongSaturations) {
   }
 }
 
-TEST(AutoSolver, LeavesBindingTerminalRowsToTheConstrainedSolver) {
-  // Braking to a stop inside the double integrator's terminal set: its rows bind, which the
-  // Riccati paths (theta outside their working set) do not handle; the interior point does.
+TEST(AutoSolver, KeepsThetaInTheWorkingSetWhenTerminalRowsBind) {
+  // Braking to a stop inside the double integrator's terminal set: its rows bind, so no theta fits
+  // the stage rows' solution; the terminal rows join the working set with theta (proximal rounds)
+  // and the answer must be the interior point's, with no hand-over.
   const Problem p = test::double_integrator();
   const StepData step = test::double_integrator_step(p, -4, 2.5, 4);
   AutoSolver solver;
   SparseIpmSolver ipm;
+  DenseActiveSetSolver dense;
   ASSERT_TRUE(solver.setup(p, auto_options()).ok());
   ASSERT_TRUE(ipm.setup(p).ok());
-  for (QpSolver* s : std::initializer_list<QpSolver*>{&solver, &ipm}) {
+  ASSERT_TRUE(dense.setup(p).ok());
+  for (QpSolver* s : std::initializer_list<QpSolver*>{&solver, &ipm, &dense}) {
     ASSERT_TRUE(s->update(step).ok());
     ASSERT_EQ(s->solve(), SolveStatus::Solved);
   }
-  EXPECT_EQ(solver.riccati_outcome(), RiccatiOutcome::NoTheta);
-  EXPECT_EQ(solver.last_path(), AutoPath::SparseIpm);
-  EXPECT_LT(test::relative_difference(solver.solution().c, ipm.solution().c), 1e-12);
+  EXPECT_EQ(solver.riccati_outcome(), RiccatiOutcome::Solved);
+  EXPECT_EQ(solver.last_path(), AutoPath::RiccatiActiveSet);
+  EXPECT_GT(solver.riccati_stats().active_terminal_rows, 0);
+  EXPECT_GT(solver.riccati_stats().theta_rounds, 0);
+  EXPECT_LT(test::relative_difference(solver.solution().c, ipm.solution().c), 1e-6);
+  EXPECT_LT(test::relative_difference(solver.solution().c, dense.solution().c), 1e-7);
+  EXPECT_NEAR(solver.solution().objective, dense.solution().objective,
+              1e-8 * std::max(1.0, std::abs(dense.solution().objective)));
+  EXPECT_LT(test::max_constraint_violation(p, step, solver.solution()), 1e-7);
+  EXPECT_LT(terminal_violation(p, solver.solution()), 1e-7);
+  // the same step again: the hot start begins from that working set and needs no change
+  ASSERT_TRUE(solver.update(step).ok());
+  ASSERT_EQ(solver.solve(), SolveStatus::Solved);
+  EXPECT_GT(solver.riccati_stats().hot_start_rows, 0);
+  EXPECT_LT(test::relative_difference(solver.solution().c, dense.solution().c), 1e-7);
 }
 
 TEST(AutoSolver, AgreesWithTheSparseSolverAlongTheClosedLoops) {
@@ -181,6 +198,83 @@ TEST(AutoSolver, AgreesWithTheSparseSolverAlongTheClosedLoops) {
   }
 }
 
+// The steps of a short disturbed loop (learning on, noise, three target jumps), recorded once.
+std::vector<StepData> disturbed_steps(int N, int steps, unsigned seed) {
+  std::vector<StepData> recorded;
+  ScenarioSettings settings;
+  settings.scenario = Scenario::Disturbed;
+  settings.N = N;
+  settings.steps = steps;
+  settings.seed = seed;
+  settings.on_step_data = [&](int, const StepData& step) { recorded.push_back(step); };
+  (void)run_scenario(settings);
+  return recorded;
+}
+
+TEST(AutoSolver, SolvesTheHardStepsOfTheDisturbedLoopOnTheRiccatiPaths) {
+  // After each target jump many rows turn active at once. The hot-started Riccati active set must
+  // answer every step itself (no hand-over), agree with the dense active set, and need fewer
+  // working-set changes than the same method started from an empty working set.
+  const int N = 30;
+  const std::vector<StepData> steps = disturbed_steps(N, 130, 1);
+  const Problem p = quadrotor::problem(N);
+  SolverOptions hot = auto_options(), cold = auto_options();
+  cold.automatic.riccati_hot_start = false;
+  AutoSolver with_hot_start, without;
+  DenseActiveSetSolver dense;
+  ASSERT_TRUE(with_hot_start.setup(p, hot).ok());
+  ASSERT_TRUE(without.setup(p, cold).ok());
+  ASSERT_TRUE(dense.setup(p).ok());
+  long changes_hot = 0, changes_cold = 0, hot_rows = 0;
+  int most_active = 0;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    for (QpSolver* s : std::initializer_list<QpSolver*>{&with_hot_start, &without, &dense}) {
+      ASSERT_TRUE(s->update(steps[k]).ok());
+      ASSERT_EQ(s->solve(), SolveStatus::Solved) << k;
+    }
+    for (const AutoSolver* s : {&with_hot_start, &without}) {
+      EXPECT_EQ(s->riccati_outcome(), RiccatiOutcome::Solved) << k;
+      const double scale = 1.0 + dense.solution().u.cwiseAbs().maxCoeff();
+      EXPECT_LT((s->solution().u - dense.solution().u).cwiseAbs().maxCoeff(), 1e-7 * scale) << k;
+      EXPECT_LT(test::max_constraint_violation(p, steps[k], s->solution()), 1e-7) << k;
+    }
+    changes_hot += with_hot_start.riccati_stats().changes;
+    changes_cold += without.riccati_stats().changes;
+    hot_rows += with_hot_start.riccati_stats().hot_start_rows;
+    EXPECT_EQ(without.riccati_stats().hot_start_rows, 0);
+    most_active = std::max(most_active, with_hot_start.riccati_stats().active_rows);
+  }
+  EXPECT_GT(most_active, 20);  // the jumps are hard: many rows active at once
+  EXPECT_GT(hot_rows, 0);
+  EXPECT_LT(changes_hot, changes_cold / 3) << changes_hot << " vs " << changes_cold;
+  RecordProperty("changes_hot_start", static_cast<int>(changes_hot));
+  RecordProperty("changes_cold_start", static_cast<int>(changes_cold));
+}
+
+TEST(AutoSolver, HandsOverWhenTheWorkingSetOverflows) {
+  // A working set of 4 rows cannot hold a jump's active set: the step must go to the interior
+  // point (never a write past the workspace) and still give the dense solver's answer.
+  const int N = 30;
+  const std::vector<StepData> steps = disturbed_steps(N, 41, 2);
+  const Problem p = quadrotor::problem(N);
+  SolverOptions small = auto_options();
+  small.automatic.max_riccati_working_set = 4;
+  AutoSolver solver;
+  DenseActiveSetSolver dense;
+  ASSERT_TRUE(solver.setup(p, small).ok());
+  ASSERT_TRUE(dense.setup(p).ok());
+  int full = 0;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    for (QpSolver* s : std::initializer_list<QpSolver*>{&solver, &dense}) {
+      ASSERT_TRUE(s->update(steps[k]).ok());
+      ASSERT_EQ(s->solve(), SolveStatus::Solved) << k;
+    }
+    full += solver.riccati_outcome() == RiccatiOutcome::WorkingSetFull;
+    EXPECT_LT(test::relative_difference(solver.solution().u, dense.solution().u), 1e-6) << k;
+  }
+  EXPECT_GT(full, 0);
+}
+
 TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheRiccatiActiveSetWhenRollSaturates) {
   const Problem p = quadrotor::problem(30);
   AutoSolver solver;
@@ -199,7 +293,8 @@ TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheRiccatiActiveSetWhenRol
     if (solver.last_path() != AutoPath::Unconstrained) {
       ++saturated_steps;
       EXPECT_EQ(solver.last_path(), AutoPath::RiccatiActiveSet) << k;  // no hand-over needed
-      EXPECT_GT(solver.info().iterations, 0);
+      // rows added, or the shifted working set of the last step was already the right one
+      EXPECT_GT(solver.info().iterations + solver.riccati_stats().hot_start_rows, 0) << k;
     } else if (saturated_steps > 0) {
       ++unconstrained_after_saturation;
       EXPECT_LE(terminal_violation(p, solver.solution()), 0.0) << k;

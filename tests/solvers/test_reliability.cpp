@@ -68,6 +68,7 @@ TEST_P(BothSolvers, EveryStatusIsReachable) {
   SolverOptions capped;
   capped.ipm.max_iterations = 1;
   capped.active_set.max_iterations = 1;
+  capped.automatic.max_riccati_changes = 1;  // auto: hand the step over to the capped solver
   EXPECT_EQ(solve_with(GetParam(), p, hard, capped).status, SolveStatus::MaxIterations);
   EXPECT_EQ(solve_with(GetParam(), test::state_box_contradicting_terminal_set(), hard).status,
             SolveStatus::PrimalInfeasible);

@@ -61,6 +61,9 @@ struct FlightSettings {
   int steps = 0;
   SafeControllerSettings safety;                    ///< fallback policy
   std::function<void(int)> on_step;                 ///< progress callback; may be empty
+  /// Called before every step of the first flight is solved (compare: the first solver's) with
+  /// its index and data, as SimulationSettings::on_step_data; may be empty.
+  std::function<void(int k, const StepData& step)> on_step_data;
   /// Checks ranges; the message names the field.
   [[nodiscard]] Error validate() const;
 };

@@ -35,6 +35,9 @@ struct SimulationSettings {
   /// Tolerance of the violation counts, relative: a row holds if a x <= b + tol (1 + |b|). 1e-6.
   double violation_tolerance = 1e-6;
   std::function<void(int)> on_step;  ///< progress callback (steps done); may be empty
+  /// Called before every step is solved with its index and the data the solver gets (x_hat, the
+  /// oracle's L, M, t, references), as ScenarioSettings::on_step_data: `--record`. May be empty.
+  std::function<void(int k, const StepData& step)> on_step_data;
   /// Checks ranges; the message names the field.
   [[nodiscard]] Error validate() const;
 };
