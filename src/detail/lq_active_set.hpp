@@ -149,6 +149,7 @@ class LqActiveSet final : public LqActiveSetBase {
   struct Stage {
     MatMN gain;              // u_i = gain xt_i + feedforward_i
     Eigen::LLT<MatMM> quu;   // Cholesky of R + Bt' P_{i+1} Bt
+    MatMM quu_inverse;       // its inverse: the H^-1 solves apply it m x m at a time
     MatNM qxu;               // At' P_{i+1} Bt
     VecN p_next_tt;          // P_{i+1} tt
     VecM feedforward;
@@ -191,11 +192,8 @@ class LqActiveSet final : public LqActiveSetBase {
   void move_to_multipliers() noexcept;
   bool theta_stationary() const noexcept;
   bool proximal_round() noexcept;
-  void row_normal(int row, Eigen::VectorXd& normal) noexcept;
-  void apply_inverse_hessian(Eigen::VectorXd& vector, int last_stage) noexcept;
-  void respond(const Eigen::VectorXd& direction) noexcept;
+  void inverse_hessian_normal(int row) noexcept;
   double row_response(int row, const Eigen::VectorXd& direction) const noexcept;
-  int row_last_stage(int row) const noexcept { return is_terminal(row) ? j_ - 1 : row_stage_[row]; }
 
   int n_, m_, N_, j_, lt_, total_rows_ = 0, all_rows_ = 0;
   LqActiveSetLimits limits_;
@@ -213,6 +211,9 @@ class LqActiveSet final : public LqActiveSetBase {
   double rho_ = 1;  // proximal weight of theta
   Eigen::MatrixXd xstar_cached_, ustar_cached_;  // references of the cached linear terms
   Eigen::Matrix<double, NU, Eigen::Dynamic> ustar_;  // m x N input references in use
+  // n x N state references in use: fixed-size columns, so that products with them are unrolled
+  // (a column of the step's dynamic matrix would take the general matrix-vector kernel each time)
+  Eigen::Matrix<double, NX, Eigen::Dynamic> xstar_;
   bool xstar_cached_has_ustar_ = false, linear_valid_ = false;
   std::vector<Stage> stages_;
   std::vector<int> row_stage_;      // stage of each stage row
@@ -233,7 +234,7 @@ class LqActiveSet final : public LqActiveSetBase {
   std::vector<int> working_, previous_working_;
   std::vector<char> in_working_;
   Eigen::MatrixXd hinv_normals_, schur_factor_;
-  Eigen::VectorXd multipliers_, unconstrained_residuals_, normal_, hinv_normal_, direction_, schur_rhs_,
+  Eigen::VectorXd multipliers_, unconstrained_residuals_, hinv_normal_, direction_, schur_rhs_,
       schur_step_, update_;
   double curvature_ = 0;               // a_p' H^-1 a_p of the prepared row
   Eigen::MatrixXd response_xb_;        // n x N: xb response to a direction in u

@@ -9,80 +9,67 @@
 
 namespace lbmpc::detail {
 
-// normal = a_row, the row's gradient in v = (u, theta). An input row of stage i is Fu_r on block
-// i; a state row of stage i acts on xb_{i+1} = ... + sum_{k <= i} A^{i-k} B u_k, so block k is
-// B'(A')^{i-k} Fx_r' (an adjoint recursion); a terminal row acts on xb_j the same way, and on
-// theta through F_theta.
+// hinv_normal_ = H^-1 a_row, and response_xb_ = the nominal states' response to its u part, in one
+// backward and one forward pass. a_row is the row's gradient in v = (u, theta): an input row of
+// stage i is Fu_r on block i; a state row of stage i acts on xb_{i+1} = ... + sum_{k <= i}
+// A^{i-k} B u_k, so block k is B'(A')^{i-k} Fx_r' (an adjoint recursion, run here stage by stage
+// inside the backward pass); a terminal row acts on xb_j the same way, and on theta through
+// F_theta. H^-1 of the u part is the minimiser of u'H u - 2 a'u, the LQ problem with zero state,
+// references and offsets and the linear cost -2 a_k'u_k, by the cached factorisation; of the theta
+// part, a division by the proximal weight.
 template <int NX, int NU>
-void LqActiveSet<NX, NU>::row_normal(int row, Eigen::VectorXd& normal) noexcept {
-  normal.setZero();
+void LqActiveSet<NX, NU>::inverse_hessian_normal(int row) noexcept {
   int last = 0;
+  Eigen::Index input_row = -1;  // local input row (its normal is a single block), else -1
   if (is_terminal(row)) {
     const int t = row - total_rows_;
-    theta_block(normal) = F_theta_.row(t).transpose();
+    theta_block(hinv_normal_) = F_theta_.row(t).transpose() / rho_;
     w_ = F_xTheta_.row(t).transpose();
     last = j_ - 1;
   } else {
-    const int i = row_stage_[row];
-    const Stage& st = stages_[i];
+    theta_block(hinv_normal_).setZero();
+    last = row_stage_[row];
+    const Stage& st = stages_[last];
     const Eigen::Index local = row - st.first_row, lu = st.fu.size();
-    if (local < lu) {
-      u_block(normal, i) = st.Fu.row(local).transpose();
-      return;
-    }
-    w_ = st.Fx.row(local - lu).transpose();
-    last = i;
+    if (local < lu)
+      input_row = local;
+    else
+      w_ = st.Fx.row(local - lu).transpose();
   }
-  for (int k = last; k >= 0; --k) {
-    u_block(normal, k).noalias() = B_.transpose() * w_;
-    next_.noalias() = A_.transpose() * w_;
-    w_ = next_;
-  }
-}
-
-// vector <- H^-1 vector, for a vector whose u blocks after `last_stage` are zero. The u part is the
-// minimiser of u'H u - 2 a'u, the LQ problem with zero state, references and offsets and the
-// linear cost -2 a_k'u_k, by the cached factorisation (backward linear pass, forward simulation);
-// the theta part is divided by the proximal weight.
-template <int NX, int NU>
-void LqActiveSet<NX, NU>::apply_inverse_hessian(Eigen::VectorXd& vector, int last_stage) noexcept {
   p_.setZero();
-  for (int k = last_stage; k >= 0; --k) {
+  for (int k = last; k >= 0; --k) {
     const Stage& st = stages_[k];
-    qu_.noalias() = Bt_.transpose() * p_;
-    qu_ -= u_block(vector, k);
-    u_i_ = -qu_;
-    st.quu.solveInPlace(u_i_);
-    u_block(vector, k) = u_i_;  // the feedforward, until the forward pass below
+    if (input_row >= 0) {
+      if (k == last) u_i_ = st.Fu.row(input_row).transpose(); else u_i_.setZero();
+    } else {
+      u_i_.noalias() = B_.transpose() * w_;  // block k of the normal
+      next_.noalias() = A_.transpose() * w_;
+      w_ = next_;
+    }
+    u_i_.noalias() -= Bt_.transpose() * p_;
+    u_block(hinv_normal_, k).noalias() = st.quu_inverse * u_i_;  // the feedforward, until the forward pass
+    u_i_ = u_block(hinv_normal_, k);
     next_.noalias() = At_.transpose() * p_;
     next_.noalias() += st.qxu * u_i_;
     p_ = next_;
   }
   xt_.setZero();
+  xb_.setZero();
   for (int k = 0; k < N_; ++k) {
-    u_i_ = u_block(vector, k);
+    if (k <= last) u_i_ = u_block(hinv_normal_, k); else u_i_.setZero();
     u_i_.noalias() += stages_[k].gain * xt_;
-    u_block(vector, k) = u_i_;
+    u_block(hinv_normal_, k) = u_i_;
     next_.noalias() = At_ * xt_;
     next_.noalias() += Bt_ * u_i_;
     xt_ = next_;
-  }
-  theta_block(vector) /= rho_;
-}
-
-// response_xb_ = the nominal states' response to a change `direction` of u (zero initial state).
-template <int NX, int NU>
-void LqActiveSet<NX, NU>::respond(const Eigen::VectorXd& direction) noexcept {
-  xb_.setZero();
-  for (int k = 0; k < N_; ++k) {
     next_.noalias() = A_ * xb_;
-    next_.noalias() += B_ * u_block(direction, k);
+    next_.noalias() += B_ * u_i_;
     xb_ = next_;
     response_xb_.col(k) = xb_;
   }
 }
 
-// a_row' direction, from the response of the last respond(direction).
+// a_row' direction, for the direction of the last inverse_hessian_normal (its nominal response).
 template <int NX, int NU>
 double LqActiveSet<NX, NU>::row_response(int row, const Eigen::VectorXd& direction) const noexcept {
   if (is_terminal(row)) {
@@ -100,10 +87,7 @@ double LqActiveSet<NX, NU>::row_response(int row, const Eigen::VectorXd& directi
 // A_W H^-1 a_p. False when the curvature is not positive (non-finite numbers).
 template <int NX, int NU>
 bool LqActiveSet<NX, NU>::prepare_row(int row) noexcept {
-  row_normal(row, normal_);
-  hinv_normal_ = normal_;
-  apply_inverse_hessian(hinv_normal_, row_last_stage(row));
-  respond(hinv_normal_);
+  inverse_hessian_normal(row);
   curvature_ = row_response(row, hinv_normal_);
   for (std::size_t k = 0; k < working_.size(); ++k) schur_rhs_(k) = row_response(working_[k], hinv_normal_);
   return curvature_ > 0 && std::isfinite(curvature_);

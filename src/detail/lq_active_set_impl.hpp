@@ -36,11 +36,13 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
   xstar_cached_.setZero(n, N_);
   ustar_cached_.setZero(m, N_);
   ustar_.setZero(m, N_);
+  xstar_.setZero(n, N_);
   stages_.resize(N_);
   for (int i = 0; i < N_; ++i) {
     Stage& st = stages_[i];
     st.gain.setZero(m, n);
     st.quu.compute(MatMM::Identity(m, m));  // sizes its storage now (no LLT copies: see Condenser)
+    st.quu_inverse.setIdentity(m, m);
     st.qxu.setZero(n, m);
     st.p_next_tt.setZero(n);
     st.feedforward.setZero(m);
@@ -88,7 +90,6 @@ LqActiveSet<NX, NU>::LqActiveSet(const Problem& problem, const LqActiveSetLimits
   schur_rhs_.setZero(q);
   schur_step_.setZero(q);
   update_.setZero(q);
-  normal_.setZero(nv);
   hinv_normal_.setZero(nv);
   direction_.setZero(nv);
   response_xb_.setZero(n, N_);
@@ -134,6 +135,8 @@ bool LqActiveSet<NX, NU>::factor() {
     st.quu.compute(quu_);
     if (st.quu.info() != Eigen::Success) return false;
     curvature += quu_.trace();
+    st.quu_inverse.setIdentity(m_, m_);
+    st.quu.solveInPlace(st.quu_inverse);
     st.gain = qux_;
     st.quu.solveInPlace(st.gain);
     st.gain *= -1.0;
@@ -157,7 +160,7 @@ void LqActiveSet<NX, NU>::steady_inputs(const StepData& step) {
   if (step.has_ustar)
     ustar_ = step.ustar;
   else
-    detail::steady_inputs(At_, Bt_, tt_, step.xstar, BtBt_, btbt_llt_, residual_, ustar_);
+    detail::steady_inputs(At_, Bt_, tt_, xstar_, BtBt_, btbt_llt_, residual_, ustar_);
 }
 
 // Every terminal row holds at the current (xb_j, theta) (residuals from terminal_rows()).
@@ -221,7 +224,7 @@ bool LqActiveSet<NX, NU>::find_theta() noexcept {
 // k_i = -Quu^-1 (Bt'w - R ustar_i).
 template <int NX, int NU>
 void LqActiveSet<NX, NU>::linear_pass(const StepData& step) {
-  p_.noalias() = Qtf_ * step.xstar.col(N_ - 1);
+  p_.noalias() = Qtf_ * xstar_.col(N_ - 1);
   p_ *= -1.0;
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
@@ -231,7 +234,7 @@ void LqActiveSet<NX, NU>::linear_pass(const StepData& step) {
     st.feedforward = -qu_;
     st.quu.solveInPlace(st.feedforward);
     next_.noalias() = At_.transpose() * w_;
-    if (i >= 1) next_.noalias() -= Qt_ * step.xstar.col(i - 1);
+    if (i >= 1) next_.noalias() -= Qt_ * xstar_.col(i - 1);
     next_.noalias() += st.qxu * st.feedforward;
     p_ = next_;
   }
@@ -258,6 +261,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta,
                                step.xstar == xstar_cached_ && (!step.has_ustar || step.ustar == ustar_cached_);
   if (!references_same) {
     linear_valid_ = false;
+    xstar_ = step.xstar;  // same sizes (validated): no allocation
     steady_inputs(step);
     linear_pass(step);
     xstar_cached_ = step.xstar;
@@ -389,7 +393,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::finish(const StepData& step, Solution& solut
     else
       solution.c.col(i).noalias() -= K_ * xb_traj_.col(i - 1);
     qu_ = u_i_ - ustar_.col(i);
-    residual_ = xt_traj_.col(i) - step.xstar.col(i);
+    residual_ = xt_traj_.col(i) - xstar_.col(i);
     if (diagonal_weights_) {
       cost += qu_.cwiseAbs2().dot(r_diagonal_);
       cost += residual_.cwiseAbs2().dot(i + 1 < N_ ? qt_diagonal_ : qtf_diagonal_);
