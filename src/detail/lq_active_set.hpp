@@ -191,6 +191,7 @@ class LqActiveSet final : public LqActiveSetBase {
   bool make_dual_feasible() noexcept;
   void move_to_multipliers() noexcept;
   bool theta_stationary() const noexcept;
+  RiccatiOutcome verified() const noexcept;
   bool proximal_round() noexcept;
   void inverse_hessian_normal(int row) noexcept;
   double row_response(int row, const Eigen::VectorXd& direction) const noexcept;

@@ -287,6 +287,20 @@ RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated)
   return RiccatiOutcome::Solved;
 }
 
+// The last check before an answer is returned: every row holds at the final point, the working
+// rows included, and those hold as equalities (up to 1e3 times the tolerance), as their positive
+// multipliers require. The method keeps them active by construction, so this fails only when S
+// lost its accuracy, as it can on the way to an infeasible QP; the step is then handed over
+// (NotFinite) and the constrained solver decides.
+template <int NX, int NU>
+RiccatiOutcome LqActiveSet<NX, NU>::verified() const noexcept {
+  for (int r = 0; r < all_rows_; ++r)
+    if (!(residual_rows_(r) <= row_threshold_(r))) return RiccatiOutcome::NotFinite;
+  for (int row : working_)
+    if (!(residual_rows_(row) >= -1e3 * row_threshold_(row) - 1e-12)) return RiccatiOutcome::NotFinite;
+  return RiccatiOutcome::Solved;
+}
+
 // The whole method from the current point (unconstrained, or hot started): stage rows first; then
 // a theta for the terminal rows if one exists with their multipliers zero (the previous one, or a
 // barrier search), else the terminal rows join and the proximal rounds run until theta is
@@ -301,11 +315,11 @@ RiccatiOutcome LqActiveSet<NX, NU>::active_set(const StepData& step) noexcept {
       if (outcome != RiccatiOutcome::Solved) return outcome;
     }
     if (!terminal_active_) {
-      if (terminal_rows_hold() || find_theta()) return RiccatiOutcome::Solved;
+      if (terminal_rows_hold() || find_theta()) return verified();
       terminal_active_ = true;  // no theta without them: they bind
       terminal_rows();
     } else {
-      if (theta_stationary()) return RiccatiOutcome::Solved;
+      if (theta_stationary()) return verified();
       if (++round > limits_.max_theta_rounds) return RiccatiOutcome::NoTheta;
       ++theta_rounds_;
       if (!proximal_round()) return RiccatiOutcome::NotFinite;

@@ -7,6 +7,7 @@
 
 #include "lbmpc/auto_solver.hpp"
 #include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/io.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
@@ -273,6 +274,30 @@ TEST(AutoSolver, HandsOverWhenTheWorkingSetOverflows) {
     EXPECT_LT(test::relative_difference(solver.solution().u, dense.solution().u), 1e-6) << k;
   }
   EXPECT_GT(full, 0);
+}
+
+TEST(AutoSolver, NeverCallsAnInfeasibleStepSolved) {
+  // Step 1223 of the disturbed loop at N = 5 (seed 1): the short horizon has let the vehicle run
+  // too fast to stop inside the position box, and no (c, theta) satisfies the rows. On the way
+  // there the proximal terms made the Riccati working set lose accuracy; the final check must
+  // catch that and hand the step over, so that auto says PrimalInfeasible as the others do.
+  const Problem p = quadrotor::problem(5);
+  const StepData step = read_step_file(std::string(LBMPC_TEST_DATA_DIR) + "/disturbed_infeasible_step_N5.json", p.dims);
+  for (AutoConstrained constrained : {AutoConstrained::SparseIpm, AutoConstrained::DenseActiveSet}) {
+    AutoSolver solver;
+    ASSERT_TRUE(solver.setup(p, auto_options(constrained)).ok());
+    ASSERT_TRUE(solver.update(step).ok());
+    EXPECT_EQ(solver.solve(), SolveStatus::PrimalInfeasible);
+    EXPECT_NE(solver.riccati_outcome(), RiccatiOutcome::Solved);
+  }
+  SparseIpmSolver ipm;
+  DenseActiveSetSolver dense;
+  ASSERT_TRUE(ipm.setup(p).ok());
+  ASSERT_TRUE(dense.setup(p).ok());
+  for (QpSolver* s : std::initializer_list<QpSolver*>{&ipm, &dense}) {
+    ASSERT_TRUE(s->update(step).ok());
+    EXPECT_EQ(s->solve(), SolveStatus::PrimalInfeasible);
+  }
 }
 
 TEST(AutoSolver, TakesTheUnconstrainedPathNearHoverAndTheRiccatiActiveSetWhenRollSaturates) {
