@@ -287,17 +287,18 @@ RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated)
   return RiccatiOutcome::Solved;
 }
 
-// The last check before an answer is returned: every row holds at the final point, the working
-// rows included, and those hold as equalities (up to 1e3 times the tolerance), as their positive
-// multipliers require. The method keeps them active by construction, so this fails only when S
-// lost its accuracy, as it can on the way to an infeasible QP; the step is then handed over
-// (NotFinite) and the constrained solver decides.
+// The last check before an answer is returned: the working rows hold, as equalities (up to 1e3
+// times the tolerance) as their positive multipliers require. The other rows were just checked
+// (worst_row, and the theta search for terminal rows outside the working set). The method keeps
+// the working rows active by construction, so this fails only when S lost its accuracy, as it can
+// on the way to an infeasible QP; the step is then handed over (NotFinite) and the constrained
+// solver decides.
 template <int NX, int NU>
 RiccatiOutcome LqActiveSet<NX, NU>::verified() const noexcept {
-  for (int r = 0; r < all_rows_; ++r)
-    if (!(residual_rows_(r) <= row_threshold_(r))) return RiccatiOutcome::NotFinite;
-  for (int row : working_)
-    if (!(residual_rows_(row) >= -1e3 * row_threshold_(row) - 1e-12)) return RiccatiOutcome::NotFinite;
+  for (int row : working_) {
+    const double residual = residual_rows_(row), threshold = row_threshold_(row);
+    if (!(residual <= threshold && residual >= -1e3 * threshold - 1e-12)) return RiccatiOutcome::NotFinite;
+  }
   return RiccatiOutcome::Solved;
 }
 
