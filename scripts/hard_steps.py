@@ -13,6 +13,12 @@ Riccati active set, hand-over) and changes per step, and issue #16's targets: au
 and its max <= 1/2 of the cold interior point's median in the same run. With --warm-starts the
 interior point is also replayed with WarmStart Shifted and Previous, and the dense active set with
 its three warm starts (a count of failures over many QPs, as the issue asks).
+
+With --agreement (no timing: run it anywhere) every recording is also replayed once per warm start
+(cold, shifted, previous) through all solvers in one process, the first one being the reference
+(the dense active set up to --dense-max-N, else auto): statuses of every solver and the largest
+|u0 - u0 of the reference| over the steps both solved. Issue #16 asks for no failed solve and
+agreement to 1e-6.
 """
 import argparse
 import csv
@@ -49,6 +55,60 @@ def replay(cli, record, directory, solver, warm_start, pin, plot):
     return result
 
 
+def record_loop(args, N, seed, record):
+    run([args.cli, "scenario", "disturbed", "--N", str(N), "--steps", str(args.steps), "--seed", str(seed),
+         "--solver", "auto", "--record", record], None)
+
+
+def agreement(args, seeds, horizons):
+    print(f"### disturbed loop: {args.steps} steps per seed, seeds {args.seeds}: statuses and u0 agreement\n")
+    print("| N | seed | warm start | reference | statuses (solver: status count) | max abs u0 difference to the reference |")
+    print("|---:|---:|---|---|---|---|")
+    qps, failed, worst = 0, 0, 0.0
+    rows = []
+    for N in horizons:
+        for seed in seeds:
+            record = os.path.join(args.out, f"disturbed-N{N}-seed{seed}.jsonl")
+            record_loop(args, N, seed, record)
+            solvers = (["dense-active-set"] if N <= args.dense_max_N else []) + ["auto", "sparse-ipm"]
+            for warm in ("cold", "shifted", "previous"):
+                directory = os.path.join(args.out, f"agree-N{N}-seed{seed}-{warm}")
+                run([args.cli, "bench", "--replay", record, "--solvers", ",".join(solvers), "--warm-start", warm,
+                     "--out", directory, "--quiet", "--no-plot"], None)
+                with open(os.path.join(directory, "results.json")) as f:
+                    results = json.load(f)["results"]
+                reference_status = None
+                statuses = {r["solver"]: {} for r in results}
+                with open(os.path.join(directory, "solves.csv"), newline="") as f:
+                    for row in csv.DictReader(f):
+                        counts = statuses[row["solver"]]
+                        counts[row["status"]] = counts.get(row["status"], 0) + 1
+                reference_status = statuses[results[0]["solver"]]
+                for r in results:
+                    qps += r["steps"]
+                    # a step is a failure when its status is not the reference's (solved, or
+                    # primal infeasible where the loop has left the feasible set: issue #17)
+                    for status, count in statuses[r["solver"]].items():
+                        if status not in ("solved", "primal_infeasible"):
+                            failed += count
+                    if statuses[r["solver"]].get("primal_infeasible", 0) != reference_status.get("primal_infeasible", 0):
+                        failed += abs(statuses[r["solver"]].get("primal_infeasible", 0) -
+                                      reference_status.get("primal_infeasible", 0))
+                difference = max(r["max_u0_difference"] for r in results)
+                worst = max(worst, difference)
+                status_text = "; ".join(r["solver"] + ": " + ", ".join(f"{k} {v}" for k, v in sorted(statuses[r["solver"]].items()))
+                                        for r in results)
+                print(f"| {N} | {seed} | {warm} | {results[0]['solver']} | {status_text} | {difference:.2g} |", flush=True)
+                rows.append({"N": N, "seed": seed, "warm_start": warm, "statuses": statuses,
+                             "max_u0_difference": difference})
+    print(f"\nQPs solved: {qps}; failed (status other than solved, or infeasibility the reference did not find): "
+          f"{failed}; largest u0 difference: {worst:.2g}")
+    with open(os.path.join(args.out, "agreement.json"), "w") as f:
+        json.dump({"steps": args.steps, "seeds": seeds, "qps": qps, "failed": failed, "max_u0_difference": worst,
+                   "rows": rows}, f, indent=1)
+    return 0 if failed == 0 else 1
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("cli")
@@ -61,6 +121,8 @@ def main():
     parser.add_argument("--dense-max-N", type=int, default=120, help="skip the dense solver above this N")
     parser.add_argument("--warm-starts", action="store_true", help="also every warm start of the other two")
     parser.add_argument("--plots", action="store_true", help="histograms of every replay (slower)")
+    parser.add_argument("--agreement", action="store_true",
+                        help="only statuses and u0 agreement of all solvers per warm start (no timing table)")
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     horizons = [int(n) for n in args.horizons.split(",")]
@@ -72,6 +134,8 @@ def main():
 
     summary = {"steps": args.steps, "seeds": seeds, "rows": []}
     met = missed = 0
+    if args.agreement:
+        return agreement(args, seeds, horizons)
     print(f"### disturbed loop: {args.steps} steps per seed, seeds {args.seeds}; times in us\n")
     print("| N | seed | solver | warm start | median | p99 | max | statuses | auto paths (unc / RAS / hand-over) |"
           " changes per RAS step (median / p99 / max) |")
@@ -79,8 +143,7 @@ def main():
     for N in horizons:
         for seed in seeds:
             record = os.path.join(args.out, f"disturbed-N{N}-seed{seed}.jsonl")
-            run([args.cli, "scenario", "disturbed", "--N", str(N), "--steps", str(args.steps), "--seed", str(seed),
-                 "--solver", "auto", "--record", record], None)
+            record_loop(args, N, seed, record)
             results = {}
             for solver, warm in configs:
                 if solver == "dense-active-set" and N > args.dense_max_N:

@@ -14,6 +14,7 @@ const char* IpmSettings::first_invalid() const noexcept {
   if (!positive_finite(eps_dual)) return "settings.eps_dual: must be finite and > 0";
   if (!positive_finite(eps_primal)) return "settings.eps_primal: must be finite and > 0";
   if (!positive_finite(eps_mu)) return "settings.eps_mu: must be finite and > 0";
+  if (!positive_finite(eps_mu_acceptable)) return "settings.eps_mu_acceptable: must be finite and > 0";
   if (!(step_fraction >= 0.9 && step_fraction < 1.0)) return "settings.step_fraction: must be in [0.9, 1)";
   if (!(std::isfinite(regularization) && regularization >= 0 && regularization < 1e-2))
     return "settings.regularization: must be in [0, 1e-2)";

@@ -34,9 +34,18 @@ struct IpmSettings {
   /// Inequality feasibility tolerance (max-norm), relative to 1 + the largest right-hand side.
   /// The dynamics hold exactly at every iterate. Default 1e-9.
   double eps_primal = 1e-9;
-  /// Complementarity tolerance: the duality gap s'lambda, relative to 1 + |objective|. Default 1e-10
-  /// (u0 and c then agree with independent references to about 1e-8 relative).
-  double eps_mu = 1e-10;
+  /// Complementarity tolerance: the duality gap s'lambda, relative to 1 + |objective|. Default 1e-12.
+  /// The objective of a step after a reference jump is large (1e3), and where rows are weakly
+  /// active (multiplier and slack both small) u0 moves like the square root of the gap: with 1e-10,
+  /// u0 differed from exact active-set answers by up to 1.3e-4 on the disturbed loop; with 1e-12 by
+  /// less than 1e-6, for about 0.3 more iterations on average (docs/problem.md).
+  double eps_mu = 1e-12;
+  /// Acceptable gap, relative as eps_mu; max(eps_mu, eps_mu_acceptable) is used. When the iteration
+  /// cannot reach eps_mu (the Newton system no longer factors, the iteration cap or the time limit
+  /// is hit) but an iterate met eps_primal, eps_dual and this gap, that iterate is returned Solved.
+  /// Near the optimum of long horizons barrier weights pass 1e15 and the last digits of the gap are
+  /// out of reach of double precision (N = 240 on the disturbed loop). Default 1e-10.
+  double eps_mu_acceptable = 1e-10;
   /// Fraction of the step to the boundary that is taken (0.9 .. 1); once the residuals meet their
   /// tolerances and only the gap does not, max(step_fraction, 1 - mu) is used. Default 0.995.
   double step_fraction = 0.995;

@@ -11,6 +11,10 @@
 // Each Newton step is an equality-constrained LQ problem solved by a Riccati recursion; theta enters
 // only at z_j and is eliminated by an m x m Schur complement (its Hessian is zero in the QP, only
 // barrier terms give it curvature, so the Schur complement is regularised — the step only).
+// Barrier weights d = lambda / s of strongly active rows reach 1e15 and more near the optimum, and
+// the Riccati products that hold them lose the digits of everything else; the corrector is therefore
+// checked against the unregularised linearised KKT system and refined with the same factorisation
+// when its residual is not negligible beside the dual tolerance (iterative refinement).
 //
 // The engine is a template on the state and input sizes so that the quadrotor's 10 x 3 blocks are
 // fixed-size Eigen types; Eigen::Dynamic is the general fallback. State trajectories have N + 1
@@ -32,6 +36,13 @@
 #include "lbmpc/status.hpp"
 
 namespace lbmpc::detail {
+
+namespace ipm_detail {
+template <class X>
+typename X::Scalar inf_norm(const X& x) {
+  return x.size() ? x.cwiseAbs().maxCoeff() : typename X::Scalar(0);
+}
+}  // namespace ipm_detail
 
 template <class S, int NX, int NU, class Cap = DynamicCapacity>
 class IpmCore {
@@ -91,9 +102,16 @@ class IpmCore {
   [[nodiscard]] int horizon() const { return N_; }
 
   IpmSettings settings;
-  bool have_previous = false;  // a Solved solution is stored for warm starts
+  bool have_previous = false;  // the last solve was Solved and its solution is stored for warm starts
 
  private:
+  // Refinement rounds of one Newton step at most (each one solve with the same factorisation).
+  static constexpr int kMaxRefinements = 3;
+  // Centrality correctors (Gondzio) per iteration at most, tried when the step is below
+  // kCorrectAlpha; each one solve with the same factorisation.
+  static constexpr int kMaxCorrectors = 2;
+  static constexpr S kCorrectAlpha = S(0.9);
+
   // --- setup-time constants ---
   int n_, m_, N_, n2_, nc_, j_;
   MatNN A_;
@@ -143,6 +161,7 @@ class IpmCore {
   Vec best_s_, best_lam_;
   S best_error_ = 0;
   int best_iteration_ = -1;
+  bool best_acceptable_ = false;  // the remembered iterate meets the acceptable tolerances
 
   // --- residuals ---
   TrajU ru_;
@@ -172,6 +191,10 @@ class IpmCore {
   TrajU Kff_, rut_;
   TrajZ rzt_;
   VecU rthetat_, rbar_, tmp_u_;
+  // residual of a direction in the linearised stationarity (iterative refinement)
+  TrajU eu_;
+  TrajZ ez_;
+  VecU etheta_;
   VecZ p_, p_prev_, tmp_z_;
   Vec tmp_c_;
   Direction aff_, cor_;
@@ -188,11 +211,16 @@ class IpmCore {
   void apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const;
   bool factor();
   S first_regularization() const;
-  void solve_newton(const Vec& rc, Direction& dir, bool with_multipliers);
+  void solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const Vec* rin, const Vec* rc,
+                    Direction& dir, bool with_multipliers);
+  S newton_residual(const Direction& dir);
+  static void add_direction(Direction& dir, const Direction& delta, S sign);
   S max_step(const Direction& dir) const;
+  S step_length(const Direction& dir, S tau, S product_floor) const;
+  S correct_centrality(S alpha, S target, S tau, S product_floor);
   bool certificate_of_infeasibility(S eps) const;
   void fill_solution();
-  void remember_if_best(S kkt_error, int iteration);
+  void remember_if_best(S kkt_error, bool acceptable, int iteration);
   void restore_best();
   S objective();
 

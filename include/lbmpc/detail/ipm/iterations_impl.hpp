@@ -9,12 +9,6 @@
 #include "lbmpc/detail/ipm/core.hpp"
 
 namespace lbmpc::detail {
-namespace ipm_detail {
-template <class X>
-typename X::Scalar inf_norm(const X& x) {
-  return x.size() ? x.cwiseAbs().maxCoeff() : typename X::Scalar(0);
-}
-}  // namespace ipm_detail
 
 // z from u by forward simulation: the dynamics hold exactly at every iterate.
 template <class S, int NX, int NU, class Cap>
@@ -55,7 +49,7 @@ bool IpmCore<S, NX, NU, Cap>::initial_point() {
   d_ = lam_.cwiseQuotient(s_);
   if (!factor()) return false;
   rc_ = s_.cwiseProduct(lam_);
-  solve_newton(rc_, aff_, true);
+  solve_newton(ru_, rz_, rtheta_, &rin_, &rc_, aff_, true);
   u_ += aff_.du;
   simulate_states();
   theta_ += aff_.dtheta;
@@ -157,6 +151,58 @@ bool IpmCore<S, NX, NU, Cap>::certificate_of_infeasibility(S eps) const {
   return farkas_dual_norm_ * (S(1) + w_norm) <= eps * (-farkas_value_);
 }
 
+// Step along `dir`: at most tau, and a fraction tau of the way to the boundary of every slack and
+// multiplier. With product_floor > 0 (the end game, tau -> 1) a slack moving to its boundary keeps
+// at least product_floor / lambda, or the fraction 1 - step_fraction of itself if that is less.
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::step_length(const Direction& dir, S tau, S product_floor) const {
+  const S step_fraction = static_cast<S>(settings.step_fraction);
+  S alpha = tau;
+  for (int i = 0; i < nc_; ++i) {
+    if (dir.ds[i] < 0) {
+      if (product_floor > 0) {
+        const S room = std::min(tau * s_[i], std::max(step_fraction * s_[i], s_[i] - product_floor / lam_[i]));
+        alpha = std::min(alpha, room / -dir.ds[i]);
+      } else {
+        alpha = std::min(alpha, tau * (s_[i] / -dir.ds[i]));
+      }
+    }
+    if (dir.dlam[i] < 0) alpha = std::min(alpha, tau * (lam_[i] / -dir.dlam[i]));
+  }
+  return alpha;
+}
+
+// Gondzio's multiple centrality correctors (Comput. Optim. Appl. 6, 1996) for a corrector cor_ whose
+// step `alpha` is short: complementarity products far below or above the target sigma mu at a
+// longer trial step are what blocks it, so a correction with the same factorisation moves the
+// products of that trial point into [0.1, 10] x target (the stationarity and inequality residuals
+// of the correction are zero). It is kept when the step grows by at least 0.02. Without them a
+// warm start after a reference jump on the disturbed quadrotor can cycle: the two bounds of one
+// input take turns at a multiplier ~20 with the slack of the other, and mu stalls at 2e-3.
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::correct_centrality(S alpha, S target, S tau, S product_floor) {
+  for (int k = 0; k < kMaxCorrectors && alpha < kCorrectAlpha; ++k) {
+    const S trial = std::min(S(1), alpha + S(0.2));
+    for (int i = 0; i < nc_; ++i) {
+      const S product = (s_[i] + trial * cor_.ds[i]) * (lam_[i] + trial * cor_.dlam[i]);
+      const S wanted = std::clamp(product, S(0.1) * target, S(10) * target);
+      rc_[i] = -std::max(wanted - product, S(-10) * target);  // S dlam + Lambda ds = -rc
+    }
+    eu_.setZero();
+    ez_.setZero();
+    etheta_.setZero();
+    solve_newton(eu_, ez_, etheta_, nullptr, &rc_, aff_, true);
+    add_direction(cor_, aff_, S(1));
+    const S longer = step_length(cor_, tau, product_floor);
+    if (!(longer >= alpha + S(0.02))) {
+      add_direction(cor_, aff_, S(-1));
+      break;
+    }
+    alpha = longer;
+  }
+  return alpha;
+}
+
 template <class S, int NX, int NU, class Cap>
 S IpmCore<S, NX, NU, Cap>::max_step(const Direction& dir) const {
   S alpha = 1;
@@ -201,9 +247,12 @@ void IpmCore<S, NX, NU, Cap>::fill_solution() {
 }
 
 template <class S, int NX, int NU, class Cap>
-void IpmCore<S, NX, NU, Cap>::remember_if_best(S kkt_error, int iteration) {
-  if (best_iteration_ >= 0 && kkt_error >= best_error_) return;
+void IpmCore<S, NX, NU, Cap>::remember_if_best(S kkt_error, bool acceptable, int iteration) {
+  // an acceptable iterate is kept over any smaller error that is not acceptable
+  if (best_iteration_ >= 0 && (best_acceptable_ && !acceptable)) return;
+  if (best_iteration_ >= 0 && best_acceptable_ == acceptable && kkt_error >= best_error_) return;
   best_error_ = kkt_error;
+  best_acceptable_ = acceptable;
   best_iteration_ = iteration;
   best_u_ = u_;
   best_pi_ = pi_;
@@ -237,10 +286,12 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   int it = 0;
   S mu_start = 0;
   best_iteration_ = -1;
+  best_acceptable_ = false;
   // Tolerances in the core's scalar: the iteration's arithmetic is all in S.
   const S eps_primal = static_cast<S>(settings.eps_primal);
   const S eps_dual = static_cast<S>(settings.eps_dual);
   const S eps_mu = static_cast<S>(settings.eps_mu);
+  const S eps_mu_acceptable = std::max(eps_mu, static_cast<S>(settings.eps_mu_acceptable));
   const S step_fraction = static_cast<S>(settings.step_fraction);
   const auto past_time_limit = [&] {
     return settings.time_limit_us > 0 &&
@@ -275,9 +326,11 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     }
     if (it == 0) mu_start = mu;
     // Scaled KKT error: each criterion relative to its own tolerance.
+    const bool residuals_met =
+        primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale;
     remember_if_best(std::max({primal_residual / (eps_primal * primal_scale_), dual_residual / (eps_dual * dual_scale),
                                mu * S(nc_) / (eps_mu * gap_scale)}),
-                     it);
+                     residuals_met && mu * S(nc_) <= eps_mu_acceptable * gap_scale, it);
     if (it > 0 && certificate_of_infeasibility(static_cast<S>(settings.eps_infeasible))) {
       status = SolveStatus::PrimalInfeasible;
       break;
@@ -305,22 +358,49 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     }
     // predictor (affine scaling)
     rc_ = s_.cwiseProduct(lam_);
-    solve_newton(rc_, aff_, false);
+    solve_newton(ru_, rz_, rtheta_, &rin_, &rc_, aff_, false);
     const S alpha_aff = max_step(aff_);
     const S mu_aff = (s_ + alpha_aff * aff_.ds).dot(lam_ + alpha_aff * aff_.dlam) / S(nc_);
     const S sigma = std::clamp(std::pow(mu_aff / mu, S(3)), S(0), S(1));
     // corrector with centring
     rc_ = s_.cwiseProduct(lam_) + aff_.ds.cwiseProduct(aff_.dlam);
     rc_.array() -= sigma * mu;
-    solve_newton(rc_, cor_, true);
+    solve_newton(ru_, rz_, rtheta_, &rin_, &rc_, cor_, true);
     // Fraction to the boundary: step_fraction, tending to 1 as mu -> 0 once the primal and dual
     // residuals meet their tolerances and only the gap does not, so the last iterations are not
     // held back from the boundary they converge to (1-2 fewer iterations on the quadrotor).
     // Pushing complementarity down faster than the residuals, or further than needed, leaves a
-    // Newton system too ill-conditioned to finish (seen on tests/data/ref_random_00).
+    // Newton system too ill-conditioned to finish (seen on tests/data/ref_random_00). In that end
+    // game a slack of a strongly active row could be cut to 1 - tau = mu of itself, multiplying
+    // its barrier weight lambda / s by up to 1/mu in one iteration (to 1e19 and beyond on the
+    // disturbed quadrotor at N = 240, where no factorisation resolves the next Newton system); it
+    // keeps instead a product s lambda of at least a tenth of the mean the gap test needs.
     const bool nearly_feasible = primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale;
-    const S tau = nearly_feasible && !gap_small ? std::max(step_fraction, S(1) - mu) : step_fraction;
-    const S alpha = std::min(S(1), tau * max_step(cor_));
+    const bool end_game = nearly_feasible && !gap_small;
+    const S tau = end_game ? std::max(step_fraction, S(1) - mu) : step_fraction;
+    const S product_floor = end_game ? S(0.1) * eps_mu * gap_scale / S(nc_) : S(0);
+    S alpha = step_length(cor_, tau, product_floor);
+    if (alpha < kCorrectAlpha) alpha = correct_centrality(alpha, sigma * mu, tau, product_floor);
+    // Iterative refinement against the unregularised linearised KKT system, with the same
+    // factorisation (aff_ is free now and takes the corrections). Near the optimum the Riccati
+    // solve loses accuracy to the barrier weights of strongly active rows (newton_residual); a
+    // step whose stationarity residual is a fraction of the dual tolerance is left as it is, which
+    // is every step until the last few. A round is kept only when it reduces that residual.
+    const S refine_above = S(0.1) * eps_dual * dual_scale;
+    S newton_error = newton_residual(cor_);
+    bool refined_any = false;
+    for (int round = 0; round < kMaxRefinements && newton_error > refine_above; ++round) {
+      solve_newton(eu_, ez_, etheta_, nullptr, nullptr, aff_, true);
+      add_direction(cor_, aff_, S(1));
+      const S refined = newton_residual(cor_);
+      if (!(refined < newton_error)) {
+        add_direction(cor_, aff_, S(-1));
+        break;
+      }
+      newton_error = refined;
+      refined_any = true;
+    }
+    if (refined_any) alpha = step_length(cor_, tau, product_floor);
     u_ += alpha * cor_.du;
     // z + alpha dz up to rounding; simulating keeps the dynamics exact, so rounding never
     // accumulates into an equality residual that the Newton system would have to carry.
@@ -331,17 +411,29 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     lam_ += alpha * cor_.dlam;
   }
   info_.iterations = it;
-  info_.status = status;
-  if ((status == SolveStatus::MaxIterations || status == SolveStatus::TimeLimit) && best_iteration_ >= 0 &&
-      best_iteration_ != it)
+  // The gap target out of reach, an iterate that met the acceptable tolerances answers (Solved);
+  // otherwise a cap or a time limit returns the best iterate under its own status.
+  const bool stopped_short = status == SolveStatus::MaxIterations || status == SolveStatus::TimeLimit ||
+                             status == SolveStatus::NumericalFailure;
+  if (stopped_short && best_iteration_ >= 0 && best_acceptable_) {
+    status = SolveStatus::Solved;
     restore_best();
+  } else if ((status == SolveStatus::MaxIterations || status == SolveStatus::TimeLimit) && best_iteration_ >= 0 &&
+             best_iteration_ != it) {
+    restore_best();
+  }
+  info_.status = status;
   fill_solution();
-  if (status == SolveStatus::Solved) {
+  // Warm starts come from the last solve only: after a step that was not solved (an infeasible
+  // stretch of the loop, say) the one before it is stale. Started 17 steps late on the disturbed
+  // loop at N = 5, an infeasible step stalled at mu 3e-2 for 200 iterations; cold, it is proved
+  // infeasible in 10.
+  have_previous = status == SolveStatus::Solved;
+  if (have_previous) {
     prev_u_ = u_;
     prev_pi_ = pi_;
     prev_theta_ = theta_;
     prev_lam_ = lam_;
-    have_previous = true;
   }
   info_.solve_time_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

@@ -157,14 +157,24 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
   return false;
 }
 
-// Solves the Newton system for complementarity right-hand side `rc`.
+// Solves the Newton system with the last factorisation for the stationarity residual
+// (ru, rz, rtheta), the inequality residual rin and the complementarity right-hand side rc (a null
+// pointer stands for zero: refinement and centrality corrections have no inequality residual).
 template <class S, int NX, int NU, class Cap>
-void IpmCore<S, NX, NU, Cap>::solve_newton(const Vec& rc, Direction& dir, bool with_multipliers) {
+void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const Vec* rin,
+                                           const Vec* rc, Direction& dir, bool with_multipliers) {
   // v = (lambda o r_in - rc) / s; modified gradients r~ = r + G' v
-  v_ = (lam_.cwiseProduct(rin_) - rc).cwiseQuotient(s_);
-  rut_ = ru_;
-  rzt_ = rz_;
-  rthetat_ = rtheta_;
+  if (rin != nullptr && rc != nullptr)
+    v_ = (lam_.cwiseProduct(*rin) - *rc).cwiseQuotient(s_);
+  else if (rin != nullptr)
+    v_ = lam_.cwiseProduct(*rin).cwiseQuotient(s_);
+  else if (rc != nullptr)
+    v_ = -rc->cwiseQuotient(s_);
+  else
+    v_.setZero();
+  rut_ = ru;
+  rzt_ = rz;
+  rthetat_ = rtheta;
   apply_Gt(v_, rut_, rzt_, rthetat_);
 
   // backward sweep of the linear terms; p is the value gradient of z_{k+1}
@@ -229,8 +239,54 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const Vec& rc, Direction& dir, bool w
 
   // slacks and inequality multipliers: ds = -r_in - G dw, dlam = D G dw + v
   apply_G(dir.du, dir.dz, dir.dtheta, tmp_c_);
-  dir.ds = -rin_ - tmp_c_;
+  if (rin != nullptr)
+    dir.ds = -*rin - tmp_c_;
+  else
+    dir.ds = -tmp_c_;
   dir.dlam = d_.cwiseProduct(tmp_c_) + v_;
+}
+
+// Residual of a direction in the stationarity rows of the linearised, unregularised KKT system,
+//   e = r_d + H dw + G' dlam + E' dpi   (into eu_, ez_, etheta_),
+// and its max-norm. The other rows hold to rounding by construction: the states are simulated
+// (E dw = 0), and ds, dlam are computed from dw by their own equations. What is left is the error
+// of the Riccati solve: barrier weights d = lambda / s of strongly active rows grow to 1e15 and
+// more as mu -> 0, the products d F' F inside the value Hessians then lose the digits of the other
+// terms, and that error accumulates backwards over the horizon (into the input rows of the first
+// stages); so does the effect of a regularised stage block or theta Schur complement.
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::newton_residual(const Direction& dir) {
+  using ipm_detail::inf_norm;
+  for (int k = 0; k < N_; ++k) {
+    auto e = eu_.col(k);
+    e = ru_.col(k);
+    e.noalias() += H2R_.lazyProduct(dir.du.col(k));
+    e.noalias() -= Bbar_.transpose().lazyProduct(dir.dpi.col(k + 1));
+  }
+  ez_.col(0).setZero();
+  for (int k = 1; k <= N_; ++k) {
+    auto e = ez_.col(k);
+    e = rz_.col(k) + dir.dpi.col(k);
+    const MatNN& H = (k == N_) ? H2Qf_ : H2Q_;
+    xt(e).noalias() += H.lazyProduct(xt(dir.dz.col(k)));
+    if (k < N_) {
+      xt(e).noalias() -= At_.transpose().lazyProduct(xt(dir.dpi.col(k + 1)));
+      xb(e).noalias() -= A_.transpose().lazyProduct(xb(dir.dpi.col(k + 1)));
+    }
+  }
+  etheta_ = rtheta_;
+  apply_Gt(dir.dlam, eu_, ez_, etheta_);
+  return std::max({inf_norm(eu_), inf_norm(ez_), inf_norm(etheta_)});
+}
+
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::add_direction(Direction& dir, const Direction& delta, S sign) {
+  dir.du += sign * delta.du;
+  dir.dz += sign * delta.dz;
+  dir.dpi += sign * delta.dpi;
+  dir.dtheta += sign * delta.dtheta;
+  dir.ds += sign * delta.ds;
+  dir.dlam += sign * delta.dlam;
 }
 
 }  // namespace lbmpc::detail

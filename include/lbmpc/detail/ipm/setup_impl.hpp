@@ -134,6 +134,9 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   rut_.setZero(m_, N_);
   rzt_.setZero(n2_, N_ + 1);
   rthetat_.setZero(m_);
+  eu_.setZero(m_, N_);
+  ez_.setZero(n2_, N_ + 1);
+  etheta_.setZero(m_);
   rbar_.setZero(m_);
   tmp_u_.setZero(m_);
   p_.setZero(n2_);

@@ -1,0 +1,169 @@
+// The interior point on the hard steps of the disturbed loop (issue #16): steps at N = 240 where it
+// used to end NumericalFailure with the iterate at the optimum (the dual residual stalled at
+// 1e-6..1e-5 once barrier weights reached 1e15 and more), and a short disturbed loop through every
+// warm-start mode. The reference is auto with the dense active set for the steps with active rows:
+// exact active-set answers, no code shared with the interior point.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "lbmpc/auto_solver.hpp"
+#include "lbmpc/io.hpp"
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/scenario.hpp"
+#include "lbmpc/sparse_ipm.hpp"
+
+namespace lbmpc {
+namespace {
+
+constexpr WarmStart kWarmStarts[] = {WarmStart::Cold, WarmStart::Shifted, WarmStart::Previous};
+
+std::string data_file(const std::string& name) { return std::string(LBMPC_TEST_DATA_DIR) + "/" + name; }
+
+SolverOptions active_set_reference() {
+  SolverOptions options;
+  options.kind = SolverKind::Auto;
+  options.automatic.constrained = AutoConstrained::DenseActiveSet;
+  return options;
+}
+
+double max_abs_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+  return (a - b).cwiseAbs().maxCoeff();
+}
+
+// Each file is one recorded step (seed 1) and the step before it, which the warm starts start from.
+// Before the fix: k = 257 failed cold and with WarmStart::Previous, k = 910 failed cold.
+TEST(SparseIpmHardSteps, SolvesTheStepsAtN240WhereTheDualResidualStalled) {
+  const Problem p = quadrotor::problem(240);
+  AutoSolver reference;
+  ASSERT_TRUE(reference.setup(p, active_set_reference()).ok());
+  for (const std::string step_name : {"disturbed_ipm_stall_N240_k257", "disturbed_ipm_stall_N240_k910"}) {
+    const StepData step = read_step_file(data_file(step_name + ".json"), p.dims);
+    const StepData before = read_step_file(data_file(step_name + "_prev.json"), p.dims);
+    ASSERT_TRUE(reference.update(step).ok());
+    ASSERT_EQ(reference.solve(), SolveStatus::Solved) << step_name;
+    const Solution& exact = reference.solution();
+    for (const WarmStart warm_start : kWarmStarts) {
+      SCOPED_TRACE(step_name + " warm start " + std::to_string(static_cast<int>(warm_start)));
+      IpmSettings settings;
+      settings.warm_start = warm_start;
+      SparseIpmSolver ipm;
+      ASSERT_TRUE(ipm.setup(p, settings).ok());
+      if (warm_start != WarmStart::Cold) {
+        ASSERT_TRUE(ipm.update(before).ok());
+        ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
+      }
+      ASSERT_TRUE(ipm.update(step).ok());
+      ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
+      EXPECT_LT(max_abs_difference(ipm.solution().u0(), exact.u0()), 1e-6);
+      EXPECT_LT(std::abs(ipm.solution().objective - exact.objective), 1e-9 * (1 + std::abs(exact.objective)));
+    }
+  }
+}
+
+// A gap target out of reach of double precision: the iteration ends (cap or factorisation), and the
+// acceptable iterate answers, Solved and exact to the acceptable gap; without an acceptable tier the
+// same solve is not Solved.
+TEST(SparseIpmHardSteps, AnAcceptableIterateAnswersWhenTheGapTargetIsOutOfReach) {
+  const Problem p = quadrotor::problem(240);
+  const StepData step = read_step_file(data_file("disturbed_ipm_stall_N240_k910.json"), p.dims);
+  AutoSolver reference;
+  ASSERT_TRUE(reference.setup(p, active_set_reference()).ok());
+  ASSERT_TRUE(reference.update(step).ok());
+  ASSERT_EQ(reference.solve(), SolveStatus::Solved);
+  IpmSettings settings;
+  settings.eps_mu = 1e-30;
+  settings.max_iterations = 40;
+  SparseIpmSolver ipm;
+  ASSERT_TRUE(ipm.setup(p, settings).ok());
+  ASSERT_TRUE(ipm.update(step).ok());
+  ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
+  EXPECT_LT(ipm.info().iterations, 40 + 1);
+  EXPECT_LT(max_abs_difference(ipm.solution().u0(), reference.solution().u0()), 1e-4);
+  EXPECT_LT(std::abs(ipm.solution().objective - reference.solution().objective),
+            1e-9 * (1 + std::abs(reference.solution().objective)));
+
+  settings.eps_mu_acceptable = 1e-30;
+  ASSERT_TRUE(ipm.setup(p, settings).ok());
+  ASSERT_TRUE(ipm.update(step).ok());
+  EXPECT_NE(ipm.solve(), SolveStatus::Solved);
+}
+
+// Warm starts come from the last solve only: after an infeasible step the next solve starts cold
+// (the same iterations and answer as a cold solver), not from the solution before it.
+TEST(SparseIpmHardSteps, AWarmStartNeverComesFromBeforeAnUnsolvedStep) {
+  const Problem p = quadrotor::problem(5);
+  const StepData infeasible = read_step_file(data_file("disturbed_infeasible_step_N5.json"), p.dims);
+  StepData hover = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(hover);
+  hover.x_hat = quadrotor::hover_state(-2.0);
+  hover.set_constant_reference(quadrotor::hover_state(-1.0));
+  SparseIpmSolver cold;
+  ASSERT_TRUE(cold.setup(p).ok());
+  ASSERT_TRUE(cold.update(hover).ok());
+  ASSERT_EQ(cold.solve(), SolveStatus::Solved);
+  for (const WarmStart warm_start : {WarmStart::Shifted, WarmStart::Previous}) {
+    IpmSettings settings;
+    settings.warm_start = warm_start;
+    SparseIpmSolver warm;
+    ASSERT_TRUE(warm.setup(p, settings).ok());
+    ASSERT_TRUE(warm.update(hover).ok());
+    ASSERT_EQ(warm.solve(), SolveStatus::Solved);
+    ASSERT_TRUE(warm.update(infeasible).ok());
+    ASSERT_EQ(warm.solve(), SolveStatus::PrimalInfeasible);
+    ASSERT_TRUE(warm.update(hover).ok());
+    ASSERT_EQ(warm.solve(), SolveStatus::Solved);
+    EXPECT_EQ(warm.info().iterations, cold.info().iterations);
+    EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
+  }
+}
+
+// A short disturbed loop (four target jumps) flown by the active-set reference; every step is also
+// solved by the interior point in every warm-start mode, warm starts carried from step to step as
+// in flight. Every solve must succeed and agree with the reference.
+TEST(SparseIpmHardSteps, ADisturbedLoopIsSolvedInEveryWarmStartModeAndAgreesWithTheActiveSet) {
+  constexpr int N = 30;
+  const Problem p = quadrotor::problem(N);
+  SparseIpmSolver ipm[3];
+  for (int i = 0; i < 3; ++i) {
+    IpmSettings settings;
+    settings.warm_start = kWarmStarts[i];
+    ASSERT_TRUE(ipm[i].setup(p, settings).ok());
+  }
+  AutoSolver reference;
+  ASSERT_TRUE(reference.setup(p, active_set_reference()).ok());
+  int failures[3] = {0, 0, 0}, reference_failures = 0, steps = 0;
+  double worst_u0[3] = {0, 0, 0};
+  ScenarioSettings loop;
+  loop.scenario = Scenario::Disturbed;
+  loop.oracle = OracleMode::Varying;
+  loop.N = N;
+  loop.steps = 160;
+  loop.seed = 3;
+  loop.solver = active_set_reference();
+  loop.on_step_data = [&](int, const StepData& step) {
+    ++steps;
+    if (!reference.update(step).ok() || reference.solve() != SolveStatus::Solved) {
+      ++reference_failures;
+      return;
+    }
+    for (int i = 0; i < 3; ++i) {
+      if (!ipm[i].update(step).ok() || ipm[i].solve() != SolveStatus::Solved) {
+        ++failures[i];
+        continue;
+      }
+      worst_u0[i] = std::max(worst_u0[i], max_abs_difference(ipm[i].solution().u0(), reference.solution().u0()));
+    }
+  };
+  const ScenarioResult result = run_scenario(loop);
+  EXPECT_EQ(steps, loop.steps);
+  EXPECT_EQ(result.failures, 0);
+  EXPECT_EQ(reference_failures, 0);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(failures[i], 0) << "warm start " << i;
+    EXPECT_LT(worst_u0[i], 1e-6) << "warm start " << i;
+  }
+}
+
+}  // namespace
+}  // namespace lbmpc
