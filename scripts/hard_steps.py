@@ -77,7 +77,6 @@ def agreement(args, seeds, horizons):
                      "--out", directory, "--quiet", "--no-plot"], None)
                 with open(os.path.join(directory, "results.json")) as f:
                     results = json.load(f)["results"]
-                reference_status = None
                 statuses = {r["solver"]: {} for r in results}
                 with open(os.path.join(directory, "solves.csv"), newline="") as f:
                     for row in csv.DictReader(f):

@@ -427,7 +427,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   // Warm starts come from the last solve only: after a step that was not solved (an infeasible
   // stretch of the loop, say) the one before it is stale. Started 17 steps late on the disturbed
   // loop at N = 5, an infeasible step stalled at mu 3e-2 for 200 iterations; cold, it is proved
-  // infeasible in 10.
+  // infeasible in 9.
   have_previous = status == SolveStatus::Solved;
   if (have_previous) {
     prev_u_ = u_;
