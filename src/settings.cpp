@@ -36,6 +36,7 @@ IpmSettings IpmSettings::single_precision() {
   s.eps_mu = 1e-7;
   s.regularization = 1e-7;
   s.eps_infeasible = 1e-4;
+  s.polish = false;
   return s;
 }
 

@@ -46,6 +46,16 @@ struct IpmSettings {
   /// Near the optimum of long horizons barrier weights pass 1e15 and the last digits of the gap are
   /// out of reach of double precision (N = 240 on the disturbed loop). Default 1e-10.
   double eps_mu_acceptable = 1e-10;
+  /// Polish the answer: the rows the last iterate finds active (lambda > s) are held as equalities
+  /// and the equality-constrained QP is solved with the same Riccati recursion (one factorisation,
+  /// a few solves). The result replaces the iterate only when it passes the test of Solved, with
+  /// an exact active set. Tried when a Solved iterate has weakly active rows (slack and multiplier
+  /// both above 1e-8, where the iterate's inputs can be off by 20 times that), and on the best
+  /// iterate when the iteration stops short near the optimum (NumericalFailure, MaxIterations with
+  /// a KKT error within 1e3 of the tolerances; never on TimeLimit). Costs about one iteration.
+  /// Default true; used in double arithmetic only (float lacks the digits for the penalty), and
+  /// false in single_precision().
+  bool polish = true;
   /// Fraction of the step to the boundary that is taken (0.9 .. 1); once the residuals meet their
   /// tolerances and only the gap does not, max(step_fraction, 1 - mu) is used. Default 0.995.
   double step_fraction = 0.995;

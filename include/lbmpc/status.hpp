@@ -35,6 +35,7 @@ struct SolveInfo {
   double complementarity = 0;                ///< mean s'lambda over the inequality rows
   double objective = 0;                      ///< cost of lbmpc-qp.md including its constant terms
   double solve_time_us = 0;                  ///< wall-clock time of solve(), microseconds
+  bool polished = false;  ///< the interior point's answer was polished (IpmSettings::polish): exact active set
 };
 
 }  // namespace lbmpc

@@ -132,7 +132,8 @@ void bind_problem(py::module_& m) {
       .def_readonly("dual_residual", &SolveInfo::dual_residual)
       .def_readonly("complementarity", &SolveInfo::complementarity)
       .def_readonly("objective", &SolveInfo::objective)
-      .def_readonly("solve_time_us", &SolveInfo::solve_time_us, "wall clock of solve() in microseconds");
+      .def_readonly("solve_time_us", &SolveInfo::solve_time_us, "wall clock of solve() in microseconds")
+      .def_readonly("polished", &SolveInfo::polished, "the interior point's answer was polished (exact active set)");
 }
 
 }  // namespace lbmpc::python

@@ -17,6 +17,9 @@ bool inside_inputs(const Problem& p, const Eigen::VectorXd& u) {
 void make_solves_fail(SafeController& c, bool fail) {
   IpmSettings s;
   s.max_iterations = fail ? 1 : 50;
+  // the cap injects the failure; a polish could still turn a capped solve near the optimum into
+  // an exact Solved one (IpmSettings::polish), so it is off here
+  s.polish = !fail;
   ASSERT_TRUE(dynamic_cast<SparseIpmSolver&>(c.solver()).update_settings(s).ok());
 }
 

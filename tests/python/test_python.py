@@ -274,3 +274,26 @@ def test_record_a_disturbed_loop_and_replay_it_through_every_solver(tmp_path):
         lbmpc.read_step_records(str(path), p.dims)
     with pytest.raises(ValueError, match="steps: no recorded steps"):
         lbmpc.replay_steps(p, [], solvers)
+
+
+def test_polishing_is_a_setting_and_reported_in_the_info():
+    """IpmSettings.polish (default on) and SolveInfo.polished: on a step with a weakly active row
+    (tests/data) the polished answer is the dense active set's to rounding; without it, it is not."""
+    p = lbmpc.quadrotor.problem(120)
+    with open(os.path.join(DATA, "disturbed_weakly_active_N120_k1388.json")) as f:
+        step = lbmpc.step_from_json(f.read(), p.dims)
+    assert lbmpc.IpmSettings().polish
+    assert not lbmpc.IpmSettings.single_precision().polish
+    exact = lbmpc.DenseActiveSetSolver(p)
+    exact.update(step)
+    assert exact.solve() == lbmpc.SolveStatus.Solved
+    errors = {}
+    for polish in (True, False):
+        settings = lbmpc.IpmSettings()
+        settings.polish = polish
+        solver = lbmpc.SparseIpmSolver(p, settings)
+        solver.update(step)
+        assert solver.solve() == lbmpc.SolveStatus.Solved
+        assert solver.info.polished == polish
+        errors[polish] = np.max(np.abs(solver.solution.u0 - exact.solution.u0))
+    assert errors[True] < 1e-9 < 1e-7 < errors[False]

@@ -12,6 +12,7 @@
 #include "support/closed_loops.hpp"
 #include "lbmpc/auto_solver.hpp"
 #include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/io.hpp"
 #include "lbmpc/learning/ekf_oracle.hpp"
 #include "lbmpc/learning/rls_oracle.hpp"
 #include "lbmpc/safe_controller.hpp"
@@ -85,6 +86,24 @@ TEST(NoAllocation, QuadrotorClosedLoop) {
     EXPECT_EQ(closed_loop_allocations(p, step, ipm_options(mode), true, &failures), 0u) << static_cast<int>(mode);
     EXPECT_EQ(failures, 0);
   }
+}
+
+// Polishing (IpmSettings::polish) allocates nothing either: a step where it runs (tests/data, a
+// weakly active row at N = 120), solved repeatedly inside the counting scope.
+TEST(NoAllocation, PolishedSolve) {
+  const Problem p = quadrotor::problem(120);
+  const StepData step =
+      read_step_file(std::string(LBMPC_TEST_DATA_DIR) + "/disturbed_weakly_active_N120_k1388.json", p.dims);
+  SparseIpmSolver ipm;
+  ASSERT_TRUE(ipm.setup(p).ok());
+  int polished = 0;
+  test::start_counting_allocations();
+  for (int k = 0; k < 5; ++k) {
+    (void)ipm.update(step);
+    polished += ipm.solve() == SolveStatus::Solved && ipm.info().polished;
+  }
+  EXPECT_EQ(test::stop_counting_allocations(), 0u);
+  EXPECT_EQ(polished, 5);
 }
 
 // The automatic solver: its unconstrained path (fixed-size quadrotor blocks and dynamic ones), the

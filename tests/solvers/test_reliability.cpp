@@ -128,6 +128,7 @@ TEST(SparseIpmBudget, AStoppedSolveReportsTheResidualsOfTheIterateItReturns) {
   for (int cap = 1; cap <= 8; ++cap) {
     IpmSettings settings;
     settings.max_iterations = cap;
+    settings.polish = false;  // else a capped solve near the optimum is polished to Solved (below)
     SparseIpmSolver solver;
     ASSERT_TRUE(solver.setup(p, settings).ok());
     ASSERT_TRUE(solver.update(hard).ok());
@@ -136,6 +137,39 @@ TEST(SparseIpmBudget, AStoppedSolveReportsTheResidualsOfTheIterateItReturns) {
     EXPECT_LE(test::max_constraint_violation(p, hard, solver.solution()), solver.info().primal_residual + 1e-12)
         << cap;
   }
+}
+
+// The same capped solves with polishing on: a cap that stops the iteration near the optimum
+// (within 1e3 of the tolerances) is polished, and then it is Solved with the dense active set's
+// answer; a cap far from it stays MaxIterations. Either way nothing but a verified optimum is Solved.
+TEST(SparseIpmBudget, ACappedSolveNearTheOptimumIsPolishedToTheExactAnswer) {
+  const Problem p = test::double_integrator();
+  const StepData hard = test::double_integrator_step(p, -4, 2.9, 4);
+  DenseActiveSetSolver dense;
+  ASSERT_TRUE(dense.setup(p).ok());
+  ASSERT_TRUE(dense.update(hard).ok());
+  ASSERT_EQ(dense.solve(), SolveStatus::Solved);
+  int polished = 0, capped = 0;
+  for (int cap = 1; cap <= 8; ++cap) {
+    IpmSettings settings;
+    settings.max_iterations = cap;
+    SparseIpmSolver solver;
+    ASSERT_TRUE(solver.setup(p, settings).ok());
+    ASSERT_TRUE(solver.update(hard).ok());
+    const SolveStatus status = solver.solve();
+    if (status == SolveStatus::Solved) {
+      ++polished;
+      EXPECT_TRUE(solver.info().polished) << cap;
+      EXPECT_LT((solver.solution().u0() - dense.solution().u0()).cwiseAbs().maxCoeff(), 1e-9) << cap;
+      EXPECT_LE(test::max_constraint_violation(p, hard, solver.solution()), 1e-9) << cap;
+    } else {
+      ++capped;
+      EXPECT_EQ(status, SolveStatus::MaxIterations) << cap;
+      EXPECT_FALSE(solver.info().polished) << cap;
+    }
+  }
+  EXPECT_GT(polished, 0);  // the last caps stop near the optimum
+  EXPECT_GT(capped, 0);    // the first do not
 }
 
 TEST(Settings, TimeLimitIsValidated) {

@@ -27,6 +27,15 @@ SolverOptions active_set_reference() {
   return options;
 }
 
+// The active-set reference's answer to one step.
+Solution exact_answer(const Problem& p, const StepData& step) {
+  AutoSolver reference;
+  EXPECT_TRUE(reference.setup(p, active_set_reference()).ok());
+  EXPECT_TRUE(reference.update(step).ok());
+  EXPECT_EQ(reference.solve(), SolveStatus::Solved);
+  return reference.solution();
+}
+
 double max_abs_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return (a - b).cwiseAbs().maxCoeff();
 }
@@ -67,26 +76,75 @@ TEST(SparseIpmHardSteps, SolvesTheStepsAtN240WhereTheDualResidualStalled) {
 TEST(SparseIpmHardSteps, AnAcceptableIterateAnswersWhenTheGapTargetIsOutOfReach) {
   const Problem p = quadrotor::problem(240);
   const StepData step = read_step_file(data_file("disturbed_ipm_stall_N240_k910.json"), p.dims);
-  AutoSolver reference;
-  ASSERT_TRUE(reference.setup(p, active_set_reference()).ok());
-  ASSERT_TRUE(reference.update(step).ok());
-  ASSERT_EQ(reference.solve(), SolveStatus::Solved);
+  const Solution exact = exact_answer(p, step);
   IpmSettings settings;
   settings.eps_mu = 1e-30;
   settings.max_iterations = 40;
+  settings.polish = false;  // the acceptable tier alone (polishing would make the answer exact)
   SparseIpmSolver ipm;
   ASSERT_TRUE(ipm.setup(p, settings).ok());
   ASSERT_TRUE(ipm.update(step).ok());
   ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
   EXPECT_LT(ipm.info().iterations, 40 + 1);
-  EXPECT_LT(max_abs_difference(ipm.solution().u0(), reference.solution().u0()), 1e-4);
-  EXPECT_LT(std::abs(ipm.solution().objective - reference.solution().objective),
-            1e-9 * (1 + std::abs(reference.solution().objective)));
+  EXPECT_LT(max_abs_difference(ipm.solution().u0(), exact.u0()), 1e-4);
+  EXPECT_LT(std::abs(ipm.solution().objective - exact.objective), 1e-9 * (1 + std::abs(exact.objective)));
 
   settings.eps_mu_acceptable = 1e-30;
   ASSERT_TRUE(ipm.setup(p, settings).ok());
   ASSERT_TRUE(ipm.update(step).ok());
   EXPECT_NE(ipm.solve(), SolveStatus::Solved);
+}
+
+// A step with a weakly active row (N = 120, seed 3, k = 1388: slack and multiplier of a row both
+// about 1e-6 at the last iterate): the iterate's u0 is off by about that much; polished, the rows
+// it finds active are held as equalities and the answer is the active set's, to rounding.
+TEST(SparseIpmHardSteps, PolishingGivesTheExactAnswerOnAWeaklyActiveStep) {
+  const Problem p = quadrotor::problem(120);
+  const StepData step = read_step_file(data_file("disturbed_weakly_active_N120_k1388.json"), p.dims);
+  const Solution exact = exact_answer(p, step);
+  for (const bool polish : {false, true}) {
+    SCOPED_TRACE(polish ? "polished" : "not polished");
+    IpmSettings settings;
+    settings.polish = polish;
+    SparseIpmSolver ipm;
+    ASSERT_TRUE(ipm.setup(p, settings).ok());
+    ASSERT_TRUE(ipm.update(step).ok());
+    ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
+    EXPECT_EQ(ipm.info().polished, polish);
+    const double u0_error = max_abs_difference(ipm.solution().u0(), exact.u0());
+    if (polish) {
+      EXPECT_LT(u0_error, 1e-10);
+      EXPECT_LT((ipm.solution().u - exact.u).cwiseAbs().maxCoeff(), 1e-9);
+      EXPECT_LE(ipm.info().primal_residual, 1e-8);
+      EXPECT_LT(std::abs(ipm.solution().objective - exact.objective), 1e-10 * (1 + std::abs(exact.objective)));
+    } else {
+      EXPECT_GT(u0_error, 1e-7);  // the step still exercises what polishing is for
+    }
+  }
+}
+
+// Polishing never turns a wrong guess into an answer: on steps where the iterate is far from the
+// optimum (an iteration cap of 3) the polished point fails the test of Solved and the solve still
+// ends MaxIterations, with the best iterate's residuals; and infeasible steps stay infeasible.
+TEST(SparseIpmHardSteps, PolishingRejectsAPointThatIsNotOptimal) {
+  const Problem p = quadrotor::problem(240);
+  const StepData step = read_step_file(data_file("disturbed_ipm_stall_N240_k910.json"), p.dims);
+  IpmSettings settings;
+  settings.max_iterations = 3;
+  SparseIpmSolver ipm;
+  ASSERT_TRUE(ipm.setup(p, settings).ok());
+  ASSERT_TRUE(ipm.update(step).ok());
+  EXPECT_EQ(ipm.solve(), SolveStatus::MaxIterations);
+  EXPECT_FALSE(ipm.info().polished);
+  EXPECT_GT(ipm.info().dual_residual + ipm.info().primal_residual, 1e-6);
+
+  const Problem p5 = quadrotor::problem(5);
+  const StepData infeasible = read_step_file(data_file("disturbed_infeasible_step_N5.json"), p5.dims);
+  SparseIpmSolver ipm5;
+  ASSERT_TRUE(ipm5.setup(p5).ok());
+  ASSERT_TRUE(ipm5.update(infeasible).ok());
+  EXPECT_EQ(ipm5.solve(), SolveStatus::PrimalInfeasible);
+  EXPECT_FALSE(ipm5.info().polished);
 }
 
 // Warm starts come from the last solve only: after an infeasible step the next solve starts cold

@@ -107,10 +107,32 @@ class IpmCore {
  private:
   // Refinement rounds of one Newton step at most (each one solve with the same factorisation).
   static constexpr int kMaxRefinements = 3;
+  // The refinement check (about one solve) runs only where the Riccati solve can lose digits: once
+  // the dual residual is within kRefineWithin of its tolerance, or once a barrier weight lambda/s
+  // exceeds kRefineWeight times the largest cost curvature. Elsewhere a Newton step needs only a
+  // few correct digits. On the disturbed loop (N = 5..240) every step that needed refinement met
+  // one of the two (the dual residual within 1.1x, or weights above 6e5); half the iterations
+  // meet neither.
+  static constexpr S kRefineWithin = S(10);
+  static constexpr S kRefineWeight = S(1e4);
   // Centrality correctors (Gondzio) per iteration at most, tried when the step is below
   // kCorrectAlpha; each one solve with the same factorisation.
   static constexpr int kMaxCorrectors = 2;
   static constexpr S kCorrectAlpha = S(0.9);
+  // Polishing (polish_impl.hpp): weight of a held row, relative to the largest cost curvature, and
+  // rounds of the method of multipliers at most (one solve each, one factorisation for all).
+  static constexpr S kPolishWeight = S(1e8);
+  static constexpr int kPolishRounds = 4;
+  // Attempts at most (a held row with a negative multiplier is released for the next).
+  static constexpr int kPolishAttempts = 3;
+  // A Solved iterate is polished when a row's slack (relative to 1 + |h|) and multiplier both
+  // exceed this: its inputs can then be off by up to about 20 times that (measured on the
+  // disturbed loop: 1.1e-6 from a row at 5.8e-8). About 1 solve in 6 is polished at N = 240.
+  static constexpr S kPolishAmbiguity = S(1e-8);
+  // A solve that stopped short (NumericalFailure, MaxIterations) is polished when its best
+  // iterate's KKT error is within this factor of the tolerances: near the optimum, where the
+  // guess of the active set is right; far from it a polish would cost a factorisation for nothing.
+  static constexpr S kPolishNear = S(1e3);
 
   // --- setup-time constants ---
   int n_, m_, N_, n2_, nc_, j_;
@@ -162,6 +184,7 @@ class IpmCore {
   S best_error_ = 0;
   int best_iteration_ = -1;
   bool best_acceptable_ = false;  // the remembered iterate meets the acceptable tolerances
+  Vec polish_lam_;                // multipliers of the held rows while polishing (0 elsewhere)
 
   // --- residuals ---
   TrajU ru_;
@@ -222,6 +245,10 @@ class IpmCore {
   void fill_solution();
   void remember_if_best(S kkt_error, bool acceptable, int iteration);
   void restore_best();
+  void remember_current();
+  bool worth_polishing() const;
+  bool polish(S eps_primal, S eps_dual, S eps_mu);
+  bool polish_attempt(S delta, S eps_primal, S eps_dual, S eps_mu, bool& retry);
   S objective();
 
   // the learned (xt) and nominal (xb) halves of a stacked state

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "lbmpc/detail/ipm/core.hpp"
+#include "lbmpc/detail/ipm/polish_impl.hpp"
 
 namespace lbmpc::detail {
 
@@ -254,6 +255,11 @@ void IpmCore<S, NX, NU, Cap>::remember_if_best(S kkt_error, bool acceptable, int
   best_error_ = kkt_error;
   best_acceptable_ = acceptable;
   best_iteration_ = iteration;
+  remember_current();
+}
+
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::remember_current() {
   best_u_ = u_;
   best_pi_ = pi_;
   best_theta_ = theta_;
@@ -385,9 +391,14 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     // factorisation (aff_ is free now and takes the corrections). Near the optimum the Riccati
     // solve loses accuracy to the barrier weights of strongly active rows (newton_residual); a
     // step whose stationarity residual is a fraction of the dual tolerance is left as it is, which
-    // is every step until the last few. A round is kept only when it reduces that residual.
+    // is every step until the last few. A round is kept only when it reduces that residual. The
+    // check itself is skipped where the solve is accurate enough for the step (kRefineWithin,
+    // kRefineWeight); infeasible steps need it too, for the certificate to sharpen.
     const S refine_above = S(0.1) * eps_dual * dual_scale;
-    S newton_error = newton_residual(cor_);
+    const S curvature = std::max(H2R_.diagonal().maxCoeff(), H2Q_.diagonal().maxCoeff());
+    const bool check_newton = dual_residual <= kRefineWithin * eps_dual * dual_scale ||
+                              !(d_.maxCoeff() < kRefineWeight * curvature);
+    S newton_error = check_newton ? newton_residual(cor_) : S(0);
     bool refined_any = false;
     for (int round = 0; round < kMaxRefinements && newton_error > refine_above; ++round) {
       solve_newton(eu_, ez_, etheta_, nullptr, nullptr, aff_, true);
@@ -421,6 +432,24 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   } else if ((status == SolveStatus::MaxIterations || status == SolveStatus::TimeLimit) && best_iteration_ >= 0 &&
              best_iteration_ != it) {
     restore_best();
+  }
+  // Polishing (polish_impl.hpp), not under a time limit that has run out: a Solved iterate with
+  // weakly active rows, or the best iterate of a solve that stopped short near the optimum. The
+  // polished point replaces the iterate only if it passes the optimality test of Solved.
+  // Double arithmetic only: the penalty needs the digits.
+  if (std::is_same_v<S, double> && settings.polish && status != SolveStatus::TimeLimit &&
+      status != SolveStatus::PrimalInfeasible) {
+    const bool short_of_gap = status != SolveStatus::Solved && best_iteration_ >= 0 && best_error_ <= kPolishNear;
+    if (short_of_gap && best_iteration_ != it) restore_best();
+    if (short_of_gap || worth_polishing()) {
+      remember_current();
+      if (polish(eps_primal, eps_dual, eps_mu)) {
+        status = SolveStatus::Solved;
+        info_.polished = true;
+      } else {
+        restore_best();
+      }
+    }
   }
   info_.status = status;
   fill_solution();

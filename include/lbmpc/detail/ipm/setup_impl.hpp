@@ -94,6 +94,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   best_theta_.setZero(m_);
   best_s_.setZero(nc_);
   best_lam_.setZero(nc_);
+  polish_lam_.setZero(nc_);
 
   ru_.setZero(m_, N_);
   rz_.setZero(n2_, N_ + 1);
