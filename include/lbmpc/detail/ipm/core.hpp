@@ -152,6 +152,7 @@ class IpmCore {
   int off_t_ = 0;                   // row offset of the terminal rows
   Vec h_;                           // right-hand sides of all inequality rows
   S primal_scale_ = 1;
+  S cost_curvature_ = 1;  // largest diagonal entry of 2R and 2Qt: the scale of barrier weights
 
   // --- per-step data ---
   MatNN At_;

@@ -395,9 +395,8 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     // check itself is skipped where the solve is accurate enough for the step (kRefineWithin,
     // kRefineWeight); infeasible steps need it too, for the certificate to sharpen.
     const S refine_above = S(0.1) * eps_dual * dual_scale;
-    const S curvature = std::max(H2R_.diagonal().maxCoeff(), H2Q_.diagonal().maxCoeff());
     const bool check_newton = dual_residual <= kRefineWithin * eps_dual * dual_scale ||
-                              !(d_.maxCoeff() < kRefineWeight * curvature);
+                              !(d_.maxCoeff() < kRefineWeight * cost_curvature_);
     S newton_error = check_newton ? newton_residual(cor_) : S(0);
     bool refined_any = false;
     for (int round = 0; round < kMaxRefinements && newton_error > refine_above; ++round) {
@@ -439,10 +438,13 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   // Double arithmetic only: the penalty needs the digits.
   if (std::is_same_v<S, double> && settings.polish && status != SolveStatus::TimeLimit &&
       status != SolveStatus::PrimalInfeasible) {
+    // polish() starts from the remembered iterate: a stopped solve's best one is remembered
+    // already; a Solved iterate is remembered here
     const bool short_of_gap = status != SolveStatus::Solved && best_iteration_ >= 0 && best_error_ <= kPolishNear;
     if (short_of_gap && best_iteration_ != it) restore_best();
-    if (short_of_gap || worth_polishing()) {
-      remember_current();
+    const bool polishing = short_of_gap || worth_polishing();
+    if (polishing && !short_of_gap) remember_current();
+    if (polishing) {
       if (polish(eps_primal, eps_dual, eps_mu)) {
         status = SolveStatus::Solved;
         info_.polished = true;

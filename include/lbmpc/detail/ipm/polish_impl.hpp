@@ -103,8 +103,7 @@ bool IpmCore<S, NX, NU, Cap>::polish_attempt(S delta, S eps_primal, S eps_dual, 
 // attempts: a held row whose multiplier comes out negative is released and the rest re-solved.
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::polish(S eps_primal, S eps_dual, S eps_mu) {
-  const S curvature = std::max(H2R_.diagonal().maxCoeff(), H2Q_.diagonal().maxCoeff());
-  const S delta = S(1) / (kPolishWeight * curvature);
+  const S delta = S(1) / (kPolishWeight * cost_curvature_);
   if (!(delta > 0) || !std::isfinite(delta)) return false;
   int held = 0;
   for (int i = 0; i < nc_; ++i) {

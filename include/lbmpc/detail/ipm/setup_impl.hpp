@@ -38,6 +38,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   H2Q_ = S(2) * Qt_;
   H2Qf_ = S(2) * Qtf_;
   H2R_ = S(2) * R_;
+  cost_curvature_ = std::max(H2R_.diagonal().maxCoeff(), H2Q_.diagonal().maxCoeff());
   lu_.resize(N_);
   lx_.resize(N_);
   nc_ = lt_;
