@@ -165,7 +165,7 @@ class LqActiveSet final : public LqActiveSetBase {
   bool oracle_changed(const StepData& step) const;
   bool factor();
   void steady_inputs(const StepData& step);
-  void linear_pass(const StepData& step);
+  void linear_pass();
   void unconstrained_inputs(const StepData& step);
   void stage_rows(const Stage& st, int i);
   void terminal_rows();

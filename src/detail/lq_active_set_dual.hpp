@@ -42,28 +42,28 @@ void LqActiveSet<NX, NU>::inverse_hessian_normal(int row) noexcept {
     if (input_row >= 0) {
       if (k == last) u_i_ = st.Fu.row(input_row).transpose(); else u_i_.setZero();
     } else {
-      u_i_.noalias() = B_.transpose() * w_;  // block k of the normal
-      next_.noalias() = A_.transpose() * w_;
+      u_i_.noalias() = B_.transpose().lazyProduct(w_);  // block k of the normal
+      next_.noalias() = A_.transpose().lazyProduct(w_);
       w_ = next_;
     }
-    u_i_.noalias() -= Bt_.transpose() * p_;
-    u_block(hinv_normal_, k).noalias() = st.quu_inverse * u_i_;  // the feedforward, until the forward pass
+    u_i_.noalias() -= Bt_.transpose().lazyProduct(p_);
+    u_block(hinv_normal_, k).noalias() = st.quu_inverse.lazyProduct(u_i_);  // the feedforward, until the forward pass
     u_i_ = u_block(hinv_normal_, k);
-    next_.noalias() = At_.transpose() * p_;
-    next_.noalias() += st.qxu * u_i_;
+    next_.noalias() = At_.transpose().lazyProduct(p_);
+    next_.noalias() += st.qxu.lazyProduct(u_i_);
     p_ = next_;
   }
   xt_.setZero();
   xb_.setZero();
   for (int k = 0; k < N_; ++k) {
     if (k <= last) u_i_ = u_block(hinv_normal_, k); else u_i_.setZero();
-    u_i_.noalias() += stages_[k].gain * xt_;
+    u_i_.noalias() += stages_[k].gain.lazyProduct(xt_);
     u_block(hinv_normal_, k) = u_i_;
-    next_.noalias() = At_ * xt_;
-    next_.noalias() += Bt_ * u_i_;
+    next_.noalias() = At_.lazyProduct(xt_);
+    next_.noalias() += Bt_.lazyProduct(u_i_);
     xt_ = next_;
-    next_.noalias() = A_ * xb_;
-    next_.noalias() += B_ * u_i_;
+    next_.noalias() = A_.lazyProduct(xb_);
+    next_.noalias() += B_.lazyProduct(u_i_);
     xb_ = next_;
     response_xb_.col(k) = xb_;
   }

@@ -141,7 +141,7 @@ bool LqActiveSet<NX, NU>::factor() {
     st.quu.solveInPlace(st.gain);
     st.gain *= -1.0;
     st.qxu = qux_.transpose();
-    st.p_next_tt.noalias() = P_ * tt_;
+    st.p_next_tt.noalias() = P_.lazyProduct(tt_);
     P_next_.noalias() = At_.transpose() * PA_;
     P_next_.noalias() += st.qxu * st.gain;
     if (i >= 1) P_next_ += Qt_;
@@ -223,19 +223,19 @@ bool LqActiveSet<NX, NU>::find_theta() noexcept {
 // p_i = At'w - [i >= 1] Qt xstar_{i-1} + Qxu k_i with w = P_{i+1} tt + p_{i+1}, and the feedforward
 // k_i = -Quu^-1 (Bt'w - R ustar_i).
 template <int NX, int NU>
-void LqActiveSet<NX, NU>::linear_pass(const StepData& step) {
+void LqActiveSet<NX, NU>::linear_pass() {
   p_.noalias() = Qtf_ * xstar_.col(N_ - 1);
   p_ *= -1.0;
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
     w_ = st.p_next_tt + p_;
-    qu_.noalias() = Bt_.transpose() * w_;
-    qu_.noalias() -= R_ * ustar_.col(i);
+    qu_.noalias() = Bt_.transpose().lazyProduct(w_);
+    qu_.noalias() -= R_.lazyProduct(ustar_.col(i));
     st.feedforward = -qu_;
     st.quu.solveInPlace(st.feedforward);
-    next_.noalias() = At_.transpose() * w_;
-    if (i >= 1) next_.noalias() -= Qt_ * xstar_.col(i - 1);
-    next_.noalias() += st.qxu * st.feedforward;
+    next_.noalias() = At_.transpose().lazyProduct(w_);
+    if (i >= 1) next_.noalias() -= Qt_.lazyProduct(xstar_.col(i - 1));
+    next_.noalias() += st.qxu.lazyProduct(st.feedforward);
     p_ = next_;
   }
 }
@@ -263,7 +263,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta,
     linear_valid_ = false;
     xstar_ = step.xstar;  // same sizes (validated): no allocation
     steady_inputs(step);
-    linear_pass(step);
+    linear_pass();
     xstar_cached_ = step.xstar;
     ustar_cached_ = step.ustar;
     xstar_cached_has_ustar_ = step.has_ustar;
@@ -297,8 +297,8 @@ RiccatiOutcome LqActiveSet<NX, NU>::solve(const StepData& step, bool have_theta,
     // v_ moved from the unconstrained point: its learned-model trajectory
     xt_ = step.x_hat;
     for (int i = 0; i < N_; ++i) {
-      next_.noalias() = At_ * xt_;
-      next_.noalias() += Bt_ * u_block(v_, i);
+      next_.noalias() = At_.lazyProduct(xt_);
+      next_.noalias() += Bt_.lazyProduct(u_block(v_, i));
       xt_ = next_ + tt_;
       xt_traj_.col(i) = xt_;
     }
@@ -313,11 +313,11 @@ void LqActiveSet<NX, NU>::unconstrained_inputs(const StepData& step) {
   xb_ = step.x_hat;
   for (int i = 0; i < N_; ++i) {
     const Stage& st = stages_[i];
-    u_i_.noalias() = st.gain * xt_;
+    u_i_.noalias() = st.gain.lazyProduct(xt_);
     u_i_ += st.feedforward;
     u_block(v_, i) = u_i_;
-    next_.noalias() = At_ * xt_;
-    next_.noalias() += Bt_ * u_i_;
+    next_.noalias() = At_.lazyProduct(xt_);
+    next_.noalias() += Bt_.lazyProduct(u_i_);
     xt_ = next_ + tt_;
     xt_traj_.col(i) = xt_;
     stage_rows(st, i);
@@ -329,8 +329,8 @@ template <int NX, int NU>
 void LqActiveSet<NX, NU>::stage_rows(const Stage& st, int i) {
   const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
   st.fu_bounds.residual(residual_rows_.segment(st.first_row, lu), u_i_, st.Fu, st.fu);
-  next_.noalias() = A_ * xb_;
-  next_.noalias() += B_ * u_i_;
+  next_.noalias() = A_.lazyProduct(xb_);
+  next_.noalias() += B_.lazyProduct(u_i_);
   xb_ = next_ + s_;
   xb_traj_.col(i) = xb_;
   st.fx_bounds.residual(residual_rows_.segment(st.first_row + lu, lx), xb_, st.Fx, st.fx);
