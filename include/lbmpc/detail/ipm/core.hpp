@@ -25,6 +25,7 @@
 // the object, so the compile-time-sized solver (lbmpc/embedded/fixed_ipm_solver.hpp) needs no heap.
 // It reads its data through the views of lbmpc/embedded/views.hpp and never throws, allocates
 // (after setup) or uses RTTI: it builds with -fno-exceptions -fno-rtti.
+#include "lbmpc/detail/sparse_product.hpp"
 #include <Eigen/Dense>
 #include <type_traits>
 
@@ -137,6 +138,9 @@ class IpmCore {
   // --- setup-time constants ---
   int n_, m_, N_, n2_, nc_, j_;
   MatNN A_;
+  // A and B by their nonzeros, for the factorisation's products with them
+  SparseProduct<S, NX, NX> nominal_A_;
+  SparseProduct<S, NX, NU> nominal_B_;
   MatNU B_;
   VecN s_nominal_;
   MatUN K_;
@@ -208,6 +212,7 @@ class IpmCore {
   MatNU Hxt_;
   SmallCholesky<S, NU> W_chol_;
   MatZZ T_;
+  MatNN T21_;  // (P22 A)' in the factorisation
   MatZU PB_, Ptheta_, Ptheta_prev_;
   MatUZ Sbar_;
   TermU scratch_tu_;

@@ -29,7 +29,10 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   j_ = p.j;
   lt_ = p.lt;
   A_ = view(p.A, n_, n_).template cast<S>();
+  nominal_A_.set(A_);
+  T21_.setZero(n_, n_);
   B_ = view(p.B, n_, m_).template cast<S>();
+  nominal_B_.set(B_);
   s_nominal_ = view(p.s, n_, 1).template cast<S>();
   K_ = view(p.K, m_, n_).template cast<S>();
   Qt_ = view(p.Qt, n_, n_).template cast<S>();

@@ -1,0 +1,104 @@
+#pragma once
+// Products with a constant matrix that is mostly zeros: the nominal A and B of a discretised
+// mechanical system (the quadrotor's A has 21 nonzeros of 100, its B 6 of 30). The learned At, Bt
+// are dense in general; the nominal ones are known at setup, so their nonzeros are listed once and
+// every product with them loops over those only. Above half full the dense product is used.
+// Header-only, no allocation for fixed sizes (the embeddable core uses it), no exceptions.
+#include <Eigen/Core>
+
+namespace lbmpc::detail {
+
+template <class S, int Rows, int Cols>
+class SparseProduct {
+ public:
+  static constexpr int kMaxEntries = (Rows == Eigen::Dynamic || Cols == Eigen::Dynamic) ? Eigen::Dynamic : Rows * Cols;
+  using Matrix = Eigen::Matrix<S, Rows, Cols>;
+
+  // Lists the nonzeros of `matrix` column by column (allocates for dynamic sizes only: call at setup).
+  void set(const Matrix& matrix) {
+    dense_ = matrix;
+    const Eigen::Index entries = matrix.size();
+    row_.resize(entries);
+    col_.resize(entries);
+    value_.resize(entries);
+    count_ = 0;
+    for (Eigen::Index c = 0; c < matrix.cols(); ++c)
+      for (Eigen::Index r = 0; r < matrix.rows(); ++r)
+        if (matrix(r, c) != S(0)) {
+          row_(count_) = static_cast<int>(r);
+          col_(count_) = static_cast<int>(c);
+          value_(count_) = matrix(r, c);
+          ++count_;
+        }
+    sparse_ = 2 * count_ <= entries;
+  }
+  [[nodiscard]] bool sparse() const noexcept { return sparse_; }
+  [[nodiscard]] const Matrix& dense() const noexcept { return dense_; }
+
+  // out = M x
+  template <class X, class Out>
+  void multiply(const X& x, Out&& out) const noexcept {
+    if (!sparse_) {
+      out.noalias() = dense_.lazyProduct(x);
+      return;
+    }
+    out.setZero();
+    for (int k = 0; k < count_; ++k) out(row_(k)) += value_(k) * x(col_(k));
+  }
+  // out += M x
+  template <class X, class Out>
+  void add_multiply(const X& x, Out&& out) const noexcept {
+    if (!sparse_) {
+      out.noalias() += dense_.lazyProduct(x);
+      return;
+    }
+    for (int k = 0; k < count_; ++k) out(row_(k)) += value_(k) * x(col_(k));
+  }
+  // out = M' x
+  template <class X, class Out>
+  void multiply_transpose(const X& x, Out&& out) const noexcept {
+    if (!sparse_) {
+      out.noalias() = dense_.transpose().lazyProduct(x);
+      return;
+    }
+    out.setZero();
+    for (int k = 0; k < count_; ++k) out(col_(k)) += value_(k) * x(row_(k));
+  }
+  // out += M' x
+  template <class X, class Out>
+  void add_multiply_transpose(const X& x, Out&& out) const noexcept {
+    if (!sparse_) {
+      out.noalias() += dense_.transpose().lazyProduct(x);
+      return;
+    }
+    for (int k = 0; k < count_; ++k) out(col_(k)) += value_(k) * x(row_(k));
+  }
+  // out = X M (columns of X scaled and summed: vectorised along the rows of X); out != X
+  template <class X, class Out>
+  void right_multiply(const X& x, Out&& out) const noexcept {
+    if (!sparse_) {
+      out.noalias() = x.lazyProduct(dense_);
+      return;
+    }
+    out.setZero();
+    for (int k = 0; k < count_; ++k) out.col(col_(k)) += value_(k) * x.col(row_(k));
+  }
+  // out += X M
+  template <class X, class Out>
+  void add_right_multiply(const X& x, Out&& out) const noexcept {
+    if (!sparse_) {
+      out.noalias() += x.lazyProduct(dense_);
+      return;
+    }
+    for (int k = 0; k < count_; ++k) out.col(col_(k)) += value_(k) * x.col(row_(k));
+  }
+
+ private:
+  Matrix dense_;
+  Eigen::Matrix<int, kMaxEntries, 1> row_, col_;
+  Eigen::Matrix<S, kMaxEntries, 1> value_;
+  int count_ = 0;
+  bool sparse_ = false;
+};
+
+}  // namespace lbmpc::detail
