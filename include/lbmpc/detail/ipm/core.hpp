@@ -25,13 +25,13 @@
 // the object, so the compile-time-sized solver (lbmpc/embedded/fixed_ipm_solver.hpp) needs no heap.
 // It reads its data through the views of lbmpc/embedded/views.hpp and never throws, allocates
 // (after setup) or uses RTTI: it builds with -fno-exceptions -fno-rtti.
-#include "lbmpc/detail/sparse_product.hpp"
 #include <Eigen/Dense>
 #include <type_traits>
 
 #include "lbmpc/detail/ipm/row_block.hpp"
 #include "lbmpc/detail/ipm/small_cholesky.hpp"
 #include "lbmpc/detail/ipm/storage.hpp"
+#include "lbmpc/detail/sparse_product.hpp"
 #include "lbmpc/embedded/views.hpp"
 #include "lbmpc/settings.hpp"
 #include "lbmpc/status.hpp"
