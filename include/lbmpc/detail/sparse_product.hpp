@@ -39,7 +39,7 @@ class SparseProduct {
   template <class X, class Out>
   void multiply(const X& x, Out&& out) const noexcept {
     if (!sparse_) {
-      out.noalias() = dense_.lazyProduct(x);
+      out.noalias() = dense_ * x;
       return;
     }
     out.setZero();
@@ -49,7 +49,7 @@ class SparseProduct {
   template <class X, class Out>
   void add_multiply(const X& x, Out&& out) const noexcept {
     if (!sparse_) {
-      out.noalias() += dense_.lazyProduct(x);
+      out.noalias() += dense_ * x;
       return;
     }
     for (int k = 0; k < count_; ++k) out(row_(k)) += value_(k) * x(col_(k));
@@ -58,7 +58,7 @@ class SparseProduct {
   template <class X, class Out>
   void multiply_transpose(const X& x, Out&& out) const noexcept {
     if (!sparse_) {
-      out.noalias() = dense_.transpose().lazyProduct(x);
+      out.noalias() = dense_.transpose() * x;
       return;
     }
     out.setZero();
@@ -68,7 +68,7 @@ class SparseProduct {
   template <class X, class Out>
   void add_multiply_transpose(const X& x, Out&& out) const noexcept {
     if (!sparse_) {
-      out.noalias() += dense_.transpose().lazyProduct(x);
+      out.noalias() += dense_.transpose() * x;
       return;
     }
     for (int k = 0; k < count_; ++k) out(col_(k)) += value_(k) * x(row_(k));
@@ -77,7 +77,7 @@ class SparseProduct {
   template <class X, class Out>
   void right_multiply(const X& x, Out&& out) const noexcept {
     if (!sparse_) {
-      out.noalias() = x.lazyProduct(dense_);
+      out.noalias() = x * dense_;
       return;
     }
     out.setZero();
@@ -87,7 +87,7 @@ class SparseProduct {
   template <class X, class Out>
   void add_right_multiply(const X& x, Out&& out) const noexcept {
     if (!sparse_) {
-      out.noalias() += x.lazyProduct(dense_);
+      out.noalias() += x * dense_;
       return;
     }
     for (int k = 0; k < count_; ++k) out.col(col_(k)) += value_(k) * x.col(row_(k));
