@@ -23,25 +23,8 @@ void expect_same_products(const Eigen::Matrix<S, R, C>& M, double tolerance) {
     for (Eigen::Index i = 0; i < X.size(); ++i) X.data()[i] = static_cast<S>(uniform(rng));
     return X;
   };
-  const Eigen::Matrix<S, Eigen::Dynamic, 1> x = random(cols, 1), y = random(rows, 1);
   const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> X = random(7, rows);
   const auto scale = static_cast<S>(1 + M.cwiseAbs().maxCoeff());
-
-  Eigen::Matrix<S, Eigen::Dynamic, 1> out = random(rows, 1);
-  product.multiply(x, out);
-  EXPECT_LE((out - M * x).cwiseAbs().maxCoeff(), tolerance * scale) << "M x";
-  const Eigen::Matrix<S, Eigen::Dynamic, 1> start = random(rows, 1);
-  out = start;
-  product.add_multiply(x, out);
-  EXPECT_LE((out - start - M * x).cwiseAbs().maxCoeff(), tolerance * scale) << "+= M x";
-
-  Eigen::Matrix<S, Eigen::Dynamic, 1> out_t = random(cols, 1);
-  product.multiply_transpose(y, out_t);
-  EXPECT_LE((out_t - M.transpose() * y).cwiseAbs().maxCoeff(), tolerance * scale) << "M' y";
-  const Eigen::Matrix<S, Eigen::Dynamic, 1> start_t = random(cols, 1);
-  out_t = start_t;
-  product.add_multiply_transpose(y, out_t);
-  EXPECT_LE((out_t - start_t - M.transpose() * y).cwiseAbs().maxCoeff(), tolerance * scale) << "+= M' y";
 
   Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> XM = random(7, cols);
   product.right_multiply(X, XM);

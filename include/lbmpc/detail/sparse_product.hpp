@@ -1,8 +1,10 @@
 #pragma once
-// Products with a constant matrix that is mostly zeros: the nominal A and B of a discretised
-// mechanical system (the quadrotor's A has 21 nonzeros of 100, its B 6 of 30). The learned At, Bt
-// are dense in general; the nominal ones are known at setup, so their nonzeros are listed once and
-// every product with them loops over those only. Above half full the dense product is used.
+// Products X M with a constant matrix M that is mostly zeros: the nominal A and B of a discretised
+// mechanical system (the quadrotor's A has 21 nonzeros of 100, its B 6 of 30), in the interior
+// point's factorisation. The learned At, Bt are dense in general; the nominal ones are known at
+// setup, so their nonzeros are listed once and X M is a sum of scaled columns of X, vectorised
+// along them. Above half full the dense product is used. Only X M: for matrix-vector products a
+// scalar loop over the nonzeros was measured no faster than the vectorised dense product.
 // Header-only, no allocation for fixed sizes (the embeddable core uses it), no exceptions.
 #include <Eigen/Core>
 
@@ -33,46 +35,7 @@ class SparseProduct {
     sparse_ = 2 * count_ <= entries;
   }
   [[nodiscard]] bool sparse() const noexcept { return sparse_; }
-  [[nodiscard]] const Matrix& dense() const noexcept { return dense_; }
 
-  // out = M x
-  template <class X, class Out>
-  void multiply(const X& x, Out&& out) const noexcept {
-    if (!sparse_) {
-      out.noalias() = dense_ * x;
-      return;
-    }
-    out.setZero();
-    for (int k = 0; k < count_; ++k) out(row_(k)) += value_(k) * x(col_(k));
-  }
-  // out += M x
-  template <class X, class Out>
-  void add_multiply(const X& x, Out&& out) const noexcept {
-    if (!sparse_) {
-      out.noalias() += dense_ * x;
-      return;
-    }
-    for (int k = 0; k < count_; ++k) out(row_(k)) += value_(k) * x(col_(k));
-  }
-  // out = M' x
-  template <class X, class Out>
-  void multiply_transpose(const X& x, Out&& out) const noexcept {
-    if (!sparse_) {
-      out.noalias() = dense_.transpose() * x;
-      return;
-    }
-    out.setZero();
-    for (int k = 0; k < count_; ++k) out(col_(k)) += value_(k) * x(row_(k));
-  }
-  // out += M' x
-  template <class X, class Out>
-  void add_multiply_transpose(const X& x, Out&& out) const noexcept {
-    if (!sparse_) {
-      out.noalias() += dense_.transpose() * x;
-      return;
-    }
-    for (int k = 0; k < count_; ++k) out(col_(k)) += value_(k) * x(row_(k));
-  }
   // out = X M (columns of X scaled and summed: vectorised along the rows of X); out != X
   template <class X, class Out>
   void right_multiply(const X& x, Out&& out) const noexcept {
