@@ -96,12 +96,14 @@ add_library(lbmpc
   src/sim/kalman_estimator.cpp
   src/sim/flight.cpp
   src/design/lp.cpp
+  src/design/row_lp.cpp
   src/design/polytope.cpp
   src/design/lqr.cpp
   src/design/steady_state.cpp
   src/design/terminal_set.cpp
   src/design/spec.cpp
   src/design/design.cpp
+  src/design/guarantee.cpp
 )
 add_library(lbmpc::lbmpc ALIAS lbmpc)
 target_include_directories(lbmpc PUBLIC

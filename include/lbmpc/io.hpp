@@ -15,8 +15,10 @@ namespace lbmpc {
 
 /// Parses a problem from JSON text (`"format": "lbmpc-problem", "version": 1`). Validates it.
 Problem problem_from_json(const std::string& text);
-/// Serialises a problem (all N stages written out).
-std::string problem_to_json(const Problem& problem);
+/// Serialises a problem (all N stages written out). `metadata_json`, when not empty, is a JSON
+/// object stored under "metadata" (e.g. the design report of `lbmpc design`); readers ignore it.
+/// Throws InputError when it is not a JSON object.
+std::string problem_to_json(const Problem& problem, const std::string& metadata_json = "");
 /// Parses a step for the given dimensions. Validates it.
 StepData step_from_json(const std::string& text, const Dimensions& dims);
 /// Serialises a step (xstar as N vectors; ustar only when `has_ustar`).

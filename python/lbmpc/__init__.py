@@ -9,6 +9,7 @@ The C++ toolkit's names, as in the C++ headers (docs/api.md, docs/python.md):
 - files: problem_from_json, problem_to_json, step_from_json, step_to_json, read_problem_file,
   read_step_file, save_problem_file, save_step_file, read_bin_problem, solution_to_json, and the
   step records of `--record`: step_record_to_json, read_step_records, recorded_horizon
+- design: design (a spec's JSON text -> (problem, report dict), what `lbmpc design` does)
 - tools: quadrotor (problem, set_constant_oracle, hover_state), run_scenario, run_scenario_with,
   run_closed_loop, run_soak and their settings, replay_steps (recorded steps through every
   solver), Condenser, build_info

@@ -6,6 +6,7 @@
 #include "bindings.hpp"
 #include "lbmpc/build_info.hpp"
 #include "lbmpc/condensed_qp.hpp"
+#include "lbmpc/design/design.hpp"
 #include "lbmpc/io.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
@@ -27,8 +28,20 @@ py::array_t<double> stack(const std::vector<Eigen::VectorXd>& rows) {
 }  // namespace
 
 void bind_tools(py::module_& m) {
+  m.def(
+      "design",
+      [](const std::string& spec_json, int N) {
+        design::DesignReport report;
+        const Problem p = design::design_problem(design::design_spec_from_json(spec_json), N, &report);
+        const py::object loads = py::module_::import("json").attr("loads");
+        return py::make_tuple(p, loads(design::design_report_to_json(report)));
+      },
+      py::arg("spec_json"), py::arg("N") = 0,
+      "what `lbmpc design` does, from the spec's JSON text: (problem, report). The report is a dict "
+      "(docs/design.md): report['invariant'] says whether every QP of the loop stays feasible for any "
+      "w in W and any learned model; ValueError naming the field on a bad spec or when no set exists");
   m.def("problem_from_json", &problem_from_json, py::arg("text"), "parses and validates a problem (ValueError)");
-  m.def("problem_to_json", &problem_to_json, py::arg("problem"));
+  m.def("problem_to_json", &problem_to_json, py::arg("problem"), py::arg("metadata_json") = std::string());
   m.def("step_from_json", &step_from_json, py::arg("text"), py::arg("dims"));
   m.def("step_to_json", &step_to_json, py::arg("step"));
   m.def("solution_to_json", &solution_to_json, py::arg("solution"), py::arg("info"),

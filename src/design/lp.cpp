@@ -71,6 +71,26 @@ void DesignLp::set_active(int i, bool active) {
     glp_set_row_bnds(lp_, i + 1, GLP_FR, 0.0, 0.0);
 }
 
+int DesignLp::add_row(const Eigen::VectorXd& a, double b) {
+  if (a.size() != n_) throw std::invalid_argument("DesignLp: row has the wrong size");
+  if (!a.allFinite() || !std::isfinite(b)) throw std::invalid_argument("DesignLp: non-finite row");
+  const double norm = a.norm();
+  const double sc = norm > 0 ? 1.0 / norm : 0.0;
+  const int i = glp_add_rows(lp_, 1);
+  scale_.push_back(sc);
+  rhs_.push_back(norm > 0 ? b * sc : b);
+  glp_set_row_bnds(lp_, i, GLP_UP, 0.0, rhs_.back());
+  std::vector<int> ind{0};
+  std::vector<double> val{0.0};
+  for (int j = 0; j < n_; ++j)
+    if (a[j] != 0.0) {
+      ind.push_back(j + 1);
+      val.push_back(a[j] * sc);
+    }
+  glp_set_mat_row(lp_, i, static_cast<int>(ind.size() - 1), ind.data(), val.data());
+  return i - 1;
+}
+
 void DesignLp::set_rhs(int i, double rhs) {
   const auto k = static_cast<std::size_t>(i);
   rhs_[k] = scale_[k] > 0 ? rhs * scale_[k] : rhs;

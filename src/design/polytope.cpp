@@ -12,6 +12,7 @@
 
 #include "detail/checks.hpp"
 #include "detail/design_lp.hpp"
+#include "detail/row_lp.hpp"
 
 namespace lbmpc::design {
 namespace {
@@ -163,12 +164,9 @@ Polytope remove_redundant(const Polytope& P, const PolytopeSettings& settings) {
         alive[static_cast<std::size_t>(k)] = false;
       }
   }
-  detail::DesignLp lp(Q.H, Q.h);
-  for (int k = 0; k < m; ++k)
-    if (!alive[static_cast<std::size_t>(k)]) lp.set_active(k, false);
   // An empty set has no meaningful irredundant form: return it as it is.
   {
-    const LpResult feas = lp.maximise(Eigen::VectorXd::Zero(Q.dim()));
+    const LpResult feas = detail::maximise_over_rows(Q.H, Q.h, Eigen::VectorXd::Zero(Q.dim()), alive);
     if (feas.status == LpStatus::Infeasible) return Q;
     if (feas.status != LpStatus::Optimal) throw std::runtime_error("remove_redundant: feasibility LP failed");
   }
@@ -176,21 +174,13 @@ Polytope remove_redundant(const Polytope& P, const PolytopeSettings& settings) {
     if (!alive[static_cast<std::size_t>(i)]) continue;
     if (Q.H.row(i).isZero(0)) {  // 0 <= h_i with h_i >= 0 (else the set would be empty)
       alive[static_cast<std::size_t>(i)] = false;
-      lp.set_active(i, false);
       continue;
     }
-    // Relax row i by one unit (rows have unit norm) so the LP stays bounded, then see whether the
-    // other rows alone keep H_i x <= h_i.
-    lp.set_rhs(i, Q.h[i] + 1.0);
-    const LpResult r = lp.maximise(Q.H.row(i).transpose());
+    // Do the other rows alone keep H_i x <= h_i?
+    const LpResult r = detail::maximise_over_rows(Q.H, Q.h, Q.H.row(i).transpose(), alive, i);
     if (r.status == LpStatus::Failed || r.status == LpStatus::Infeasible)
       throw std::runtime_error("remove_redundant: LP " + std::string(to_string(r.status)) + " at row " + std::to_string(i));
-    const bool redundant = r.status == LpStatus::Optimal && r.value <= Q.h[i] + settings.tolerance;
-    lp.set_rhs(i, Q.h[i]);
-    if (redundant) {
-      alive[static_cast<std::size_t>(i)] = false;
-      lp.set_active(i, false);
-    }
+    if (r.status == LpStatus::Optimal && r.value <= Q.h[i] + settings.tolerance) alive[static_cast<std::size_t>(i)] = false;
   }
   std::vector<int> keep;
   for (int i = 0; i < m; ++i)
@@ -245,14 +235,14 @@ Containment contains(const Polytope& outer, const Polytope& inner, const Polytop
   require_valid(inner, "contains: inner");
   Containment c;
   c.max_violation = -std::numeric_limits<double>::infinity();
-  detail::DesignLp lp(inner.H, inner.h);
+  const Polytope in = normalized(inner);
   for (int i = 0; i < outer.rows(); ++i) {
     const double norm = outer.H.row(i).norm();
     if (norm == 0) {
       c.max_violation = std::max(c.max_violation, -outer.h[i]);
       continue;
     }
-    const LpResult r = lp.maximise(outer.H.row(i).transpose() / norm);
+    const LpResult r = detail::maximise_over_rows(in.H, in.h, outer.H.row(i).transpose() / norm);
     if (r.status == LpStatus::Infeasible) {
       c.inner_empty = true;
       c.contained = true;

@@ -3,10 +3,14 @@
 // on theta.
 #include "lbmpc/design/terminal_set.hpp"
 
+#include <algorithm>
+#include <memory>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
 #include "detail/checks.hpp"
+#include "detail/row_lp.hpp"
 
 namespace lbmpc::design {
 namespace {
@@ -25,18 +29,27 @@ Polytope stack(std::initializer_list<Polytope> parts) {
   return out;
 }
 
-// (W x {0}) bounds in z.
-std::pair<Eigen::VectorXd, Eigen::VectorXd> lifted_w(const TrackingSystem& sys) {
-  const Eigen::Index n = sys.A.rows(), d = sys.steady.Lambda.cols();
-  Eigen::VectorXd lo = Eigen::VectorXd::Zero(n + d), hi = Eigen::VectorXd::Zero(n + d);
-  lo.head(n) = sys.w_lower;
-  hi.head(n) = sys.w_upper;
-  return {lo, hi};
+// P ⊖ (D W x {0}) for a polytope in z = (x, theta) (or in x alone: its first n columns are x).
+Polytope shrink_by_w(const Polytope& P, const TrackingSystem& sys) {
+  const Eigen::Index n = sys.A.rows();
+  Polytope out = P;
+  for (int i = 0; i < P.rows(); ++i) out.h[i] -= disturbance_support(sys, P.H.row(i).head(n).transpose());
+  return out;
 }
 
-Polytope shrink_by_w(const Polytope& P, const TrackingSystem& sys) {
-  const auto [lo, hi] = lifted_w(sys);
-  return pontryagin_difference_box(P, lo, hi);
+// Support of the limit tube ⊕_{k>=0} (A + B K_t)^k D W in direction a: the series of supports,
+// summed until its terms fall below 1e-14 of the first (A + B K_t is Schur stable, so they decay
+// geometrically; the margin on top dwarfs what is cut off).
+double limit_tube_support(const TrackingSystem& sys, const Eigen::MatrixXd& Acl_t, Eigen::VectorXd a) {
+  double total = 0, first = -1;
+  for (int k = 0; k < 100000; ++k) {
+    const double term = disturbance_support(sys, a);
+    if (first < 0) first = std::abs(term) + a.norm();
+    total += term;
+    if (a.norm() <= 1e-14 * std::max(first, 1e-300)) break;
+    a = Acl_t.transpose() * a;
+  }
+  return total;
 }
 
 Polytope tightened(Polytope P, double margin) {
@@ -65,7 +78,14 @@ Error TrackingSystem::validate() const {
   LBMPC_RETURN_IF_ERROR(detail::check_vector("w_upper", w_upper, n));
   for (Eigen::Index i = 0; i < n; ++i)
     if (w_lower[i] > w_upper[i]) return Error::value("w_lower[" + std::to_string(i) + "]: above w_upper");
+  if (disturbance_map.size() != 0) LBMPC_RETURN_IF_ERROR(detail::check_matrix("disturbance_map", disturbance_map, n, n));
   return Error::none();
+}
+
+double disturbance_support(const TrackingSystem& sys, const Eigen::VectorXd& a) {
+  const Eigen::VectorXd d = sys.disturbance_map.size() != 0 ? Eigen::VectorXd(sys.disturbance_map.transpose() * a) : a;
+  const Eigen::VectorXd centre = 0.5 * (sys.w_lower + sys.w_upper), radius = 0.5 * (sys.w_upper - sys.w_lower);
+  return d.dot(centre) + d.cwiseAbs().dot(radius);
 }
 
 AugmentedDynamics augmented_dynamics(const TrackingSystem& sys) {
@@ -116,10 +136,47 @@ Polytope one_step_tracking_set(const TrackingSystem& sys, const PolytopeSettings
   const Eigen::Index n = sys.A.rows(), d = sys.steady.Lambda.cols();
   const AugmentedDynamics dyn = augmented_dynamics(sys);
   // next x = (A + B K_t) x + B (Psi - K_t Lambda) theta + offset ∈ X ⊖ W
-  const Polytope XW = pontryagin_difference_box(sys.X, sys.w_lower, sys.w_upper);
+  const Polytope XW = shrink_by_w(sys.X, sys);
   const Polytope next = preimage(XW, dyn.Az.topRows(n), dyn.bz.head(n));
   (void)d;
   return remove_redundant(shrink_by_w(stack({Z, next}), sys), settings);
+}
+
+Polytope robust_tracking_constraints(const TrackingSystem& sys, double steady_state_margin) {
+  const Polytope Z = tracking_constraints(sys, 0);
+  const Eigen::Index n = sys.A.rows();
+  const Eigen::MatrixXd Acl_t = augmented_dynamics(sys).Az.topLeftCorner(n, n);
+  const Eigen::Index moving = sys.X.rows() + sys.U.rows();
+  Polytope C{Z.H.topRows(moving), Z.h.head(moving)};
+  Polytope steady{Z.H.bottomRows(Z.rows() - moving), Z.h.tail(Z.rows() - moving)};
+  // Row i of X (or U) as a steady-state row: F (Lambda theta + Lambda0) <= f - the limit tube's
+  // support along F (along K_t' F for an input row) - margin ||F||.
+  Eigen::Index r = 0;
+  for (Eigen::Index i = 0; i < sys.X.rows(); ++i, ++r) {
+    const Eigen::VectorXd F = sys.X.H.row(i).transpose();
+    steady.h[r] -= limit_tube_support(sys, Acl_t, F) + steady_state_margin * F.norm();
+  }
+  for (Eigen::Index i = 0; i < sys.U.rows(); ++i, ++r) {
+    const Eigen::VectorXd F = sys.U.H.row(i).transpose();
+    steady.h[r] -= limit_tube_support(sys, Acl_t, sys.K_t.transpose() * F) + steady_state_margin * F.norm();
+  }
+  // Unit rows; the moving rows keep their count (a zero moving row cannot occur: X and U rows
+  // are non-zero, the law's rows may be zero only for a zero U row).
+  C = Polytope{C.H, C.h};
+  for (Eigen::Index i = 0; i < C.rows(); ++i) {
+    const double norm = C.H.row(i).norm();
+    if (norm > 0) {
+      C.H.row(i) /= norm;
+      C.h[i] /= norm;
+    }
+  }
+  return intersect(C, normalized(steady));
+}
+
+Polytope minus_disturbance(const Polytope& P, const TrackingSystem& sys) {
+  throw_if_error(sys.validate());
+  if (P.dim() != sys.A.rows() + sys.steady.Lambda.cols()) throw InputError("minus_disturbance: P must live in (x, theta)");
+  return shrink_by_w(P, sys);
 }
 
 Error MaximalSetSettings::validate() const {
@@ -142,41 +199,87 @@ std::string_view to_string(MaximalSetStatus status) {
 MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSetSettings& settings) {
   throw_if_error(settings.validate());
   const AugmentedDynamics dyn = augmented_dynamics(sys);
+  const Eigen::Index n = sys.A.rows(), d = sys.steady.Lambda.cols();
+  const double tol = settings.polytope.tolerance;
   MaximalSetResult result;
   try {
-    Polytope O = tracking_constraints(sys, settings.steady_state_margin);
-    if (is_empty(O, settings.polytope)) {
-      result.status = MaximalSetStatus::Empty;
-      result.set = normalized(O);
+    // Step 0: x ∈ X and the terminal law's input ∈ U (rows of unit norm, the first X.rows() +
+    // U.rows() of the admissible set), then the steady states, tightened by the limit tube and the
+    // margin. The steady-state rows only involve theta, which the dynamics keep constant, so they
+    // are stated once.
+    const Polytope admissible = robust_tracking_constraints(sys, settings.steady_state_margin);
+    const Eigen::Index moving = sys.X.rows() + sys.U.rows();
+    const Polytope C{admissible.H.topRows(moving), admissible.h.head(moving)};
+    const Polytope steady{admissible.H.bottomRows(admissible.rows() - moving), admissible.h.tail(admissible.rows() - moving)};
+    // The rows kept so far, unit norm, in a matrix that grows by doubling; every redundancy test
+    // is an LP over them by constraint generation (detail/row_lp.hpp).
+    Eigen::MatrixXd kept_H(64, n + d);
+    Eigen::VectorXd kept_h(64);
+    Eigen::Index kept = 0;
+    auto keep = [&](const Eigen::VectorXd& a, double b) {
+      if (kept == kept_H.rows()) {
+        kept_H.conservativeResize(2 * kept, Eigen::NoChange);
+        kept_h.conservativeResize(2 * kept);
+      }
+      const double norm = a.norm();
+      const double scale = norm > 0 ? 1.0 / norm : 1.0;  // a zero row (0 <= b < 0) stays: it empties the set
+      kept_H.row(kept) = a.transpose() * scale;
+      kept_h[kept] = b * scale;
+      ++kept;
+    };
+    auto maximise_kept = [&](const Eigen::VectorXd& c) {
+      return detail::maximise_over_rows(kept_H.topRows(kept), kept_h.head(kept), c);
+    };
+    for (int i = 0; i < steady.rows(); ++i) keep(steady.H.row(i).transpose(), steady.h[i]);
+    for (int i = 0; i < C.rows(); ++i) keep(C.H.row(i).transpose(), C.h[i]);
+    const LpResult feasible = maximise_kept(Eigen::VectorXd::Zero(n + d));
+    ++result.lps;
+    result.rows.push_back(static_cast<int>(kept));
+    auto finish = [&](MaximalSetStatus status) {
+      const Polytope all{kept_H.topRows(kept), kept_h.head(kept)};
+      result.status = status;
+      if (status == MaximalSetStatus::Converged) {
+        result.set = remove_redundant(all, settings.polytope);
+        result.lps += all.rows();
+      } else {
+        result.set = normalized(all);
+      }
       return result;
+    };
+    if (feasible.status == LpStatus::Infeasible) return finish(MaximalSetStatus::Empty);
+    if (feasible.status == LpStatus::Failed) return finish(MaximalSetStatus::LpFailed);
+
+    Eigen::MatrixXd Mk = C.H;                           // C Az^k
+    Eigen::VectorXd rhs = C.h;                          // d - offsets and tube of steps < k
+    for (int k = 1; k <= settings.max_iterations; ++k) {
+      for (Eigen::Index i = 0; i < Mk.rows(); ++i)
+        rhs[i] -= Mk.row(i).dot(dyn.bz) + disturbance_support(sys, Mk.row(i).head(n).transpose());
+      Mk = Mk * dyn.Az;
+      result.iterations = k;
+      bool all_redundant = true;
+      for (Eigen::Index i = 0; i < Mk.rows(); ++i) {
+        const Eigen::VectorXd a = Mk.row(i).transpose();
+        const double norm = a.norm();
+        if (norm <= 1e-13) {  // 0 <= rhs: holds or empties the set
+          if (rhs[i] < -tol) return finish(MaximalSetStatus::Empty);
+          continue;
+        }
+        const LpResult r = maximise_kept(a);
+        ++result.lps;
+        if (r.status == LpStatus::Infeasible) return finish(MaximalSetStatus::Empty);
+        if (r.status == LpStatus::Failed) return finish(MaximalSetStatus::LpFailed);
+        if (r.status == LpStatus::Optimal && r.value <= rhs[i] + tol * norm) continue;  // redundant
+        keep(a, rhs[i]);
+        all_redundant = false;
+      }
+      result.rows.push_back(static_cast<int>(kept));
+      if (all_redundant) return finish(MaximalSetStatus::Converged);
     }
-    O = remove_redundant(O, settings.polytope);
-    result.set = O;
-    result.rows.push_back(O.rows());
-    for (int k = 0; k < settings.max_iterations; ++k) {
-      // pre(O ⊖ W) = {z : Az z + bz ∈ O ⊖ (W x {0})}
-      const Polytope pre = preimage(shrink_by_w(O, sys), dyn.Az, dyn.bz);
-      result.iterations = k + 1;
-      const Containment c = contains(pre, O, settings.polytope);
-      if (c.inner_empty) {
-        result.status = MaximalSetStatus::Empty;
-        return result;
-      }
-      if (c.contained) {  // O ⊆ pre(O ⊖ W): O is the fixed point
-        result.status = MaximalSetStatus::Converged;
-        return result;
-      }
-      const Polytope next = intersect(O, pre);
-      if (is_empty(next, settings.polytope)) {
-        result.status = MaximalSetStatus::Empty;
-        result.set = normalized(next);
-        return result;
-      }
-      O = remove_redundant(next, settings.polytope);
-      result.set = O;
-      result.rows.push_back(O.rows());
-    }
-    result.status = MaximalSetStatus::NotConverged;
+    // The last step's rows may have emptied the set.
+    const LpResult last = maximise_kept(Eigen::VectorXd::Zero(n + d));
+    ++result.lps;
+    if (last.status == LpStatus::Infeasible) return finish(MaximalSetStatus::Empty);
+    return finish(MaximalSetStatus::NotConverged);
   } catch (const std::runtime_error& e) {
     if (dynamic_cast<const InputError*>(&e) != nullptr) throw;
     result.status = MaximalSetStatus::LpFailed;

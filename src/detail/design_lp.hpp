@@ -29,7 +29,10 @@ class DesignLp {
   void set_active(int i, bool active);
   /// Sets the right-hand side of row i (original units).
   void set_rhs(int i, double rhs);
-  /// Number of rows given at construction.
+  /// Appends the row a'x <= b (scaled like the others) and returns its index; the simplex keeps
+  /// its basis, so a sequence of add-then-maximise costs a few pivots each.
+  int add_row(const Eigen::VectorXd& a, double b);
+  /// Number of rows (given at construction or added).
   [[nodiscard]] int rows() const { return static_cast<int>(scale_.size()); }
 
  private:

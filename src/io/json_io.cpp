@@ -443,7 +443,7 @@ Problem problem_from_json(const std::string& text) {
   }
 }
 
-std::string problem_to_json(const Problem& p) {
+std::string problem_to_json(const Problem& p, const std::string& metadata_json) {
   ojson doc;
   doc["format"] = "lbmpc-problem";
   doc["version"] = 1;
@@ -473,6 +473,11 @@ std::string problem_to_json(const Problem& p) {
   term["f_xTheta"] = vector_json(p.terminal.f_xTheta);
   term["j"] = p.dims.j;
   doc["terminal"] = std::move(term);
+  if (!metadata_json.empty()) {
+    ojson meta = ojson::parse(metadata_json, nullptr, false);
+    if (!meta.is_object()) fail("metadata: expected a JSON object");
+    doc["metadata"] = std::move(meta);
+  }
   return pretty(doc);
 }
 

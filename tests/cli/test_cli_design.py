@@ -96,7 +96,38 @@ def test_horizon_option_and_summary(tmp_path):
     # without -o the problem goes to stdout, the summary to stderr (or nowhere with --quiet)
     proc = run("design", EXAMPLE, "--quiet")
     assert json.loads(proc.stdout)["N"] == 5
+    # the paper's one-step set has no guarantee: --quiet keeps that one warning line
+    assert proc.stderr.startswith("warning: the terminal set gives no guarantee") and proc.stderr.count("\n") == 1
+
+
+def test_report_says_whether_the_set_is_invariant(tmp_path):
+    # The paper's one-step set: written (asked for by name), with "invariant: no" and a warning.
+    out, rep = tmp_path / "q.json", tmp_path / "q.report.json"
+    proc = run("design", EXAMPLE, "-o", str(out), "--report", str(rep))
+    assert "invariant: no" in proc.stderr and "warning:" in proc.stderr
+    report = json.load(open(rep))
+    assert report["invariant"] is False and report["worst_violation"] > 1e-3
+    assert report["worst_condition"] != "none" and report["worst_row"]
+    assert json.load(open(out))["metadata"]["invariant"] is False
+    # A maximal design of a small system: "invariant: yes", no warning, the same in the file.
+    system = os.path.join(SOURCE, "examples", "systems", "double_integrator.design.json")
+    proc = run("design", system, "-o", str(out), "--report", str(rep))
+    assert "invariant: yes" in proc.stderr and "warning" not in proc.stderr
+    report = json.load(open(rep))
+    assert report["invariant"] is True and report["terminal_set"] == "maximal"
+    assert report["maximal_status"] == "converged" and report["terminal_rows"] > 0
+    meta = json.load(open(out))["metadata"]
+    assert meta["invariant"] is True and meta["terminal_rows"] == report["terminal_rows"]
+    assert len(meta["terminal_law"]["K_t"]) == 1
+    proc = run("design", system, "--quiet")
     assert proc.stderr == ""
+    # the problem file with its metadata reads back and solves
+    N = json.load(open(out))["N"]
+    step = tmp_path / "step.json"
+    step.write_text(json.dumps({"x_hat": [-1.0, 0.5], "L": [[0, 0], [0, 0]], "M": [[0], [0]], "t": [0, 0],
+                                "xstar": [[0.0, 0.0]] * N}))
+    sol = json.loads(run("solve", str(out), str(step), "--solver", "auto").stdout)
+    assert sol["status"] == "solved"
 
 
 def edited(tmp_path, edit):
@@ -159,3 +190,4 @@ def test_maximal_set_that_is_empty_is_reported(tmp_path):
     proc = run("design", spec, check=False)
     assert proc.returncode == 1
     assert "terminal.set" in proc.stderr and "empty" in proc.stderr
+    assert "largest scaling of constraints.disturbance" in proc.stderr and proc.stderr.count("\n") == 1

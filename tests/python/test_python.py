@@ -297,3 +297,20 @@ def test_polishing_is_a_setting_and_reported_in_the_info():
         assert solver.info.polished == polish
         errors[polish] = np.max(np.abs(solver.solution.u0 - exact.solution.u0))
     assert errors[True] < 1e-9 < 1e-7 < errors[False]
+
+
+def test_design_reports_the_guarantee():
+    source = os.environ.get("LBMPC_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    with open(os.path.join(source, "examples", "systems", "double_integrator.design.json")) as f:
+        spec = f.read()
+    problem, report = lbmpc.design(spec)
+    assert report["invariant"] is True and report["terminal_set"] == "maximal"
+    assert problem.dims.lt == report["terminal_rows"] and problem.dims.n == 2
+    edited = json.loads(spec)
+    edited["terminal"]["set"] = "one-step"
+    _, report = lbmpc.design(json.dumps(edited))
+    assert report["terminal_set"] == "one-step" and isinstance(report["invariant"], bool)
+    edited["terminal"]["set"] = "maximal"
+    edited["constraints"]["disturbance"]["upper"] = [6, 6]
+    with pytest.raises(ValueError, match="constraints.disturbance"):
+        lbmpc.design(json.dumps(edited))

@@ -5,6 +5,7 @@
 /// tracking, and the per-stage constraints, all without MATLAB.
 #include <string>
 
+#include "lbmpc/design/guarantee.hpp"
 #include "lbmpc/design/lqr.hpp"
 #include "lbmpc/design/spec.hpp"
 #include "lbmpc/design/steady_state.hpp"
@@ -24,18 +25,38 @@ struct DesignReport {
   SteadyState steady;                ///< the parameterisation (its basis is theta's)
   TerminalSetMethod method = TerminalSetMethod::OneStep;  ///< which terminal set
   int terminal_rows = 0;             ///< irredundant rows of the terminal set
-  /// The fixed-point iteration's outcome and iterations (method Maximal only).
+  /// The construction's outcome and steps of look-ahead (method Maximal only).
   MaximalSetStatus maximal_status = MaximalSetStatus::Converged;
-  int maximal_iterations = 0;        ///< iterations of the fixed point (method Maximal only)
+  int maximal_iterations = 0;        ///< steps of look-ahead of the maximal set (method Maximal only)
+  long maximal_lps = 0;              ///< LPs of the maximal set's construction (method Maximal only)
+  /// Recursive feasibility of the written problem (guarantee.hpp), checked by LP after the design:
+  /// `guarantee.holds` is what the summary prints as "invariant: yes/no".
+  GuaranteeCheck guarantee;
+  TerminalLaw law;                   ///< the terminal law the set and the check use
+  double guarantee_seconds = 0;      ///< wall time of the check (included in `seconds`)
   double seconds = 0;                ///< wall time of the design
-  /// A few lines for a terminal.
+  /// A few lines for a terminal; ends with a warning line when the guarantee does not hold.
   [[nodiscard]] std::string summary() const;
 };
 
-/// The problem of a spec for horizon N (N <= 0: the spec's horizon). Throws InputError naming the
-/// field when the spec is invalid, a Riccati equation has no stabilising solution ("weights.R: ..."),
-/// the terminal set is empty, or the maximal set does not converge within terminal.max_iterations
-/// (the message says so and how many rows the last iterate had).
+/// The report as a JSON object (what `lbmpc design --report` writes and what the problem file
+/// carries under "design"): the figures above, the terminal law, and "invariant": true/false with
+/// the worst violation and where.
+std::string design_report_to_json(const DesignReport& report);
+
+/// The problem of a spec for horizon N (N <= 0: the spec's horizon).
+///
+/// With `terminal.set` "maximal" (the default) the problem has the guarantee of guarantee.hpp:
+/// the stage constraints are tightened along the tube (Fx[i] = X ⊖ R_{min(i, j-1)+1},
+/// Fu[i] = U ⊖ K R_{min(i, j-1)}, R_k = ⊕_{l<k} (A + B K)^l W, so the true state stays in X as
+/// well), and the terminal set is P ⊖ (A + B K)^(j-1) W for the maximal disturbance-invariant set
+/// P of the terminal law under that disturbance. With "one-step" it is the paper's problem
+/// (untightened stages, the one-step set), checked all the same; the report says whether it holds.
+///
+/// Throws InputError naming the field when the spec is invalid, a Riccati equation has no
+/// stabilising solution ("weights.R: ..."), a tightened set is empty, the terminal set is empty,
+/// the maximal set does not converge within terminal.max_iterations, or no invariant set exists
+/// (the message then gives the largest scaling of W for which one does, found by bisection).
 Problem design_problem(const DesignSpec& spec, int N = 0, DesignReport* report = nullptr);
 
 }  // namespace lbmpc::design

@@ -15,8 +15,8 @@ namespace lbmpc::design {
 
 /// Which terminal set the design builds.
 enum class TerminalSetMethod {
-  OneStep,  ///< the one-step approximation of quadrotor.md (what quad_N5.bin holds)
-  Maximal,  ///< the maximal admissible disturbance-invariant set (fixed-point iteration)
+  OneStep,  ///< the one-step approximation of quadrotor.md (what quad_N5.bin holds); no guarantee
+  Maximal,  ///< the maximal admissible disturbance-invariant set (incremental construction)
 };
 /// "one-step" / "maximal".
 std::string_view to_string(TerminalSetMethod method);
@@ -54,7 +54,10 @@ struct DesignSpec {
   Eigen::VectorXd w_upper;  ///< constraints.disturbance.upper, n (finite, >= lower)
   int horizon = 5;          ///< horizon, N >= 1 (the CLI's --N overrides it)
   int terminal_stage = 1;   ///< terminal.stage j, 1 <= j <= N
-  TerminalSetMethod terminal_set = TerminalSetMethod::OneStep;  ///< terminal.set
+  /// terminal.set: "maximal" (default; the set and tightened stages with the guarantee of
+  /// guarantee.hpp) or "one-step" (the paper's approximation, written with a warning unless it
+  /// happens to pass the check).
+  TerminalSetMethod terminal_set = TerminalSetMethod::Maximal;
   MaximalSetSettings maximal;  ///< terminal.max_iterations, terminal.steady_state_margin
   /// terminal.include_s (default true): s in the terminal-set dynamics; false reproduces the
   /// original scripts (and quad_N5.bin), which left it out (`TrackingSystem::include_s`).

@@ -3,11 +3,15 @@
 /// Terminal sets for tracking in the augmented space (x, theta) (quadrotor.md). With the
 /// terminal-set gain K_t and the steady-state parameterisation, the terminal control law is
 /// u = K_t x + (Psi - K_t Lambda) theta + (Psi0 - K_t Lambda0), under which
-///   x+ = (A + B K_t) x + B (Psi - K_t Lambda) theta + B (Psi0 - K_t Lambda0) + s + w,  theta+ = theta,
-/// with the disturbance w in the box W. Two constructions:
-/// - `one_step_tracking_set`: the one-step approximation the paper (and quad_N5.bin) uses;
-/// - `maximal_tracking_set`: the maximal admissible disturbance-invariant set by the standard
-///   fixed-point iteration O_{k+1} = O_k ∩ pre(O_k ⊖ (W x {0})), with a convergence flag.
+///   x+ = (A + B K_t) x + B (Psi - K_t Lambda) theta + B (Psi0 - K_t Lambda0) + s + D w,  theta+ = theta,
+/// with the disturbance w in the box W and D the disturbance map (identity unless given). Two
+/// constructions:
+/// - `one_step_tracking_set`: the one-step approximation the paper (and quad_N5.bin) uses; no
+///   invariance guarantee;
+/// - `maximal_tracking_set`: the maximal admissible disturbance-invariant set, computed
+///   incrementally (Gilbert and Tan; Kolmanovsky and Gilbert): the constraints of one more step of
+///   look-ahead at a time, each new row tested for redundancy by one LP, stopped when a whole step
+///   is redundant.
 #include <Eigen/Dense>
 #include <string_view>
 
@@ -31,6 +35,9 @@ struct TrackingSystem {
   /// original design scripts left it out (x+ = (A + B K_t) x + B (Psi - K_t Lambda) theta +
   /// B (Psi0 - K_t Lambda0)); quad_N5.bin's terminal set is reproduced only with false.
   bool include_s = true;
+  /// n x n map D of the disturbance in the terminal dynamics (x+ = ... + D w, w ∈ W); empty means
+  /// the identity. A terminal set at stage j of a tube MPC sees (A + B K)^(j-1) W (design.hpp).
+  Eigen::MatrixXd disturbance_map;
   /// Shapes, finiteness, lower <= upper; the message names the field.
   [[nodiscard]] Error validate() const;
 };
@@ -53,22 +60,39 @@ Polytope tracking_constraints(const TrackingSystem& sys, double steady_state_mar
 /// the whole set ⊖ (W x {0}), then redundant rows removed. For quad_N5.bin's data: 36 rows.
 Polytope one_step_tracking_set(const TrackingSystem& sys, const PolytopeSettings& settings = {});
 
-/// Settings of the fixed-point iteration.
+/// Support function of the disturbance set D W in direction a (n entries): max over w ∈ W of
+/// a' D w, in closed form for the box.
+double disturbance_support(const TrackingSystem& sys, const Eigen::VectorXd& a);
+
+/// The admissible set of `maximal_tracking_set`: its first X.rows() + U.rows() rows are x ∈ X and
+/// the terminal law's input ∈ U (unit norm); then the steady-state rows, each tightened by the
+/// limit tube ⊕_k (A + B K_t)^k D W along it and by `steady_state_margin` (zero rows dropped).
+Polytope robust_tracking_constraints(const TrackingSystem& sys, double steady_state_margin);
+
+/// P ⊖ (D W x {0}) for a polytope P in z = (x, theta): each row's right-hand side lowered by the
+/// support of the disturbance along its x part.
+Polytope minus_disturbance(const Polytope& P, const TrackingSystem& sys);
+
+/// Settings of the incremental construction.
 struct MaximalSetSettings {
-  int max_iterations = 100;          ///< cap on the iterations (each adds one step of look-ahead), >= 1
-  /// Distance by which the steady-state rows are tightened (units of x and u, rows normalised),
-  /// >= 0. With 0 the iteration need not terminate: theta is an integrator, and only a strictly
-  /// tightened set of steady states makes the maximal set finitely determined (Gilbert and Tan).
+  /// Cap on the steps of look-ahead (each adds the constraints of one more step), >= 1.
+  int max_iterations = 500;
+  /// Distance by which the steady-state rows are tightened beyond what the disturbance needs
+  /// (units of x and u, rows normalised), >= 0. The steady-state rows are first tightened by the
+  /// limit tube ⊕_k (A + B K_t)^k D W (where a trajectory that stays forever ends up), then by this
+  /// margin. With 0 the construction need not terminate: theta is an integrator, and only a
+  /// strictly tightened set of steady states makes the maximal set finitely determined (Gilbert
+  /// and Tan). Default 1e-3.
   double steady_state_margin = 1e-3;
   PolytopeSettings polytope;         ///< LP tolerances (redundancy and the convergence test)
   /// Checks the ranges; the message names the field.
   [[nodiscard]] Error validate() const;
 };
 
-/// Outcome of the fixed-point iteration.
+/// Outcome of the construction.
 enum class MaximalSetStatus {
-  Converged,     ///< O_{k+1} = O_k: the set is disturbance invariant
-  NotConverged,  ///< `max_iterations` reached; `set` is the last iterate (not invariant)
+  Converged,     ///< every row of one more step was redundant: the set is disturbance invariant
+  NotConverged,  ///< `max_iterations` reached; `set` holds the rows so far (not invariant)
   Empty,         ///< an iterate became empty: no admissible invariant set under these data
   LpFailed,      ///< an LP could not be solved; `set` is the last good iterate
 };
@@ -79,12 +103,19 @@ std::string_view to_string(MaximalSetStatus status);
 struct MaximalSetResult {
   MaximalSetStatus status = MaximalSetStatus::LpFailed;  ///< outcome
   Polytope set;               ///< in (x, theta), irredundant, rows of unit norm
-  int iterations = 0;         ///< iterations done
-  std::vector<int> rows;      ///< irredundant rows after each iteration (rows[0]: the constraints)
+  int iterations = 0;         ///< steps of look-ahead done
+  /// Rows kept after each step (rows[0]: the constraints of step 0), before the final removal
+  /// of rows that later steps made redundant.
+  std::vector<int> rows;
+  long lps = 0;               ///< linear programs solved (redundancy tests and the final pass)
 };
-/// The maximal admissible disturbance-invariant set for tracking:
-/// O_0 = tracking_constraints(sys, margin), O_{k+1} = O_k ∩ {z : Az z + bz ∈ O_k ⊖ (W x {0})},
-/// stopped when every new row is redundant in O_k. Throws InputError on invalid data.
+/// The maximal admissible disturbance-invariant set for tracking: every z = (x, theta) whose
+/// trajectories under the terminal law satisfy x ∈ X and u ∈ U at every step for every sequence
+/// of disturbances D w, w ∈ W, with the steady state of theta inside (X x U) tightened by the
+/// limit tube and `steady_state_margin`. Built step by step: the rows of step k are
+/// C Az^k z <= d - C sum_{l<k} Az^l bz - sum_{l<k} h_{DW}((C Az^l)_x), each kept only when an LP
+/// over the rows kept so far says it is not redundant; a step whose rows are all redundant ends
+/// it (then every later step is redundant too). Throws InputError on invalid data.
 MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSetSettings& settings = {});
 
 }  // namespace lbmpc::design
