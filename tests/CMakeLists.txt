@@ -83,7 +83,7 @@ endif()
 
 # The design toolchain (issue 5): LQR, polytopes, terminal sets, spec -> problem, and the CLI.
 lbmpc_add_test(test_design design/test_lqr.cpp design/test_polytope.cpp design/test_design.cpp design/test_spec.cpp
-               design/test_guarantee.cpp)
+               design/test_guarantee.cpp design/test_row_lp.cpp)
 if(LBMPC_BUILD_CLI)
   lbmpc_add_cli_pytest(cli_design cli/test_cli_design.py)
 endif()

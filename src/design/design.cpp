@@ -242,8 +242,12 @@ Problem design_problem(const DesignSpec& spec, int N, DesignReport* report) {
     rep.maximal_lps = r.lps;
     if (r.status == MaximalSetStatus::Empty) {
       const double scale = largest_disturbance_scale(sp, lqr.K, sys);
-      std::string msg = "terminal.set: no disturbance-invariant terminal set exists for this W (the maximal set is empty after " +
-                        std::to_string(r.iterations) + " steps of look-ahead); ";
+      std::string msg = "terminal.set: no disturbance-invariant terminal set exists for this W (" +
+                        (r.iterations == 0 ? std::string("the steady states, tightened by where the disturbance can push them, "
+                                                         "already leave no room")
+                                           : "the maximal set is empty after " + std::to_string(r.iterations) +
+                                                 " steps of look-ahead") +
+                        "); ";
       if (scale > 0)
         msg += "the largest scaling of constraints.disturbance with one is " + fmt(scale) +
                " (bisection); shrink W, raise terminal.stage (the tube shrinks the disturbance the set sees), or ask for "

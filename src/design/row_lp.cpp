@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "detail/design_lp.hpp"
@@ -13,6 +14,8 @@ namespace {
 // A point may violate a row by this much (rows of unit norm: a distance) and still count as
 // inside; GLPK's own feasibility tolerance is 1e-7 relative, so its optima sit within it.
 constexpr double kViolation = 1e-9;
+// Smallest pivot the dense method's ratio test accepts.
+constexpr double kPivot = 1e-11;
 
 }  // namespace
 
@@ -76,6 +79,105 @@ design::LpResult maximise_over_rows(const Eigen::Ref<const Eigen::MatrixXd>& H, 
     }
   }
   return design::LpResult{};  // unreachable: every row would have joined
+}
+
+design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& h,
+                               const Eigen::VectorXd& c, LpWarmStart& warm, double unbounded_at) {
+  const std::vector<bool> alive;
+  const int exclude = -1;
+  const Eigen::Index m = H.rows(), d = H.cols();
+  auto counts = [&](Eigen::Index i) { return i != exclude && (alive.empty() || alive[static_cast<std::size_t>(i)]); };
+  design::LpResult result;
+  if (d == 0) {
+    result.status = design::LpStatus::Optimal;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (counts(i) && h[i] < -kViolation) result.status = design::LpStatus::Infeasible;
+    result.x.resize(0);
+    return result;
+  }
+  // The active set: d rows, each a row of H (index >= 0) or a face of the artificial box
+  // (-1 - j for x_j <= B, -1 - d - j for -x_j <= B). Start at the box's vertex that maximises c:
+  // its multipliers |c_j| are >= 0, so the start is dual feasible; each step brings in the most
+  // violated row and lets go of the active row the ratio test picks, keeping the multipliers >= 0
+  // (the dual simplex method on the LP in inequality form). Every quantity is recomputed from a
+  // fresh LU of the d x d active rows, so errors do not accumulate.
+  std::vector<Eigen::Index> active(static_cast<std::size_t>(d));
+  for (Eigen::Index j = 0; j < d; ++j) active[static_cast<std::size_t>(j)] = c[j] >= 0 ? -1 - j : -1 - d - j;
+  Eigen::MatrixXd B(d, d);
+  Eigen::VectorXd b(d), x(d), lambda(d), alpha(d), slack(m);
+  auto row_of = [&](Eigen::Index a, Eigen::Index k) {
+    if (a >= 0) {
+      B.row(k) = H.row(a);
+      b[k] = h[a];
+    } else {
+      const Eigen::Index j = (-1 - a) % d;
+      const double sign = (-1 - a) < d ? 1.0 : -1.0;
+      B.row(k).setZero();
+      B(k, j) = sign;
+      b[k] = unbounded_at;
+    }
+  };
+  std::vector<bool> in(static_cast<std::size_t>(m), false);
+  // The warm start: the last optimum's active rows, if they are still d valid rows whose
+  // multipliers for this c are >= 0 (dual feasible); otherwise the box.
+  if (static_cast<Eigen::Index>(warm.active.size()) == d &&
+      std::all_of(warm.active.begin(), warm.active.end(), [&](Eigen::Index a) { return a < m; })) {
+    for (Eigen::Index k = 0; k < d; ++k) row_of(warm.active[static_cast<std::size_t>(k)], k);
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(B);
+    lambda = lu.transpose().solve(c);
+    if (lambda.allFinite() && lambda.minCoeff() >= 0 && std::abs(lu.determinant()) > 1e-12) {
+      active = warm.active;
+      for (Eigen::Index a : active)
+        if (a >= 0) in[static_cast<std::size_t>(a)] = true;
+    }
+  }
+  const Eigen::Index max_steps = 4 * d + 50;
+  for (Eigen::Index step = 0; step < max_steps; ++step) {
+    for (Eigen::Index k = 0; k < d; ++k) row_of(active[static_cast<std::size_t>(k)], k);
+    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(B);
+    x = lu.solve(b);
+    lambda = lu.transpose().solve(c);
+    if (!x.allFinite() || !lambda.allFinite()) break;  // singular active set: let GLPK do it
+    slack.noalias() = H * x - h;
+    Eigen::Index enter = -1;
+    double worst = kViolation;
+    for (Eigen::Index i = 0; i < m; ++i)
+      if (counts(i) && !in[static_cast<std::size_t>(i)] && slack[i] > worst) {
+        worst = slack[i];
+        enter = i;
+      }
+    if (enter < 0) {
+      result.status = design::LpStatus::Optimal;
+      // A face of the box that carries weight at the optimum: the set reaches it, so the LP is
+      // unbounded (or its optimum lies beyond `unbounded_at`).
+      for (Eigen::Index k = 0; k < d; ++k)
+        if (active[static_cast<std::size_t>(k)] < 0 && lambda[k] > 1e-9 * std::max(1.0, c.norm()))
+          result.status = design::LpStatus::Unbounded;
+      result.x = x;
+      result.value = c.dot(x);
+      warm.active = active;
+      return result;
+    }
+    // H_enter = B' alpha: how the entering row is made of the active ones.
+    alpha = lu.transpose().solve(H.row(enter).transpose());
+    Eigen::Index leave = -1;
+    double ratio = std::numeric_limits<double>::infinity();
+    for (Eigen::Index k = 0; k < d; ++k)
+      if (alpha[k] > kPivot) {
+        const double r = std::max(lambda[k], 0.0) / alpha[k];
+        if (r < ratio) {
+          ratio = r;
+          leave = k;
+        }
+      }
+    if (leave < 0) break;  // an empty set, or a numerically doubtful step: GLPK decides
+    const Eigen::Index out = active[static_cast<std::size_t>(leave)];
+    if (out >= 0) in[static_cast<std::size_t>(out)] = false;
+    active[static_cast<std::size_t>(leave)] = enter;
+    in[static_cast<std::size_t>(enter)] = true;
+  }
+  warm.active.clear();
+  return maximise_over_rows(H, h, c, alive, exclude, unbounded_at);  // slow start, cycling or a singular active set
 }
 
 }  // namespace lbmpc::detail

@@ -249,6 +249,9 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
     if (feasible.status == LpStatus::Infeasible) return finish(MaximalSetStatus::Empty);
     if (feasible.status == LpStatus::Failed) return finish(MaximalSetStatus::LpFailed);
 
+    // Row i of step k + 1 points almost where row i of step k did: each row keeps its own warm
+    // start, so most tests cost a few pivots.
+    std::vector<detail::LpWarmStart> warm(static_cast<std::size_t>(C.rows()));
     Eigen::MatrixXd Mk = C.H;                           // C Az^k
     Eigen::VectorXd rhs = C.h;                          // d - offsets and tube of steps < k
     for (int k = 1; k <= settings.max_iterations; ++k) {
@@ -264,7 +267,8 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
           if (rhs[i] < -tol) return finish(MaximalSetStatus::Empty);
           continue;
         }
-        const LpResult r = maximise_kept(a);
+        const LpResult r =
+            detail::maximise_warm(kept_H.topRows(kept), kept_h.head(kept), a, warm[static_cast<std::size_t>(i)]);
         ++result.lps;
         if (r.status == LpStatus::Infeasible) return finish(MaximalSetStatus::Empty);
         if (r.status == LpStatus::Failed) return finish(MaximalSetStatus::LpFailed);

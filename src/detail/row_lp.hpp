@@ -1,13 +1,10 @@
 #pragma once
-// max c'x over {x : H x <= h} for the design's LPs, which have few variables and many rows, by
-// constraint generation: GLPK solves the LP over a small working set of rows (the rows most
-// aligned with c and with each axis, inside an artificial box), the optimum is checked against
-// every row, the most violated rows join the working set, and it repeats until the optimum
-// satisfies them all -- then it is the optimum of the whole LP. GLPK's cost per solve grows
+// max c'x over {x : H x <= h} for the design's LPs, which have few variables (d = n + m, a few
+// dozen at most) and many rows (hundreds to thousands), by a dense dual simplex over the vertices
+// of the set: the active set is d rows, each step costs one d x d LU and one pass over the rows,
+// and the start (a vertex of an artificial box) needs no phase 1. GLPK, whose cost per solve grows
 // faster than linearly with the rows (0.4 ms at 1000 rows against 7 us at 50 on the design
-// machine), so this keeps every solve small. The answer is the full LP's: a subset's maximum
-// bounds the whole set's from above and is attained by a point of the whole set only when they
-// agree.
+// machine), is the fallback when the active set turns singular or the method cycles.
 #include <Eigen/Dense>
 #include <vector>
 
@@ -21,5 +18,18 @@ namespace lbmpc::detail {
 design::LpResult maximise_over_rows(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& h,
                                     const Eigen::VectorXd& c, const std::vector<bool>& alive = {}, int exclude = -1,
                                     double unbounded_at = 1e6);
+
+/// The active rows of the last optimum of `maximise_warm`, to start the next solve from.
+struct LpWarmStart {
+  std::vector<Eigen::Index> active;  ///< d entries: a row of H (>= 0) or a face of the box (< 0)
+};
+
+/// The same LP (every row counts) by a dense dual simplex that starts from `warm` when its rows
+/// are still dual feasible for c: a sequence of LPs whose objectives drift slowly (the same row of
+/// the maximal set's construction, one step of look-ahead later) costs a few pivots each. Falls
+/// back to `maximise_over_rows` after 4 d + 50 pivots, on a singular active set, or when the
+/// ratio test finds nothing (an empty set is left to GLPK to prove).
+design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& h,
+                               const Eigen::VectorXd& c, LpWarmStart& warm, double unbounded_at = 1e6);
 
 }  // namespace lbmpc::detail

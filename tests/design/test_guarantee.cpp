@@ -174,6 +174,13 @@ TEST(Guarantee, BuildingLoopsStayFeasible) {
   expect_guaranteed_loops("building", x0, 10000);
 }
 
+TEST(Guarantee, QuadrotorWithAFifthOfThePapersDisturbanceLoopsStayFeasible) {
+  // The paper's W admits no invariant set; a fifth of it does (examples/systems/quadrotor).
+  Eigen::VectorXd x0 = Eigen::VectorXd::Zero(10);
+  x0[8] = -1;  // hovering at 1 m
+  expect_guaranteed_loops("quadrotor", x0, 10000);
+}
+
 TEST(Guarantee, CheckRejectsASetThatIsNotInvariant) {
   // Push every terminal row of a guaranteed design outwards: the set grows beyond the maximal
   // invariant one, so invariance must fail.
