@@ -243,8 +243,8 @@ Problem design_problem(const DesignSpec& spec, int N, DesignReport* report) {
     if (r.status == MaximalSetStatus::Empty) {
       const double scale = largest_disturbance_scale(sp, lqr.K, sys);
       std::string msg = "terminal.set: no disturbance-invariant terminal set exists for this W (" +
-                        (r.iterations == 0 ? std::string("the steady states, tightened by where the disturbance can push them, "
-                                                         "already leave no room")
+                        (r.iterations == 0 ? std::string("empty from the start: the steady states, tightened by where the "
+                                                         "disturbance can push them, leave no room")
                                            : "the maximal set is empty after " + std::to_string(r.iterations) +
                                                  " steps of look-ahead") +
                         "); ";
