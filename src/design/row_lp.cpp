@@ -82,9 +82,8 @@ design::LpResult maximise_over_rows(const Eigen::Ref<const Eigen::MatrixXd>& H, 
 }
 
 design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& h,
-                               const Eigen::VectorXd& c, LpWarmStart& warm, double unbounded_at) {
-  const std::vector<bool> alive;
-  const int exclude = -1;
+                               const Eigen::VectorXd& c, LpWarmStart& warm, const std::vector<bool>& alive, int exclude,
+                               double unbounded_at) {
   const Eigen::Index m = H.rows(), d = H.cols();
   auto counts = [&](Eigen::Index i) { return i != exclude && (alive.empty() || alive[static_cast<std::size_t>(i)]); };
   design::LpResult result;
@@ -118,17 +117,72 @@ design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const
     }
   };
   std::vector<bool> in(static_cast<std::size_t>(m), false);
-  // The warm start: the last optimum's active rows, if they are still d valid rows whose
-  // multipliers for this c are >= 0 (dual feasible); otherwise the box.
+  // The warm start: the last optimum's active rows, if they are still d valid rows. Dual feasible
+  // for this c (multipliers >= 0): the dual simplex below continues from them. Otherwise, if their
+  // vertex still satisfies every row, primal simplex steps from it (a new objective near the old
+  // one is a few pivots away); failing both, the box.
   if (static_cast<Eigen::Index>(warm.active.size()) == d &&
-      std::all_of(warm.active.begin(), warm.active.end(), [&](Eigen::Index a) { return a < m; })) {
+      std::all_of(warm.active.begin(), warm.active.end(), [&](Eigen::Index a) { return a < m && (a < 0 || counts(a)); })) {
     for (Eigen::Index k = 0; k < d; ++k) row_of(warm.active[static_cast<std::size_t>(k)], k);
-    const Eigen::PartialPivLU<Eigen::MatrixXd> lu(B);
-    lambda = lu.transpose().solve(c);
-    if (lambda.allFinite() && lambda.minCoeff() >= 0 && std::abs(lu.determinant()) > 1e-12) {
-      active = warm.active;
-      for (Eigen::Index a : active)
-        if (a >= 0) in[static_cast<std::size_t>(a)] = true;
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu(B);
+    if (std::abs(lu.determinant()) > 1e-12) {
+      std::vector<Eigen::Index> cand = warm.active;
+      x = lu.solve(b);
+      lambda = lu.transpose().solve(c);
+      slack.noalias() = H * x - h;
+      double worst_slack = -std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = 0; i < m; ++i)
+        if (counts(i)) worst_slack = std::max(worst_slack, slack[i]);
+      const bool primal_feasible = x.allFinite() && worst_slack <= kViolation &&
+                                   x.cwiseAbs().maxCoeff() <= unbounded_at * (1 + 1e-12);
+      const double eps = 1e-12 * std::max(1.0, c.norm());
+      for (Eigen::Index step = 0; primal_feasible && lambda.allFinite() && step < 4 * d + 50; ++step) {
+        Eigen::Index k_out = 0;
+        lambda.minCoeff(&k_out);
+        if (lambda[k_out] >= -eps) break;  // optimal for c: hand the active set to the loop below
+        // Leave face k_out: B p = -e_k keeps the other active rows tight, c'p = -lambda_k > 0.
+        const Eigen::VectorXd p = lu.solve(-Eigen::VectorXd::Unit(d, k_out));
+        const Eigen::VectorXd Hp = H * p;
+        double t = std::numeric_limits<double>::infinity();
+        Eigen::Index enter = std::numeric_limits<Eigen::Index>::min();
+        std::vector<bool> is_active(static_cast<std::size_t>(m), false);
+        for (Eigen::Index a : cand)
+          if (a >= 0) is_active[static_cast<std::size_t>(a)] = true;
+        for (Eigen::Index i = 0; i < m; ++i)
+          if (counts(i) && !is_active[static_cast<std::size_t>(i)] && Hp[i] > kPivot) {
+            const double ti = std::max(-slack[i], 0.0) / Hp[i];
+            if (ti < t) {
+              t = ti;
+              enter = i;
+            }
+          }
+        for (Eigen::Index j = 0; j < d; ++j)
+          for (double sign : {1.0, -1.0}) {
+            const Eigen::Index face = sign > 0 ? -1 - j : -1 - d - j;
+            if (std::find(cand.begin(), cand.end(), face) != cand.end() || sign * p[j] <= kPivot) continue;
+            const double tj = std::max(unbounded_at - sign * x[j], 0.0) / (sign * p[j]);
+            if (tj < t) {
+              t = tj;
+              enter = face;
+            }
+          }
+        if (enter == std::numeric_limits<Eigen::Index>::min()) break;  // cannot happen inside the box
+        cand[static_cast<std::size_t>(k_out)] = enter;
+        for (Eigen::Index k = 0; k < d; ++k) row_of(cand[static_cast<std::size_t>(k)], k);
+        lu.compute(B);
+        if (!(std::abs(lu.determinant()) > 1e-12)) break;
+        x = lu.solve(b);
+        lambda = lu.transpose().solve(c);
+        slack.noalias() = H * x - h;
+        bool drifted = false;
+        for (Eigen::Index i = 0; i < m && !drifted; ++i) drifted = counts(i) && slack[i] > 1e3 * kViolation;
+        if (drifted) break;  // restart from the box
+      }
+      if (lambda.allFinite() && lambda.minCoeff() >= -1e-12 * std::max(1.0, c.norm())) {
+        active = cand;
+        for (Eigen::Index a : active)
+          if (a >= 0) in[static_cast<std::size_t>(a)] = true;
+      }
     }
   }
   const Eigen::Index max_steps = 4 * d + 50;

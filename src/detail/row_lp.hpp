@@ -24,12 +24,13 @@ struct LpWarmStart {
   std::vector<Eigen::Index> active;  ///< d entries: a row of H (>= 0) or a face of the box (< 0)
 };
 
-/// The same LP (every row counts) by a dense dual simplex that starts from `warm` when its rows
+/// The same LP by a dense dual simplex that starts from `warm` when its rows
 /// are still dual feasible for c: a sequence of LPs whose objectives drift slowly (the same row of
 /// the maximal set's construction, one step of look-ahead later) costs a few pivots each. Falls
 /// back to `maximise_over_rows` after 4 d + 50 pivots, on a singular active set, or when the
 /// ratio test finds nothing (an empty set is left to GLPK to prove).
 design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& h,
-                               const Eigen::VectorXd& c, LpWarmStart& warm, double unbounded_at = 1e6);
+                               const Eigen::VectorXd& c, LpWarmStart& warm, const std::vector<bool>& alive = {},
+                               int exclude = -1, double unbounded_at = 1e6);
 
 }  // namespace lbmpc::detail
