@@ -212,7 +212,7 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
     const Polytope C{admissible.H.topRows(moving), admissible.h.head(moving)};
     const Polytope steady{admissible.H.bottomRows(admissible.rows() - moving), admissible.h.tail(admissible.rows() - moving)};
     // The rows kept so far, unit norm, in a matrix that grows by doubling; every redundancy test
-    // is an LP over them by constraint generation (detail/row_lp.hpp).
+    // is an LP over them (detail/row_lp.hpp: warm-started dense simplex, GLPK as the fallback).
     Eigen::MatrixXd kept_H(64, n + d);
     Eigen::VectorXd kept_h(64);
     Eigen::Index kept = 0;
