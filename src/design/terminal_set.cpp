@@ -216,7 +216,12 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
     Eigen::MatrixXd kept_H(64, n + d);
     Eigen::VectorXd kept_h(64);
     Eigen::Index kept = 0;
-    auto keep = [&](const Eigen::VectorXd& a, double b) {
+    // For a row kept after its redundancy LP: that LP's optimal active rows. They are optimal for
+    // the same objective over fewer rows, hence dual feasible for the final pass's LP of the row,
+    // which then only pivots in the later rows that cut the old optimum off.
+    std::vector<detail::LpWarmStart> found;
+    auto keep = [&](const Eigen::VectorXd& a, double b, const detail::LpWarmStart& start = {}) {
+      found.push_back(start);
       if (kept == kept_H.rows()) {
         kept_H.conservativeResize(2 * kept, Eigen::NoChange);
         kept_h.conservativeResize(2 * kept);
@@ -239,8 +244,29 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
       const Polytope all{kept_H.topRows(kept), kept_h.head(kept)};
       result.status = status;
       if (status == MaximalSetStatus::Converged) {
-        result.set = remove_redundant(all, settings.polytope);
-        result.lps += all.rows();
+        // Redundancy removal, one LP per row against the rows still alive, each started from the
+        // row's own redundancy test. Last row first: a row's start holds only rows kept before it,
+        // none of which has been tested (and perhaps dropped) yet, so every start is valid.
+        std::vector<bool> alive(static_cast<std::size_t>(kept), true);
+        for (Eigen::Index q = kept - 1; q >= 0 && result.status == status; --q) {
+          if (all.H.row(q).isZero(0)) {
+            alive[static_cast<std::size_t>(q)] = all.h[q] < 0;  // 0 <= h: no constraint
+            continue;
+          }
+          const LpResult r = detail::maximise_warm(all.H, all.h, all.H.row(q).transpose(),
+                                                   found[static_cast<std::size_t>(q)], alive, static_cast<int>(q));
+          ++result.lps;
+          if (r.status == LpStatus::Failed || r.status == LpStatus::Infeasible) result.status = MaximalSetStatus::LpFailed;
+          if (r.status == LpStatus::Optimal && r.value <= all.h[q] + tol) alive[static_cast<std::size_t>(q)] = false;
+        }
+        Eigen::Index count = 0;
+        for (bool a : alive) count += a ? 1 : 0;
+        result.set = Polytope{Eigen::MatrixXd(count, n + d), Eigen::VectorXd(count)};
+        for (Eigen::Index q = 0, r = 0; q < kept; ++q)
+          if (alive[static_cast<std::size_t>(q)]) {
+            result.set.H.row(r) = all.H.row(q);
+            result.set.h[r++] = all.h[q];
+          }
       } else {
         result.set = normalized(all);
       }
@@ -273,7 +299,7 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
         if (r.status == LpStatus::Infeasible) return finish(MaximalSetStatus::Empty);
         if (r.status == LpStatus::Failed) return finish(MaximalSetStatus::LpFailed);
         if (r.status == LpStatus::Optimal && r.value <= rhs[i] + tol * norm) continue;  // redundant
-        keep(a, rhs[i]);
+        keep(a, rhs[i], warm[static_cast<std::size_t>(i)]);
         all_redundant = false;
       }
       result.rows.push_back(static_cast<int>(kept));
