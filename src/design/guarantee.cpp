@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -111,14 +112,37 @@ GuaranteeCheck check_guarantee(const Problem& p, const TerminalLaw& law, const E
   Eigen::VectorXd bz = Eigen::VectorXd::Zero(n + m);
   bz.head(n) = p.B * law.g + p.s;
 
-  // Terminal and nominal invariance: one LP per row of T gives both.
-  for (int r = 0; r < p.dims.lt; ++r) {
+  // Terminal and nominal invariance: one LP per row of T gives both. The LPs share T, so each
+  // starts from the previous one's optimal vertex; the rows are visited in an order where each
+  // objective is the nearest (by angle) to the one before, which keeps those starts close.
+  std::vector<int> order;
+  {
+    Eigen::MatrixXd dirs(p.dims.lt, n + m);
+    for (int r = 0; r < p.dims.lt; ++r) {
+      const Eigen::VectorXd v = Az.transpose() * TH.row(r).transpose();
+      dirs.row(r) = v.transpose() / std::max(v.norm(), 1e-300);
+    }
+    std::vector<bool> used(static_cast<std::size_t>(p.dims.lt), false);
+    int cur = 0;
+    for (int k = 0; k < p.dims.lt; ++k) {
+      order.push_back(cur);
+      used[static_cast<std::size_t>(cur)] = true;
+      const Eigen::VectorXd score = dirs * dirs.row(cur).transpose();
+      int next = -1;
+      for (int r = 0; r < p.dims.lt; ++r)
+        if (!used[static_cast<std::size_t>(r)] && (next < 0 || score[r] > score[next])) next = r;
+      if (next < 0) break;
+      cur = next;
+    }
+  }
+  detail::LpWarmStart warm;
+  for (int r : order) {
     const Eigen::VectorXd a = TH.row(r).transpose();
     const Eigen::VectorXd aAz = Az.transpose() * a;
     const double norm = a.norm();
     if (norm == 0) continue;
     ++out.lps;
-    const LpResult res = detail::maximise_over_rows(T.H, T.h, aAz);
+    const LpResult res = detail::maximise_warm(T.H, T.h, aAz, warm);
     const std::string row = "terminal row " + std::to_string(r);
     if (res.status == LpStatus::Unbounded) {
       tally.add(kInf, GuaranteeCondition::NominalInvariance, row);
@@ -148,7 +172,7 @@ GuaranteeCheck check_guarantee(const Problem& p, const TerminalLaw& law, const E
       if (norm == 0) continue;
       const double tube = first ? box_support(Ej.transpose() * (law.K_t.transpose() * gr), w_lower, w_upper) : 0.0;
       ++out.lps;
- const LpResult res = detail::maximise_over_rows(T.H, T.h, c);
+ const LpResult res = detail::maximise_warm(T.H, T.h, c, warm);
       const std::string row = "Fu[" + std::to_string(i) + "] row " + std::to_string(r);
       if (res.status == LpStatus::Unbounded) {
         tally.add(kInf, GuaranteeCondition::TerminalInputs, row);
