@@ -6,9 +6,12 @@ discretised with a zero-order hold by the matrix exponential of [[Ac, Bc], [0, 0
 squaring of its Taylor series; numpy only).
 
   /usr/bin/python3 scripts/make_example_systems.py            # writes examples/systems/*.design.json
+  /usr/bin/python3 scripts/make_example_systems.py --problems build/lbmpc   # and *.problem.json
 """
 import json
 import pathlib
+import subprocess
+import sys
 
 import numpy as np
 
@@ -142,6 +145,11 @@ def main():
                        ("building", building), ("quadrotor", quadrotor_guaranteed)):
         (OUT / f"{name}.design.json").write_text(json.dumps(make(), indent=1) + "\n")
         print("wrote", OUT / f"{name}.design.json")
+        if len(sys.argv) == 3 and sys.argv[1] == "--problems":
+            # the designed problem, with the design report under "metadata"
+            subprocess.run([sys.argv[2], "design", str(OUT / f"{name}.design.json"), "-o",
+                            str(OUT / f"{name}.problem.json"), "--quiet"], check=True)
+            print("wrote", OUT / f"{name}.problem.json")
 
 
 if __name__ == "__main__":

@@ -8,10 +8,13 @@
 //   said "invariant".
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <string>
 
 #include "lbmpc/design/design.hpp"
+#include "lbmpc/io.hpp"
 #include "lbmpc/solver.hpp"
 
 namespace lbmpc::design {
@@ -179,6 +182,40 @@ TEST(Guarantee, QuadrotorWithAFifthOfThePapersDisturbanceLoopsStayFeasible) {
   Eigen::VectorXd x0 = Eigen::VectorXd::Zero(10);
   x0[8] = -1;  // hovering at 1 m
   expect_guaranteed_loops("quadrotor", x0, 10000);
+}
+
+TEST(Guarantee, CommittedProblemsCarryTheirGuarantee) {
+  // examples/systems/*.problem.json (scripts/make_example_systems.py --problems): each reads back,
+  // its metadata says "invariant", and the check, run again on the file with the terminal law it
+  // carries, agrees.
+  for (const char* name : {"double_integrator", "mass_chain", "building", "quadrotor"}) {
+    const std::string path = kSystems + name + ".problem.json";
+    const Problem p = read_problem_file(path);
+    const nlohmann::json meta = nlohmann::json::parse(read_text_file(path))["metadata"];
+    EXPECT_EQ(meta["invariant"], true) << name;
+    EXPECT_EQ(meta["terminal_rows"].get<int>(), p.dims.lt) << name;
+    auto matrix = [](const nlohmann::json& rows) {
+      Eigen::MatrixXd M(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows[0].size()));
+      for (Eigen::Index i = 0; i < M.rows(); ++i)
+        for (Eigen::Index k = 0; k < M.cols(); ++k) M(i, k) = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(k)];
+      return M;
+    };
+    TerminalLaw law;
+    law.K_t = matrix(meta["terminal_law"]["K_t"]);
+    law.G = matrix(meta["terminal_law"]["G"]);
+    law.g = Eigen::Map<const Eigen::VectorXd>(meta["terminal_law"]["g"].get<std::vector<double>>().data(), p.dims.m);
+    const DesignSpec spec = read_design_spec_file(kSystems + name + ".design.json");
+    PolytopeSettings tol;
+    tol.tolerance = 1e-7;
+    const GuaranteeCheck c = check_guarantee(p, law, spec.w_lower, spec.w_upper, tol);
+    EXPECT_TRUE(c.holds) << name << ": " << c.worst_violation << " at " << c.worst_row;
+    // and the file is what the spec designs today (same rows)
+    DesignReport rep;
+    if (std::string(name) != "mass_chain" && std::string(name) != "quadrotor") {  // the slow two are flown above
+      const Problem again = design_problem(spec, 0, &rep);
+      EXPECT_EQ(again.dims.lt, p.dims.lt) << name;
+    }
+  }
 }
 
 TEST(Guarantee, CheckRejectsASetThatIsNotInvariant) {
