@@ -22,6 +22,15 @@ namespace {
 
 const std::string kSystems = std::string(LBMPC_SOURCE_DIR) + "/examples/systems/";
 
+// Under AddressSanitizer (scripts/sanitize.sh) the loops run a tenth of their steps: there they
+// look for memory errors, which a thousand steps exercise as well as ten thousand; the Release
+// suite flies them in full.
+#ifdef __SANITIZE_ADDRESS__
+constexpr int kLoopDivisor = 10;
+#else
+constexpr int kLoopDivisor = 1;
+#endif
+
 enum class Noise { None, Uniform, Vertices };
 
 struct Loop {
@@ -151,7 +160,7 @@ void expect_guaranteed_loops(const std::string& name, const Eigen::VectorXd& x0,
   ASSERT_TRUE(d.report.guarantee.holds) << d.report.summary();
   EXPECT_EQ(d.report.maximal_status, MaximalSetStatus::Converged);
   for (Noise noise : {Noise::Uniform, Noise::Vertices}) {
-    const Loop loop = fly(d.problem, d.spec, x0, steps, noise, 7);
+    const Loop loop = fly(d.problem, d.spec, x0, steps / kLoopDivisor, noise, 7);
     EXPECT_TRUE(loop.first_solved) << name << ": the start is not feasible";
     EXPECT_EQ(loop.infeasible, 0) << name;
     EXPECT_EQ(loop.other_failures, 0) << name;
