@@ -27,10 +27,6 @@ LqrResult lqr_or_throw(const Eigen::MatrixXd& A, const Eigen::MatrixXd& B, const
   return r;
 }
 
-double box_support(const Eigen::VectorXd& d, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-  return d.dot(0.5 * (lo + hi)) + d.cwiseAbs().dot(0.5 * (hi - lo));
-}
-
 // The tube of the nominal gain: for each row of a constraint set, the tightening sum_{l<k} of the
 // support of (map (A + B K)^l W) along the row, for k = 0..kmax.
 Eigen::MatrixXd tube_tightening(const Eigen::MatrixXd& rows, const Eigen::MatrixXd& map, const Eigen::MatrixXd& Acl,

@@ -16,11 +16,6 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-// max over w in [lo, hi] of d'w.
-double box_support(const Eigen::VectorXd& d, const Eigen::VectorXd& lo, const Eigen::VectorXd& hi) {
-  return d.dot(0.5 * (lo + hi)) + d.cwiseAbs().dot(0.5 * (hi - lo));
-}
-
 class Tally {
  public:
   explicit Tally(GuaranteeCheck& out) : out_(out) { out_.worst_violation = -kInf; }

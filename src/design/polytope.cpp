@@ -121,14 +121,19 @@ Polytope pontryagin_difference(const Polytope& P, const Polytope& W) {
   return out;
 }
 
+double box_support(const Eigen::VectorXd& d, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
+  double total = 0;
+  for (Eigen::Index j = 0; j < d.size(); ++j) total += std::max(d[j] * lower[j], d[j] * upper[j]);
+  return total;
+}
+
 Polytope pontryagin_difference_box(const Polytope& P, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper) {
   if (lower.size() != P.dim() || upper.size() != P.dim())
     throw InputError("pontryagin_difference_box: bounds must have " + std::to_string(P.dim()) + " entries");
   if (!lower.allFinite() || !upper.allFinite() || (lower.array() > upper.array()).any())
     throw InputError("pontryagin_difference_box: bounds must be finite with lower <= upper");
   Polytope out = P;
-  for (int i = 0; i < P.rows(); ++i)
-    for (int j = 0; j < P.dim(); ++j) out.h[i] -= std::max(P.H(i, j) * lower[j], P.H(i, j) * upper[j]);
+  for (int i = 0; i < P.rows(); ++i) out.h[i] -= box_support(P.H.row(i).transpose(), lower, upper);
   return out;
 }
 

@@ -84,8 +84,7 @@ Error TrackingSystem::validate() const {
 
 double disturbance_support(const TrackingSystem& sys, const Eigen::VectorXd& a) {
   const Eigen::VectorXd d = sys.disturbance_map.size() != 0 ? Eigen::VectorXd(sys.disturbance_map.transpose() * a) : a;
-  const Eigen::VectorXd centre = 0.5 * (sys.w_lower + sys.w_upper), radius = 0.5 * (sys.w_upper - sys.w_lower);
-  return d.dot(centre) + d.cwiseAbs().dot(radius);
+  return box_support(d, sys.w_lower, sys.w_upper);
 }
 
 AugmentedDynamics augmented_dynamics(const TrackingSystem& sys) {

@@ -66,6 +66,9 @@ Polytope preimage(const Polytope& P, const Eigen::MatrixXd& M, const Eigen::Vect
 /// Pontryagin difference P ⊖ W = {x : x + w ∈ P for all w ∈ W}: h_i - h_W(H_i) row by row, by LP.
 /// Throws InputError when W is empty or unbounded in a direction of a row of P.
 Polytope pontryagin_difference(const Polytope& P, const Polytope& W);
+/// Support function of the box [lower, upper] in direction d: max over the box of d'x, i.e.
+/// sum_j max(d_j lower_j, d_j upper_j) (finite bounds, same sizes; not checked).
+double box_support(const Eigen::VectorXd& d, const Eigen::VectorXd& lower, const Eigen::VectorXd& upper);
 /// P ⊖ box(lower, upper) in closed form (finite bounds required, lower <= upper).
 Polytope pontryagin_difference_box(const Polytope& P, const Eigen::VectorXd& lower,
                                    const Eigen::VectorXd& upper);
