@@ -72,7 +72,10 @@ double largest_disturbance_scale(const DesignSpec& sp, const Eigen::MatrixXd& K,
   auto converges = [&](double scale) {
     const TubeDesign t = tube_design(sp, K, base, scale);
     if (is_empty(t.sys.X) || is_empty(t.sys.U)) return false;
-    return maximal_tracking_set(t.sys, sp.maximal).status == MaximalSetStatus::Converged;
+    MaximalSetSettings maximal = sp.maximal;
+    maximal.minus_disturbance = true;  // as the design does: P ⊖ E_{j-1} must not be empty either
+    const MaximalSetResult r = maximal_tracking_set(t.sys, maximal);
+    return r.status == MaximalSetStatus::Converged && !is_empty(r.set);
   };
   if (!converges(0)) return -1;
   double lo = 0, hi = 1;
@@ -232,7 +235,9 @@ Problem design_problem(const DesignSpec& spec, int N, DesignReport* report) {
     if (is_empty(tube.sys.U))
       throw InputError("constraints.disturbance: the input constraints tightened by K times the tube of W are empty "
                        "(W too large for constraints.input)");
-    const MaximalSetResult r = maximal_tracking_set(tube.sys, sp.maximal);
+    MaximalSetSettings maximal = sp.maximal;
+    maximal.minus_disturbance = true;  // the terminal set is P ⊖ E_{j-1}, made irredundant once
+    const MaximalSetResult r = maximal_tracking_set(tube.sys, maximal);
     rep.maximal_status = r.status;
     rep.maximal_iterations = r.iterations;
     rep.maximal_lps = r.lps;
@@ -257,7 +262,7 @@ Problem design_problem(const DesignSpec& spec, int N, DesignReport* report) {
       throw InputError("terminal.set: the maximal set ended " + std::string(to_string(r.status)) + " after " +
                        std::to_string(r.iterations) + " steps of look-ahead (" + std::to_string(r.set.rows()) +
                        " rows so far); raise terminal.max_iterations or terminal.steady_state_margin");
-    terminal = remove_redundant(minus_disturbance(r.set, tube.sys), sp.maximal.polytope);
+    terminal = r.set;
     if (is_empty(terminal)) throw InputError("terminal.set: the maximal set minus the disturbance is empty (W too large)");
     tx = tube.tx;
     tu = tube.tu;

@@ -1,6 +1,6 @@
-// Halfspace-form polytope operations. Every LP goes through DesignLp (GLPK, rows scaled to unit
-// norm); redundancy removal reuses one LP object and its basis across rows, which is what makes
-// hundreds of rows in 13 dimensions take milliseconds.
+// Halfspace-form polytope operations. Rows are scaled to unit norm; the LPs over a polytope's
+// rows (redundancy, containment) go through the dense dual simplex of detail/row_lp.hpp, with
+// GLPK (DesignLp) behind it and for the LPs of other shapes (Chebyshev ball, supports).
 #include "lbmpc/design/polytope.hpp"
 
 #include <algorithm>
@@ -182,7 +182,11 @@ Polytope remove_redundant(const Polytope& P, const PolytopeSettings& settings) {
       continue;
     }
     // Do the other rows alone keep H_i x <= h_i?
-    const LpResult r = detail::maximise_over_rows(Q.H, Q.h, Q.H.row(i).transpose(), alive, i);
+    // The dense dual simplex from the box (a chained warm start would hold row i, left out here,
+    // more often than not): about 100 pivots for the chain's 800 rows in 11 dimensions, 3x faster
+    // than constraint generation over GLPK; 10 % slower on the quadrotor's 1755 rows in 13.
+    detail::LpWarmStart from_box;
+    const LpResult r = detail::maximise_warm(Q.H, Q.h, Q.H.row(i).transpose(), from_box, alive, i);
     if (r.status == LpStatus::Failed || r.status == LpStatus::Infeasible)
       throw std::runtime_error("remove_redundant: LP " + std::string(to_string(r.status)) + " at row " + std::to_string(i));
     if (r.status == LpStatus::Optimal && r.value <= Q.h[i] + settings.tolerance) alive[static_cast<std::size_t>(i)] = false;
@@ -241,13 +245,16 @@ Containment contains(const Polytope& outer, const Polytope& inner, const Polytop
   Containment c;
   c.max_violation = -std::numeric_limits<double>::infinity();
   const Polytope in = normalized(inner);
+  // Every LP is over the same rows: each starts from the previous optimum (dual feasible when the
+  // objectives are close, else primal steps from its vertex).
+  detail::LpWarmStart warm;
   for (int i = 0; i < outer.rows(); ++i) {
     const double norm = outer.H.row(i).norm();
     if (norm == 0) {
       c.max_violation = std::max(c.max_violation, -outer.h[i]);
       continue;
     }
-    const LpResult r = detail::maximise_over_rows(in.H, in.h, outer.H.row(i).transpose() / norm);
+    const LpResult r = detail::maximise_warm(in.H, in.h, outer.H.row(i).transpose() / norm, warm);
     if (r.status == LpStatus::Infeasible) {
       c.inner_empty = true;
       c.contained = true;

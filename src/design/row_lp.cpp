@@ -185,8 +185,18 @@ design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const
       }
     }
   }
-  const Eigen::Index max_steps = 4 * d + 50;
+  // The most violated row enters, the ratio test's first minimum leaves: fast, but degenerate
+  // vertices (ties at zero multipliers, common in redundancy tests) can make it cycle. After
+  // `greedy_steps` the rules turn to Bland's (the violated row of lowest index enters; among tied
+  // ratios the active row of lowest index leaves), which cannot cycle; GLPK is the last resort.
+  // On the 4-mass chain's maximal set (d = 11, 800 rows) the extra steps cut GLPK's fallbacks
+  // from 495 to 93 of 5600 LPs. (A longer greedy phase is a little faster there and a little
+  // slower on the quadrotor's; Bland's rule is what makes the cap rarely reached.)
+  const Eigen::Index greedy_steps = 4 * d + 50;
+  const Eigen::Index max_steps = greedy_steps + 20 * d + 300;
+  auto bland_id = [&](Eigen::Index a) { return a >= 0 ? a : m + (-1 - a); };  // box faces after rows
   for (Eigen::Index step = 0; step < max_steps; ++step) {
+    const bool bland = step >= greedy_steps;
     for (Eigen::Index k = 0; k < d; ++k) row_of(active[static_cast<std::size_t>(k)], k);
     const Eigen::PartialPivLU<Eigen::MatrixXd> lu(B);
     x = lu.solve(b);
@@ -199,6 +209,7 @@ design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const
       if (counts(i) && !in[static_cast<std::size_t>(i)] && slack[i] > worst) {
         worst = slack[i];
         enter = i;
+        if (bland) break;  // the first violated row
       }
     if (enter < 0) {
       result.status = design::LpStatus::Optimal;
@@ -219,8 +230,14 @@ design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const
     for (Eigen::Index k = 0; k < d; ++k)
       if (alpha[k] > kPivot) {
         const double r = std::max(lambda[k], 0.0) / alpha[k];
-        if (r < ratio) {
-          ratio = r;
+        bool take = r < ratio;
+        if (bland && leave >= 0) {
+          const double tie = 1e-12 * std::max(1.0, ratio);
+          take = r < ratio - tie || (r <= ratio + tie && bland_id(active[static_cast<std::size_t>(k)]) <
+                                                             bland_id(active[static_cast<std::size_t>(leave)]));
+        }
+        if (take) {
+          ratio = std::min(r, ratio);
           leave = k;
         }
       }

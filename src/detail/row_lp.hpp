@@ -26,9 +26,10 @@ struct LpWarmStart {
 
 /// The same LP by a dense dual simplex that starts from `warm` when its rows
 /// are still dual feasible for c: a sequence of LPs whose objectives drift slowly (the same row of
-/// the maximal set's construction, one step of look-ahead later) costs a few pivots each. Falls
-/// back to `maximise_over_rows` after 4 d + 50 pivots, on a singular active set, or when the
-/// ratio test finds nothing (an empty set is left to GLPK to prove).
+/// the maximal set's construction, one step of look-ahead later) costs a few pivots each. After
+/// 4 d + 50 pivots it switches to Bland's rule against cycling; falls back to
+/// `maximise_over_rows` after 20 d + 300 more, on a singular active set, or when the ratio test
+/// finds nothing (an empty set is left to GLPK to prove).
 design::LpResult maximise_warm(const Eigen::Ref<const Eigen::MatrixXd>& H, const Eigen::Ref<const Eigen::VectorXd>& h,
                                const Eigen::VectorXd& c, LpWarmStart& warm, const std::vector<bool>& alive = {},
                                int exclude = -1, double unbounded_at = 1e6);

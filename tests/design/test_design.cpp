@@ -174,6 +174,25 @@ TEST(MaximalSet, ConvergesAndIsDisturbanceInvariantByLpAndBySamples) {
   EXPECT_GT(inside, 100);
 }
 
+// minus_disturbance: the construction's one redundancy pass on the lowered rows gives the same set
+// as the maximal set lowered afterwards and made irredundant again, and the same rows.
+TEST(MaximalSet, MinusDisturbanceEqualsTheDifferenceOfTheMaximalSet) {
+  const TrackingSystem sys = double_integrator(0.02);
+  MaximalSetSettings settings;
+  settings.steady_state_margin = 0.3;
+  settings.max_iterations = 60;
+  const MaximalSetResult plain = maximal_tracking_set(sys, settings);
+  settings.minus_disturbance = true;
+  const MaximalSetResult lowered = maximal_tracking_set(sys, settings);
+  ASSERT_EQ(plain.status, MaximalSetStatus::Converged);
+  ASSERT_EQ(lowered.status, MaximalSetStatus::Converged);
+  const Polytope reference = remove_redundant(minus_disturbance(plain.set, sys));
+  EXPECT_EQ(lowered.set.rows(), reference.rows());
+  EXPECT_TRUE(contains(reference, lowered.set, tol(1e-9)).contained);
+  EXPECT_TRUE(contains(lowered.set, reference, tol(1e-9)).contained);
+  EXPECT_FALSE(contains(lowered.set, plain.set, tol(1e-9)).contained);  // it did shrink
+}
+
 TEST(MaximalSet, IterationCapIsReportedAsNotConverged) {
   const TrackingSystem sys = double_integrator(0.02);
   MaximalSetSettings settings;

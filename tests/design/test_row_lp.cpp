@@ -69,6 +69,52 @@ TEST(RowLp, ExcludedAndDeadRowsDoNotCount) {
   if (ref.status == design::LpStatus::Optimal) EXPECT_NEAR(got.value, ref.value, 1e-7);
 }
 
+// Degenerate vertices, where the most-violated-row rule can cycle: the cube [-1, 1]^d and many
+// rows that touch it at a vertex only (a'x <= ||a||_1, tight at sign(a)), several through each
+// of a few vertices. Every redundancy test (maximise row i over the others) and every direction
+// is checked against GLPK.
+TEST(RowLp, DegenerateRedundancyTestsAgreeWithGlpk) {
+  std::mt19937 gen(11);
+  std::uniform_real_distribution<double> mag(0.2, 1.0);
+  std::bernoulli_distribution coin(0.5);
+  int optimal = 0;
+  for (int d : {3, 6, 11}) {
+    const int vertices = 4, per_vertex = 40, m = 2 * d + vertices * per_vertex;
+    Lp lp{Eigen::MatrixXd::Zero(m, d), Eigen::VectorXd(m)};
+    for (int j = 0; j < d; ++j) {
+      lp.H(2 * j, j) = 1;
+      lp.H(2 * j + 1, j) = -1;
+      lp.h[2 * j] = lp.h[2 * j + 1] = 1;
+    }
+    for (int v = 0; v < vertices; ++v) {
+      Eigen::VectorXd sign(d);
+      for (int j = 0; j < d; ++j) sign[j] = coin(gen) ? 1.0 : -1.0;
+      for (int q = 0; q < per_vertex; ++q) {
+        const int i = 2 * d + v * per_vertex + q;
+        for (int j = 0; j < d; ++j) lp.H(i, j) = sign[j] * mag(gen);
+        const double norm = lp.H.row(i).norm();
+        lp.H.row(i) /= norm;
+        lp.h[i] = lp.H.row(i).cwiseAbs().sum();
+      }
+    }
+    for (int i = 0; i < m; ++i) {
+      DesignLp glpk(lp.H, lp.h);
+      glpk.set_active(i, false);
+      const Eigen::VectorXd c = lp.H.row(i).transpose();
+      const design::LpResult ref = glpk.maximise(c);  // a cube face left out may leave it unbounded
+      ASSERT_NE(ref.status, design::LpStatus::Failed) << "d " << d << " row " << i;
+      LpWarmStart from_box;
+      const design::LpResult got = maximise_warm(lp.H, lp.h, c, from_box, {}, i);
+      ASSERT_EQ(got.status, ref.status) << "d " << d << " row " << i;
+      if (ref.status == design::LpStatus::Optimal) {
+        ++optimal;
+        EXPECT_NEAR(got.value, ref.value, 1e-7 * (1 + std::abs(ref.value))) << "d " << d << " row " << i;
+      }
+    }
+  }
+  EXPECT_GT(optimal, 400);  // most tests are bounded: the degenerate vertices are exercised
+}
+
 TEST(RowLp, UnboundedAndEmptySetsAreReported) {
   // A cone {x : x_0 <= 1, x_0 - x_1 <= 0}: unbounded along +x_1.
   Eigen::MatrixXd H(2, 2);

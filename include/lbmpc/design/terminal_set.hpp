@@ -85,6 +85,12 @@ struct MaximalSetSettings {
   /// and Tan). Default 1e-3.
   double steady_state_margin = 1e-3;
   PolytopeSettings polytope;         ///< LP tolerances (redundancy and the convergence test)
+  /// When true, `set` is P ⊖ (D W x {0}), the terminal set of a tube design, instead of the
+  /// maximal set P itself; default false. One redundancy removal serves both: a row redundant in
+  /// P stays redundant in the difference (the difference of an intersection is the intersection
+  /// of the differences), so the final pass runs on the lowered rows only. The difference of a
+  /// converged set is never empty (it holds Az P + bz); were it, it would come back unreduced.
+  bool minus_disturbance = false;
   /// Checks the ranges; the message names the field.
   [[nodiscard]] Error validate() const;
 };
