@@ -20,8 +20,9 @@ set_target_properties(lbmpc_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python/lbmpc)
 target_compile_options(lbmpc_python PRIVATE -Wall -Wextra)
 
-# The pure-Python part of the package beside the extension.
-set(_lbmpc_py_files __init__.py)
+# The pure-Python part of the package beside the extension, and its type stubs
+# (scripts/make_stubs.py writes them; py.typed tells type checkers to use them).
+set(_lbmpc_py_files __init__.py __init__.pyi py.typed _lbmpc/__init__.pyi _lbmpc/quadrotor.pyi)
 foreach(f ${_lbmpc_py_files})
   configure_file(lbmpc/${f} ${CMAKE_BINARY_DIR}/python/lbmpc/${f} COPYONLY)
 endforeach()
@@ -29,7 +30,8 @@ endforeach()
 set(LBMPC_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the Python package, relative to the prefix")
 install(TARGETS lbmpc_python LIBRARY DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
-install(FILES lbmpc/__init__.py DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
+install(FILES lbmpc/__init__.py lbmpc/__init__.pyi lbmpc/py.typed DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
+install(FILES lbmpc/_lbmpc/__init__.pyi lbmpc/_lbmpc/quadrotor.pyi DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc/_lbmpc)
 
 if(LBMPC_BUILD_TESTS AND LBMPC_BUILD_CLI)
   # The module as users import it (needs Debian's python3-pytest and python3-numpy).
@@ -37,4 +39,12 @@ if(LBMPC_BUILD_TESTS AND LBMPC_BUILD_CLI)
            ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data;PYTHONDONTWRITEBYTECODE=1")
+  # The committed type stubs match the module (scripts/make_stubs.py, Debian's python3-mypy).
+  add_test(NAME python_stubs COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/make_stubs.py --check)
+  set_tests_properties(python_stubs PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+  # `pip install .` into a fresh venv, packaging this build's extension (python3-venv, python3-setuptools).
+  add_test(NAME python_pip_install COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${PROJECT_SOURCE_DIR}/tests/packaging/test_pip_install.py)
+  set_tests_properties(python_pip_install PROPERTIES ENVIRONMENT
+    "LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};LBMPC_CMAKE_BUILD_DIR=${CMAKE_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
 endif()

@@ -114,7 +114,7 @@ void solve_with_all(const Problem& problem, const StepData& step, SolverRuns& ru
       r.paths.push_back(path);
       r.unconstrained_steps += path == AutoPath::Unconstrained;
       r.riccati_active_set_steps += path == AutoPath::RiccatiActiveSet;
-      r.handed_over_steps += path == AutoPath::SparseIpm || path == AutoPath::DenseActiveSet;
+      r.handed_over_steps += is_hand_over(path);
     }
     if (s > 0 && info.status == SolveStatus::Solved && results[0].status.back() == SolveStatus::Solved)
       r.max_u0_difference =

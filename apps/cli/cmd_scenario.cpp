@@ -15,7 +15,7 @@ namespace lbmpc::cli {
 
 Action add_scenario(CLI::App& app) {
   struct Options {
-    std::string scenario = "hover", oracle = "constant", solver = "sparse-ipm", problem, record;
+    std::string scenario = "hover", oracle = "constant", solver = "auto", problem, record;
     SolverFlags flags;
     int N = 30, steps = 1000, hold = 40;
     unsigned seed = 1;
@@ -33,7 +33,7 @@ Action add_scenario(CLI::App& app) {
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
   app.add_option("--oracle", o->oracle, "constant or varying (each entry x (1 + 0.2 sin(2 pi k/100)))")
       ->check(CLI::IsMember({"constant", "varying"}));
-  app.add_option("--solver", o->solver, solver_names());
+  app.add_option("--solver", o->solver, solver_names() + " (default auto)");
   add_disturbed_flags(app, o->seed, o->hold, o->disturbance);
   add_solver_flags(app, o->flags);
   add_record_option(app, o->record);
@@ -72,6 +72,8 @@ Action add_scenario(CLI::App& app) {
               << ", max " << r.max_us << "\n"
               << std::setprecision(2) << "mean iterations " << r.mean_iterations << ", failures " << r.failures
               << std::setprecision(4) << ", final altitude z = " << r.final_z << " m\n";
+    if (r.solver == SolverKind::Auto)
+      std::cout << auto_paths_text(r.unconstrained_steps, r.riccati_active_set_steps, r.handed_over_steps, r.steps);
     return kExitOk;
   };
 }

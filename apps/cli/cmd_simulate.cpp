@@ -32,6 +32,10 @@ nlohmann::ordered_json flight_json(const SimulationLog& log, const FlightMetrics
   j["input_violations"] = log.input_violations;
   j["state_violations"] = log.state_violations;
   j["prediction_violations"] = log.prediction_violations;
+  if (log.solver == SolverKind::Auto)
+    j["auto_paths"] = {{"unconstrained", log.unconstrained_steps},
+                       {"riccati_active_set", log.riccati_active_set_steps},
+                       {"handed_over", log.handed_over_steps}};
   j["solve_us"] = {{"median", log.timing.median}, {"mean", log.timing.mean}, {"p99", log.timing.p99},
                    {"max", log.timing.max}};
   j["steady_state_altitude_error_m"] = m.steady_state_altitude_error;
@@ -61,6 +65,9 @@ void print_flight(const SimulationLog& log, const FlightMetrics& m, bool steps_s
             << std::setprecision(4) << "  steady-state altitude error " << m.steady_state_altitude_error
             << " m, tracking cost " << m.tracking_cost << "\n"
             << "  hover thrust: true " << m.true_hover_thrust << " N, learned " << m.learned_hover_thrust << " N\n";
+  if (log.solver == SolverKind::Auto)
+    std::cout << "  "
+              << auto_paths_text(log.unconstrained_steps, log.riccati_active_set_steps, log.handed_over_steps, log.steps);
   if (steps_scenario) {
     double worst = 0, worst_closest = 0;
     for (double e : m.segment_end_error) worst = std::max(worst, e);
@@ -76,7 +83,7 @@ void print_flight(const SimulationLog& log, const FlightMetrics& m, bool steps_s
 Action add_simulate(CLI::App& app) {
   struct Options {
     std::string estimator = "none";
-    std::string scenario = "hover", oracle = "rls", solver = "sparse-ipm", solvers = "all", out, record;
+    std::string scenario = "hover", oracle = "rls", solver = "auto", solvers = "all", out, record;
     SolverFlags flags;
     int N = 5, steps = 0;
     unsigned seed = 1;
@@ -90,7 +97,7 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--scenario", o->scenario, "hover (2 m -> 1 m, ground effect), steps (1 m left/right x 10) or compare (steps per solver)")
       ->check(CLI::IsMember({"hover", "steps", "compare"}));
   app.add_option("--oracle", o->oracle, "none, constant, rls or ekf")->check(CLI::IsMember({"none", "constant", "rls", "ekf"}));
-  app.add_option("--solver", o->solver, "solver flying hover and steps");
+  app.add_option("--solver", o->solver, "solver flying hover and steps: " + solver_names() + " (default auto)");
   app.add_option("--estimator", o->estimator, "none (x_hat = noisy full-state measurement) or kalman (from x, pitch, y, roll, z)")
       ->check(CLI::IsMember({"none", "kalman"}));
   app.add_option("--solvers", o->solvers, "compare: comma-separated solvers, or all");

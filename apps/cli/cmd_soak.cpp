@@ -14,7 +14,7 @@ namespace lbmpc::cli {
 
 Action add_soak(CLI::App& app) {
   struct Options {
-    std::string solver = "sparse-ipm", fallback = "shifted-plan", record;
+    std::string solver = "auto", fallback = "shifted-plan", record;
     int N = 30, steps = 100000, hold = 80;
     unsigned seed = 1;
     double disturbance = 0.5;
@@ -24,7 +24,7 @@ Action add_soak(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
-  app.add_option("--solver", o->solver, "sparse-ipm or dense-active-set");
+  app.add_option("--solver", o->solver, solver_names() + " (default auto)");
   app.add_option("--fallback", o->fallback, "shifted-plan or nominal-feedback")
       ->check(CLI::IsMember({"shifted-plan", "nominal-feedback"}));
   app.add_option("--disturbance", o->disturbance, "plant noise bound as a fraction of the box W of quadrotor.md")
@@ -76,6 +76,8 @@ Action add_soak(CLI::App& app) {
               << "solve time (us): median " << r.median_us << ", p99 " << r.p99_us << " (" << std::setprecision(2)
               << r.p99_us / r.median_us << "x median), max " << std::setprecision(1) << r.max_us << " ("
               << std::setprecision(2) << r.max_us / r.median_us << "x median)\n";
+    if (r.solver == SolverKind::Auto)
+      std::cout << auto_paths_text(r.unconstrained_steps, r.riccati_active_set_steps, r.handed_over_steps, r.steps);
     std::cout << "statuses:";
     for (const auto& [name, count] : statuses) std::cout << " " << name << " " << count;
     std::cout << "\n";

@@ -11,7 +11,7 @@ namespace lbmpc::cli {
 
 Action add_solve(CLI::App& app) {
   struct Options {
-    std::string problem, step, solver = "sparse-ipm", precision = "double", auto_constrained = "calibrate";
+    std::string problem, step, solver = "auto", precision = "double", auto_constrained = "calibrate";
     bool no_unconstrained_first = false;
     int max_iterations = 0;
     double eps = 0, time_limit_us = 0;
@@ -19,7 +19,7 @@ Action add_solve(CLI::App& app) {
   auto o = std::make_shared<Options>();
   app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md)")->required();
   app.add_option("STEP", o->step, "step file (JSON): x_hat, oracle, references")->required();
-  app.add_option("--solver", o->solver, "sparse-ipm, dense-active-set or auto");
+  app.add_option("--solver", o->solver, solver_names() + " (default auto)");
   app.add_option("--max-iterations", o->max_iterations, "iteration cap (default: the solver's)")
       ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--eps", o->eps, "sets eps_primal, eps_dual (and eps_mu) (default: the solver's)")
@@ -27,7 +27,7 @@ Action add_solve(CLI::App& app) {
   app.add_option("--time-limit-us", o->time_limit_us, "wall-clock budget of the solve in microseconds (default: none)")
       ->check(kFinite)->check(CLI::NonNegativeNumber);
   app.add_option("--precision", o->precision,
-                 "arithmetic of sparse-ipm: double, or float with float tolerances (default: double)")
+                 "arithmetic of sparse-ipm (and of auto's interior-point hand-over): double, or float with float tolerances (default: double)")
       ->check(CLI::IsMember({"double", "float"}));
   app.add_option("--auto-constrained", o->auto_constrained,
                  "auto: calibrate, sparse-ipm or dense-active-set for steps with active rows (default: calibrate)")

@@ -67,6 +67,12 @@ nlohmann::ordered_json result_json(const ScenarioResult& r) {
   return j;
 }
 
+std::string auto_paths_text(int unconstrained, int riccati_active_set, int handed_over, int steps) {
+  return "auto paths: unconstrained " + std::to_string(unconstrained) + ", Riccati active set " +
+         std::to_string(riccati_active_set) + ", handed over " + std::to_string(handed_over) + " (of " +
+         std::to_string(steps) + " steps)\n";
+}
+
 namespace {
 std::ofstream open_for_writing(const std::string& path) {
   std::ofstream out(path);

@@ -30,6 +30,10 @@ nlohmann::ordered_json machine_json();
 /// The statistics of one run (no per-step data).
 nlohmann::ordered_json result_json(const ScenarioResult& r);
 
+/// "auto paths: unconstrained U, Riccati active set A, handed over H (of S steps)\n" for the
+/// text reports of a loop flown by auto.
+std::string auto_paths_text(int unconstrained, int riccati_active_set, int handed_over, int steps);
+
 void write_results_json(const std::string& path, const BenchMeta& meta, const std::vector<ScenarioResult>& results,
                         const std::vector<Skipped>& skipped);
 /// One row per solve; `step_numbers`, when not empty, gives the step column (a replay's recorded

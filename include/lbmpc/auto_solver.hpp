@@ -33,6 +33,10 @@ enum class AutoPath {
 
 /// "none", "unconstrained", "riccati-active-set", "sparse-ipm", "dense-active-set".
 std::string_view to_string(AutoPath path);
+/// True for the paths that handed the step to a constrained solver.
+constexpr bool is_hand_over(AutoPath path) noexcept {
+  return path == AutoPath::SparseIpm || path == AutoPath::DenseActiveSet;
+}
 
 /// What the Riccati paths of the last solve found (why the constrained solver ran, if it did).
 enum class RiccatiOutcome {

@@ -50,7 +50,9 @@ class QpSolver {
 
 /// Settings of every solver; `make_solver` uses the ones of the chosen kind.
 struct SolverOptions {
-  SolverKind kind = SolverKind::SparseIpm;  ///< which solver
+  /// Which solver; default Auto, the fastest (it proves its answer or hands the step to the
+  /// interior point or the dense active set).
+  SolverKind kind = SolverKind::Auto;
   IpmSettings ipm;                          ///< used by SparseIpm
   /// Arithmetic of SparseIpm (Single: pair it with IpmSettings::single_precision()). Default Double.
   Precision ipm_precision = Precision::Double;

@@ -101,7 +101,7 @@ void bind_problem(py::module_& m) {
   sized_field(step, "t", &StepData::t, "n oracle offset, tt = s + t");
   sized_field(step, "xstar", &StepData::xstar, "n x N, column i is the target of xt_{i+1}");
   sized_field(step, "ustar", &StepData::ustar, "m x N input references (used when has_ustar)");
-  step.def_readwrite("has_ustar", &StepData::has_ustar, "False: ustar = pinv(Bt)(xstar - At xstar - tt)")
+  step.def_readwrite("has_ustar", &StepData::has_ustar, "when false, ustar = pinv(Bt)(xstar - At xstar - tt)")
       .def("set_constant_reference", &StepData::set_constant_reference, py::arg("x"), "every column of xstar = x")
       .def("validate", [](const StepData& s, const Dimensions& d) { raise_if_error(s.validate(d)); }, py::arg("dims"));
 

@@ -94,10 +94,10 @@ void bind_tools(py::module_& m) {
       .def_readwrite("steps", &ScenarioSettings::steps)
       .def_readwrite("solver", &ScenarioSettings::solver)
       .def_readwrite("safety", &ScenarioSettings::safety)
-      .def_readwrite("seed", &ScenarioSettings::seed, "Disturbed: seed of the targets and the noise")
-      .def_readwrite("hold_steps", &ScenarioSettings::hold_steps, "Disturbed: steps between target jumps")
+      .def_readwrite("seed", &ScenarioSettings::seed, "seed of the targets and the noise (Scenario.Disturbed)")
+      .def_readwrite("hold_steps", &ScenarioSettings::hold_steps, "steps between target jumps (Scenario.Disturbed)")
       .def_readwrite("disturbance_fraction", &ScenarioSettings::disturbance_fraction,
-                     "Disturbed: noise bound as a fraction of W, in [0, 1]")
+                     "noise bound as a fraction of W, in [0, 1] (Scenario.Disturbed)")
       .def_readwrite("on_step_data", &ScenarioSettings::on_step_data,
                      "called as f(k, step) before every step is solved (a copy of the step), e.g. to record it");
   py::class_<ClosedLoopSettings>(m, "ClosedLoopSettings", "A closed loop on any problem (nominal plant + noise)")

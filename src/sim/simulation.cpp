@@ -4,6 +4,7 @@
 #include <ostream>
 
 #include "detail/checks.hpp"
+#include "lbmpc/auto_solver.hpp"
 #include "detail/row_check.hpp"
 
 namespace lbmpc {
@@ -115,6 +116,12 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
       ++log.prediction_violations;
     }
     if (source != ControlSource::Solver) ++log.fallbacks;
+    if (const auto* automatic = dynamic_cast<const AutoSolver*>(&controller.solver())) {
+      const AutoPath path = automatic->last_path();
+      log.unconstrained_steps += path == AutoPath::Unconstrained;
+      log.riccati_active_set_steps += path == AutoPath::RiccatiActiveSet;
+      log.handed_over_steps += is_hand_over(path);
+    }
     if (!detail::rows_hold(first.Fu, first.fu, u, tol)) ++log.input_violations;
 
     plant.step(u);

@@ -41,10 +41,10 @@ SOLVERS = ["sparse-ipm", "dense-active-set", "auto"]
 def test_solve_in_float_matches_reference(path, tmp_path):
     """--precision float: the float solver with its float tolerances, u0 to 1e-4 of CVXOPT's."""
     problem, step, expected = split_case(path, tmp_path)
-    out = json.loads(run("solve", problem, step, "--precision", "float").stdout)
+    out = json.loads(run("solve", problem, step, "--solver", "sparse-ipm", "--precision", "float").stdout)
     assert out["status"] == "solved"
     assert rel(out["u0"], expected["u0"]) < 1e-4
-    exact = json.loads(run("solve", problem, step).stdout)
+    exact = json.loads(run("solve", problem, step, "--solver", "sparse-ipm").stdout)
     assert exact["u0"] != out["u0"]  # it really solved in float
 
 
@@ -159,6 +159,27 @@ def test_scenario_text_and_bad_options():
     assert run("scenario", "hover", "--N", "0", check=False).returncode == 1
 
 
+def test_auto_is_the_default_and_says_which_path_solved(tmp_path):
+    """What a newcomer meets: every command that solves flies auto unless told otherwise, its text
+    report counts auto's paths, and every --solver help names all three solvers."""
+    text = run("scenario", "hover", "--N", "5", "--steps", "50").stdout
+    assert "solver auto" in text
+    m = re.search(r"auto paths: unconstrained (\d+), Riccati active set (\d+), handed over (\d+) \(of 50 steps\)", text)
+    assert m and sum(int(g) for g in m.groups()) == 50, text
+    soak = run("soak", "--N", "5", "--steps", "30", "--quiet").stdout
+    assert "solver auto" in soak and "auto paths:" in soak
+    out = json.loads(run("scenario", "disturbed", "--N", "5", "--steps", "40", "--json").stdout)
+    assert out["solver"] == "auto" and sum(out["auto_paths"].values()) == 40
+    assert out["auto_paths"]["riccati_active_set"] > 0  # the disturbed loop has active rows
+    problem, step, expected = split_case(os.path.join(DATA, "ref_quad_far_N5.json"), tmp_path)
+    solved = json.loads(run("solve", problem, step).stdout)
+    assert solved["status"] == "solved" and rel(solved["u0"], expected["u0"]) < 1e-6
+    for command in ("solve", "scenario", "soak", "simulate"):
+        help_text = run(command, "--help").stdout
+        line = help_text[help_text.index("--solver "):].splitlines()[0]
+        assert all(name in line for name in SOLVERS) and "default auto" in line, (command, line)
+
+
 def test_bench_writes_every_output_and_the_solvers_agree(tmp_path):
     out = tmp_path / "bench"
     proc = run("bench", "--solvers", "all", "--horizons", "5,30", "--steps", "200", "--out", str(out))
@@ -256,8 +277,9 @@ def test_soak_runs_clean(solver):
 
 
 def test_soak_with_an_impossible_time_limit_falls_back_safely():
-    out = json.loads(run("soak", "--N", "10", "--steps", "200", "--time-limit-us", "0.001", "--fallback",
-                         "nominal-feedback", "--quiet", "--json").stdout)
+    # the interior point, whose first iteration already overruns; auto's Riccati path can beat it
+    out = json.loads(run("soak", "--solver", "sparse-ipm", "--N", "10", "--steps", "200", "--time-limit-us", "0.001",
+                         "--fallback", "nominal-feedback", "--quiet", "--json").stdout)
     assert out["failures"] == 200 and out["fallbacks"] == 200
     assert out["input_violations"] == 0
     assert out["statuses"] == {"time_limit": 200}

@@ -54,8 +54,8 @@ def u0_by_step(rows):
 
 def test_a_recorded_disturbed_loop_replays_through_every_solver(tmp_path):
     record, out = tmp_path / "disturbed.jsonl", tmp_path / "replay"
-    flown = json.loads(run("scenario", "disturbed", "--N", 5, "--steps", 60, "--hold", 20, "--record", record,
-                           "--json").stdout)
+    flown = json.loads(run("scenario", "disturbed", "--solver", "sparse-ipm", "--N", 5, "--steps", 60, "--hold", 20,
+                           "--record", record, "--json").stdout)
     lines = records(record)
     assert len(lines) == 60
     assert [r["k"] for r in lines] == list(range(60))

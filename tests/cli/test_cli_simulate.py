@@ -65,9 +65,10 @@ def test_compare_flies_each_solver_and_plots_their_difference(tmp_path):
 
 
 def test_the_same_seed_gives_the_same_log(tmp_path):
-    simulate(tmp_path / "a", "--steps", "100", "--seed", "5", "--no-plot")
-    simulate(tmp_path / "b", "--steps", "100", "--seed", "5", "--no-plot")
-    simulate(tmp_path / "c", "--steps", "100", "--seed", "6", "--no-plot")
+    # the interior point: auto's calibration picks its hand-over solver by timing, so a step handed
+    # over may take the other solver in another run (answers equal to 1e-9, not bit for bit)
+    for d, seed in (("a", "5"), ("b", "5"), ("c", "6")):
+        simulate(tmp_path / d, "--solver", "sparse-ipm", "--steps", "100", "--seed", seed, "--no-plot")
 
     def positions(d):
         return [(r["x_x"], r["x_y"], r["x_z"]) for r in csv.DictReader(open(d / "log_sparse-ipm.csv"))]

@@ -14,6 +14,10 @@ bool inside_inputs(const Problem& p, const Eigen::VectorXd& u) {
   return ((p.stages[0].Fu * u - p.stages[0].fu).array() <= 1e-9).all();
 }
 
+// These tests inject failures through the interior point's settings, so they name it (the default
+// solver is Auto).
+const SolverOptions kIpm{SolverKind::SparseIpm};
+
 void make_solves_fail(SafeController& c, bool fail) {
   IpmSettings s;
   s.max_iterations = fail ? 1 : 50;
@@ -27,7 +31,7 @@ TEST(SafeController, FallsBackToTheShiftedPlanThenToTheNominalFeedback) {
   const int N = 10;
   const Problem p = test::double_integrator(N);
   SafeController c;
-  ASSERT_TRUE(c.setup(p, SolverOptions{}).ok());
+  ASSERT_TRUE(c.setup(p, kIpm).ok());
   StepData step = test::double_integrator_step(p, 1, 0.5, 4);
   ASSERT_TRUE(c.update(step).ok());
   ASSERT_EQ(c.compute(), ControlSource::Solver);
@@ -62,7 +66,7 @@ TEST(SafeController, NominalFeedbackPolicyAndProjection) {
   SafeControllerSettings settings;
   settings.policy = FallbackPolicy::NominalFeedback;
   SafeController c;
-  ASSERT_TRUE(c.setup(p, SolverOptions{}, settings).ok());
+  ASSERT_TRUE(c.setup(p, kIpm, settings).ok());
   // No plan yet and an infeasible estimate (50 m/s against a 5 m/s box): K x_hat = -75, which the
   // controller projects onto |u| <= 1.
   ASSERT_TRUE(c.update(test::double_integrator_step(p, 0, 50)).ok());
@@ -87,7 +91,7 @@ TEST(SafeController, NonFiniteSolverOutputNeverReachesTheInput) {
   // NaN in its iterate; the applied input is still finite and feasible.
   const Problem p = test::double_integrator(10);
   SafeController c;
-  ASSERT_TRUE(c.setup(p, SolverOptions{}).ok());
+  ASSERT_TRUE(c.setup(p, kIpm).ok());
   ASSERT_TRUE(c.update(test::double_integrator_step(p, 1e200, 0)).ok());
   EXPECT_NE(c.compute(), ControlSource::Solver);
   EXPECT_TRUE(c.input().allFinite());
@@ -98,7 +102,7 @@ TEST(SafeController, RejectsAnEmptyInputSet) {
   Problem p = test::double_integrator(10);
   p.stages[0].fu << -0.5, -0.6;  // u <= -0.5 and u >= 0.6
   SafeController c;
-  const Error e = c.setup(p, SolverOptions{});
+  const Error e = c.setup(p, kIpm);
   EXPECT_FALSE(e.ok());
   EXPECT_NE(e.message.find("stages[0].Fu"), std::string::npos) << e.message;
   SafeControllerSettings bad;
@@ -113,7 +117,7 @@ TEST(SafeController, InjectedFailuresKeepTheNominalPlantInsideItsConstraints) {
   // model, so the applied inputs and the resulting states satisfy every stage row.
   const Problem p = test::double_integrator(30);
   SafeController c;
-  ASSERT_TRUE(c.setup(p, SolverOptions{}).ok());
+  ASSERT_TRUE(c.setup(p, kIpm).ok());
   StepData step = test::double_integrator_step(p, -4, 2.5, 4);
   Eigen::VectorXd x = step.x_hat;
   int fallbacks = 0;
@@ -151,6 +155,7 @@ TEST(Soak, EveryInputStaysFeasibleWhenEverySolveRunsOutOfTime) {
   SoakSettings s;
   s.N = 10;
   s.steps = 300;
+  s.solver.kind = SolverKind::SparseIpm;
   s.solver.ipm.time_limit_us = 1e-3;  // every solve stops after one iteration
   const ScenarioResult r = run_soak(s);
   EXPECT_EQ(r.failures, 300);

@@ -9,6 +9,7 @@ namespace {
 
 TEST(Scenario, HoverDescendsToTheReferenceWithoutFailures) {
   ScenarioSettings s;
+  s.solver.kind = SolverKind::SparseIpm;  // the iteration count below is the interior point's
   s.N = 10;
   s.steps = 600;
   const ScenarioResult r = run_scenario(s);

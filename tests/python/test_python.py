@@ -247,6 +247,7 @@ def test_record_a_disturbed_loop_and_replay_it_through_every_solver(tmp_path):
     settings = lbmpc.ScenarioSettings()
     settings.scenario, settings.N, settings.steps = lbmpc.Scenario.Disturbed, 5, 40
     settings.seed, settings.hold_steps, settings.disturbance_fraction = 3, 10, 0.25
+    settings.solver = lbmpc.SolverOptions(lbmpc.SolverKind.SparseIpm)  # replayed bit for bit below
     path = tmp_path / "disturbed.jsonl"
     with open(path, "w") as f:
         settings.on_step_data = lambda k, step: f.write(lbmpc.step_record_to_json(step, k) + "\n")

@@ -29,7 +29,7 @@ Comparison compare(Scenario scenario, int N, int steps) {
   s.oracle = OracleMode::Varying;
   s.N = N;
   s.steps = steps;
-  SolverOptions double_options, float_options;
+  SolverOptions double_options{SolverKind::SparseIpm}, float_options{SolverKind::SparseIpm};
   float_options.ipm = IpmSettings::single_precision();
   float_options.ipm_precision = Precision::Single;
   const std::vector<ScenarioResult> r = run_scenario_with(s, {double_options, float_options});

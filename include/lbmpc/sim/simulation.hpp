@@ -69,6 +69,9 @@ struct SimulationLog {
   /// Solved steps whose nominal prediction xb_1..xb_N or inputs violate their stage rows or whose
   /// xb_j, theta violate the terminal set: must be 0 (the solver's own feasibility).
   int prediction_violations = 0;
+  /// Auto only (else 0): steps answered by the unconstrained solution / the Riccati active set /
+  /// a hand-over to the constrained solver.
+  int unconstrained_steps = 0, riccati_active_set_steps = 0, handed_over_steps = 0;
   TimingStats timing;             ///< of solve_us
 };
 

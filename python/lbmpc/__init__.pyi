@@ -1,0 +1,2 @@
+from ._lbmpc import *
+from ._lbmpc import quadrotor as quadrotor
