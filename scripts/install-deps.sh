@@ -5,7 +5,7 @@
 set -euo pipefail
 packages=(build-essential cmake libeigen3-dev nlohmann-json3-dev libcli11-dev
           libgtest-dev libgmock-dev libbenchmark-dev python3 python3-numpy python3-pytest python3-matplotlib
-          pybind11-dev python3-dev libglpk-dev python3-venv python3-setuptools python3-mypy)
+          pybind11-dev python3-dev libglpk-dev python3-venv python3-setuptools python3-wheel python3-mypy)
 [ $# -eq 0 ] || packages=("$@")
 missing=()
 for p in "${packages[@]}"; do
