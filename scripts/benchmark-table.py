@@ -24,7 +24,8 @@ args = parser.parse_args()
 
 rows = []
 for N in [int(x) for x in args.horizons.split(",")]:
-    cmd = [args.cli, "scenario", args.scenario, "--N", str(N), "--steps", str(args.steps),
+    # the interior point's tables (its warm starts and builds): name it, the CLI's default is auto
+    cmd = [args.cli, "scenario", args.scenario, "--solver", "sparse-ipm", "--N", str(N), "--steps", str(args.steps),
            "--oracle", args.oracle, "--warm-start", args.warm_start, "--json"]
     if args.pin is not None:
         cmd = ["taskset", "-c", args.pin] + cmd
