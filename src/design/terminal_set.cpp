@@ -242,16 +242,7 @@ MaximalSetResult maximal_tracking_set(const TrackingSystem& sys, const MaximalSe
     auto finish = [&](MaximalSetStatus status) {
       Polytope all{kept_H.topRows(kept), kept_h.head(kept)};
       result.status = status;
-      if (status == MaximalSetStatus::Converged && settings.minus_disturbance) {
-        for (Eigen::Index q = 0; q < kept; ++q) all.h[q] -= disturbance_support(sys, all.H.row(q).head(n).transpose());
-        ++result.lps;
-        const LpStatus lowered = detail::maximise_over_rows(all.H, all.h, Eigen::VectorXd::Zero(n + d)).status;
-        if (lowered != LpStatus::Optimal) {
-          if (lowered != LpStatus::Infeasible) result.status = MaximalSetStatus::LpFailed;
-          result.set = all;  // empty (cannot be: P ⊖ DW holds Az P + bz): no irredundant form
-          return result;
-        }
-      }
+      if (status == MaximalSetStatus::Converged && settings.minus_disturbance) all = shrink_by_w(all, sys);
       if (status == MaximalSetStatus::Converged) {
         // Redundancy removal, one LP per row against the rows still alive, each started from the
         // row's own redundancy test. Last row first: a row's start holds only rows kept before it,

@@ -129,14 +129,19 @@ TrackingSystem double_integrator(double w) {
   return sys;
 }
 
-TEST(MaximalSet, ConvergesAndIsDisturbanceInvariantByLpAndBySamples) {
-  const TrackingSystem sys = double_integrator(0.02);
+// Settings under which double_integrator(0.02)'s maximal set converges: the margin must exceed
+// how far the disturbance pushes x from its steady state, or the fixed point is only reached in
+// the limit.
+MaximalSetSettings converging_settings() {
   MaximalSetSettings settings;
-  // the margin must exceed how far the disturbance pushes x from its steady state, or the fixed
-  // point is only reached in the limit
   settings.steady_state_margin = 0.3;
   settings.max_iterations = 60;
-  const MaximalSetResult r = maximal_tracking_set(sys, settings);
+  return settings;
+}
+
+TEST(MaximalSet, ConvergesAndIsDisturbanceInvariantByLpAndBySamples) {
+  const TrackingSystem sys = double_integrator(0.02);
+  const MaximalSetResult r = maximal_tracking_set(sys, converging_settings());
   std::string rows;
   for (int k : r.rows) rows += std::to_string(k) + " ";
   ASSERT_EQ(r.status, MaximalSetStatus::Converged) << to_string(r.status) << " rows " << rows;
@@ -178,9 +183,7 @@ TEST(MaximalSet, ConvergesAndIsDisturbanceInvariantByLpAndBySamples) {
 // as the maximal set lowered afterwards and made irredundant again, and the same rows.
 TEST(MaximalSet, MinusDisturbanceEqualsTheDifferenceOfTheMaximalSet) {
   const TrackingSystem sys = double_integrator(0.02);
-  MaximalSetSettings settings;
-  settings.steady_state_margin = 0.3;
-  settings.max_iterations = 60;
+  MaximalSetSettings settings = converging_settings();
   const MaximalSetResult plain = maximal_tracking_set(sys, settings);
   settings.minus_disturbance = true;
   const MaximalSetResult lowered = maximal_tracking_set(sys, settings);

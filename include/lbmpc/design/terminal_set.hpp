@@ -89,7 +89,7 @@ struct MaximalSetSettings {
   /// maximal set P itself; default false. One redundancy removal serves both: a row redundant in
   /// P stays redundant in the difference (the difference of an intersection is the intersection
   /// of the differences), so the final pass runs on the lowered rows only. The difference of a
-  /// converged set is never empty (it holds Az P + bz); were it, it would come back unreduced.
+  /// converged set is never empty: it holds Az P + bz.
   bool minus_disturbance = false;
   /// Checks the ranges; the message names the field.
   [[nodiscard]] Error validate() const;
