@@ -114,6 +114,7 @@ if(LBMPC_BUILD_CLI)
     apps/cli/cmd_soak.cpp
     apps/cli/cmd_simulate.cpp
     apps/cli/cmd_design.cpp
+    apps/cli/cmd_campaign.cpp
     apps/cli/solver_flags.cpp
     apps/cli/report.cpp)
   target_include_directories(lbmpc_cli PRIVATE apps/cli)
@@ -132,6 +133,14 @@ if(LBMPC_BUILD_TESTS)
 endif()
 if(LBMPC_BUILD_PYTHON)
   add_subdirectory(python)
+  if(LBMPC_BUILD_CLI)
+    # `lbmpc campaign` runs the Python package lbmpc.campaign: the build tree's from the build
+    # tree's executable, else the installed one (cmd_campaign.cpp).
+    target_compile_definitions(lbmpc_cli PRIVATE
+      LBMPC_BINARY_DIR="${CMAKE_BINARY_DIR}"
+      LBMPC_PYTHON_DIR_BUILD="${CMAKE_BINARY_DIR}/python"
+      LBMPC_PYTHON_DIR_INSTALLED="${CMAKE_INSTALL_PREFIX}/${LBMPC_PYTHON_INSTALL_DIR}")
+  endif()
 endif()
 if(NOT LBMPC_BUILD_OCTAVE STREQUAL "OFF")
   add_subdirectory(matlab)

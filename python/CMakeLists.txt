@@ -22,7 +22,9 @@ target_compile_options(lbmpc_python PRIVATE -Wall -Wextra)
 
 # The pure-Python part of the package beside the extension, and its type stubs
 # (scripts/make_stubs.py writes them; py.typed tells type checkers to use them).
-set(_lbmpc_py_files __init__.py __init__.pyi py.typed _lbmpc/__init__.pyi _lbmpc/quadrotor.pyi)
+set(_lbmpc_campaign_files campaign/__init__.py campaign/__main__.py campaign/spec.py campaign/runner.py
+    campaign/table.py campaign/plots.py)
+set(_lbmpc_py_files __init__.py __init__.pyi py.typed _lbmpc/__init__.pyi _lbmpc/quadrotor.pyi ${_lbmpc_campaign_files})
 foreach(f ${_lbmpc_py_files})
   configure_file(lbmpc/${f} ${CMAKE_BINARY_DIR}/python/lbmpc/${f} COPYONLY)
 endforeach()
@@ -32,6 +34,8 @@ set(LBMPC_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSI
 install(TARGETS lbmpc_python LIBRARY DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
 install(FILES lbmpc/__init__.py lbmpc/__init__.pyi lbmpc/py.typed DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
 install(FILES lbmpc/_lbmpc/__init__.pyi lbmpc/_lbmpc/quadrotor.pyi DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc/_lbmpc)
+list(TRANSFORM _lbmpc_campaign_files PREPEND lbmpc/)
+install(FILES ${_lbmpc_campaign_files} DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc/campaign)
 
 if(LBMPC_BUILD_TESTS AND LBMPC_BUILD_CLI)
   # The module as users import it (needs Debian's python3-pytest and python3-numpy).
@@ -39,6 +43,11 @@ if(LBMPC_BUILD_TESTS AND LBMPC_BUILD_CLI)
            ${PROJECT_SOURCE_DIR}/tests/python)
   set_tests_properties(python PROPERTIES ENVIRONMENT
     "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${PROJECT_SOURCE_DIR}/tests/data;PYTHONDONTWRITEBYTECODE=1")
+  # Campaigns on a real Dask cluster (docs/campaigns.md; Debian's python3-distributed, python3-pandas).
+  add_test(NAME campaign COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider
+           ${PROJECT_SOURCE_DIR}/tests/campaign)
+  set_tests_properties(campaign PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;PYTHONDONTWRITEBYTECODE=1")
   # The committed type stubs match the module (scripts/make_stubs.py, Debian's python3-mypy).
   add_test(NAME python_stubs COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/make_stubs.py --check)
   set_tests_properties(python_stubs PROPERTIES ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1")

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds lbmpc with its tests (Release) and runs the whole suite via ctest: GoogleTest and pytest
-# (C++, CLI, CLI bad input, Python module, Octave interface, examples, packaging, fuzz regressions).
+# (C++, CLI, CLI bad input, Python module, campaigns on Dask, Octave interface, examples, packaging,
+# fuzz regressions).
 # LBMPC_SANITIZERS=1 also runs the suite under AddressSanitizer + UndefinedBehaviorSanitizer
 # (scripts/sanitize.sh); LBMPC_FUZZ=1 also runs the libFuzzer targets for LBMPC_FUZZ_SECONDS
 # (default 30) each (scripts/fuzz.sh); LBMPC_CROSS=1 also cross-builds the embeddable core for
@@ -11,6 +12,8 @@ bash scripts/install-deps.sh
 # The MATLAB/Octave interface and its tests (docs/matlab.md): Octave, its MEX headers, and
 # gnuplot (with a font) for the example's plot without a display.
 LBMPC_NO_RECOMMENDS=1 bash scripts/install-deps.sh octave liboctave-dev gnuplot-nox fonts-freefont-otf
+# Campaigns on Dask (docs/campaigns.md): Dask's distributed scheduler and workers, pandas.
+LBMPC_NO_RECOMMENDS=1 bash scripts/install-deps.sh python3-distributed python3-pandas
 cmake -S . -B build-tests -DCMAKE_BUILD_TYPE=Release -DLBMPC_BUILD_TESTS=ON -DLBMPC_BUILD_OCTAVE=ON >/dev/null
 cmake --build build-tests -j2
 ctest --test-dir build-tests --output-on-failure -j2

@@ -39,6 +39,14 @@ Eigen::VectorXd hover_state(double z) {
   return x;
 }
 
+Eigen::VectorXd random_target(std::mt19937& rng) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  Eigen::VectorXd target = hover_state(-1.5 + unit(rng));
+  target(0) = 1.5 * unit(rng);
+  target(4) = 2.0 * unit(rng);
+  return target;
+}
+
 ParameterStructure learning_structure() {
   const Problem nominal = problem(5);
   const double dT = kPeriod;

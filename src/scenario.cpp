@@ -167,16 +167,6 @@ std::vector<ScenarioResult> run_loop(const Problem& problem, StepData step, Eige
 // The model-mismatch box W of quadrotor.md, per state.
 constexpr double kMismatchBox[quadrotor::kStates] = {0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1, 0.01, 0.1};
 
-// A random hover target of the soak and disturbed loops: x in [-1.5, 1.5], y in [-2, 2],
-// z in [-2.5, -0.5] m (NED), other states 0.
-Eigen::VectorXd random_target(std::mt19937& rng) {
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  Eigen::VectorXd target = quadrotor::hover_state(-1.5 + unit(rng));
-  target(0) = 1.5 * unit(rng);
-  target(4) = 2.0 * unit(rng);
-  return target;
-}
-
 void check_disturbance(double fraction, int hold_steps) {
   if (!(std::isfinite(fraction) && fraction >= 0 && fraction <= 1))
     throw InputError("disturbance_fraction: must be in [0, 1]");
@@ -203,7 +193,7 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
     Eigen::VectorXd target = hold;
     const auto prepare = [&](int k, StepData& data) {
       quadrotor::set_constant_oracle(data, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
-      if (k % settings.hold_steps == 0) target = random_target(rng);
+      if (k % settings.hold_steps == 0) target = quadrotor::random_target(rng);
       data.set_constant_reference(target);
     };
     const auto disturb = [&](int, Eigen::VectorXd& x) {
@@ -250,7 +240,7 @@ ScenarioResult run_soak(const SoakSettings& settings) {
   Eigen::VectorXd target = quadrotor::hover_state(-1.0);
   const auto prepare = [&](int k, StepData& data) {
     quadrotor::set_constant_oracle(data, 1.0 + 0.2 * std::sin(2.0 * std::numbers::pi * k / 100.0));
-    if (k % settings.hold_steps == 0 && k > 0) target = random_target(rng);
+    if (k % settings.hold_steps == 0 && k > 0) target = quadrotor::random_target(rng);
     data.set_constant_reference(target);
   };
   const auto disturb = [&](int, Eigen::VectorXd& x) {

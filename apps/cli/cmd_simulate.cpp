@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/sim/flight.hpp"
+#include "lbmpc/sim/flight_json.hpp"
 #include "record.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
@@ -20,37 +21,11 @@ namespace lbmpc::cli {
 
 namespace {
 
+constexpr double kDeadlineUs = 25000;  // the paper's period
+
 nlohmann::ordered_json flight_json(const SimulationLog& log, const FlightMetrics& m, const std::string& csv) {
-  nlohmann::ordered_json j;
-  j["solver"] = std::string(to_string(log.solver));
-  j["oracle"] = log.oracle;
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(flight_figures_to_json(log, m, kDeadlineUs));
   j["csv"] = csv;
-  j["N"] = log.N;
-  j["steps"] = log.steps;
-  j["failures"] = log.failures;
-  j["fallbacks"] = log.fallbacks;
-  j["input_violations"] = log.input_violations;
-  j["state_violations"] = log.state_violations;
-  j["prediction_violations"] = log.prediction_violations;
-  if (log.solver == SolverKind::Auto)
-    j["auto_paths"] = {{"unconstrained", log.unconstrained_steps},
-                       {"riccati_active_set", log.riccati_active_set_steps},
-                       {"handed_over", log.handed_over_steps}};
-  j["solve_us"] = {{"median", log.timing.median}, {"mean", log.timing.mean}, {"p99", log.timing.p99},
-                   {"max", log.timing.max}};
-  j["steady_state_altitude_error_m"] = m.steady_state_altitude_error;
-  j["tracking_cost"] = m.tracking_cost;
-  j["segment_end_error_m"] = m.segment_end_error;
-  j["segment_min_error_m"] = m.segment_min_error;
-  j["segments_reached"] = m.segments_reached;
-  j["max_altitude_deviation_m"] = m.max_altitude_deviation;
-  j["max_position_difference_m"] = m.max_position_difference;
-  j["true_thrust_correction"] = m.true_thrust_correction;
-  j["true_hover_thrust_N"] = m.true_hover_thrust;
-  j["learned_hover_thrust_N"] = m.learned_hover_thrust;
-  j["parameter_names"] = log.parameter_names;
-  j["parameter_lower"] = std::vector<double>(log.parameter_lower.data(), log.parameter_lower.data() + log.parameter_lower.size());
-  j["parameter_upper"] = std::vector<double>(log.parameter_upper.data(), log.parameter_upper.data() + log.parameter_upper.size());
   return j;
 }
 
@@ -86,7 +61,7 @@ Action add_simulate(CLI::App& app) {
     std::string scenario = "hover", oracle = "rls", solver = "auto", solvers = "all", out, record;
     SolverFlags flags;
     int N = 5, steps = 0;
-    unsigned seed = 1;
+    unsigned seed = 1, reference_seed = 1;
     double thrust_efficiency = QuadrotorPlantSettings{}.thrust_efficiency, drag = QuadrotorPlantSettings{}.drag;
     double rls_forgetting = RlsSettings{}.forgetting_factor, rls_prior = RlsSettings{}.prior_weight;
     double ekf_initial = EkfSettings{}.initial_std_fraction, ekf_walk = EkfSettings{}.random_walk_fraction;
@@ -94,8 +69,10 @@ Action add_simulate(CLI::App& app) {
     bool nominal_plant = false, no_ground_effect = false, no_noise = false, no_plot = false, json = false;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("--scenario", o->scenario, "hover (2 m -> 1 m, ground effect), steps (1 m left/right x 10) or compare (steps per solver)")
-      ->check(CLI::IsMember({"hover", "steps", "compare"}));
+  app.add_option("--scenario", o->scenario,
+                 "hover (2 m -> 1 m, ground effect), steps (1 m left/right x 10), random (random targets) or "
+                 "compare (steps per solver)")
+      ->check(CLI::IsMember({"hover", "steps", "random", "compare"}));
   app.add_option("--oracle", o->oracle, "none, constant, rls or ekf")->check(CLI::IsMember({"none", "constant", "rls", "ekf"}));
   app.add_option("--solver", o->solver, "solver flying hover and steps: " + solver_names() + " (default auto)");
   app.add_option("--estimator", o->estimator, "none (x_hat = noisy full-state measurement) or kalman (from x, pitch, y, roll, z)")
@@ -104,6 +81,7 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 10000));
   app.add_option("--steps", o->steps, "periods to fly (0: the scenario's default)")->check(CLI::Range(0, 10000000));
   app.add_option("--seed", o->seed, "seed of the plant's noise");
+  app.add_option("--reference-seed", o->reference_seed, "seed of the random scenario's targets");
   app.add_option("--thrust-efficiency", o->thrust_efficiency, "true thrust efficiency (the model assumes 0.91)")
       ->check(CLI::PositiveNumber & kFinite);
   app.add_option("--drag", o->drag, "linear drag on the velocities, 1/s")->check(CLI::NonNegativeNumber & kFinite);
@@ -129,6 +107,7 @@ Action add_simulate(CLI::App& app) {
     s.steps = o->steps;
     s.nominal_plant = o->nominal_plant;
     s.plant.seed = o->seed;
+    s.reference_seed = o->reference_seed;
     s.plant.thrust_efficiency = o->thrust_efficiency;
     s.plant.ground_effect = !o->no_ground_effect;
     s.plant.drag = o->drag;
@@ -166,9 +145,10 @@ Action add_simulate(CLI::App& app) {
     summary["estimator"] = o->estimator;
     summary["N"] = o->N;
     summary["seed"] = o->seed;
+    if (s.scenario == FlightScenario::Random) summary["reference_seed"] = o->reference_seed;
     summary["plant"] = o->nominal_plant ? "nominal" : "quadrotor";
     summary["period_s"] = quadrotor::kPeriod;
-    summary["deadline_us"] = 25000;
+    summary["deadline_us"] = kDeadlineUs;
     summary["segment_starts"] = result.segment_starts;
     {
       const Problem model = quadrotor::problem(1);  // the nominal altitude model, for the plots

@@ -17,6 +17,8 @@ Action add_soak(CLI::App& app);
 Action add_simulate(CLI::App& app);
 Action add_plot(CLI::App& app);
 Action add_design(CLI::App& app);
+/// `lbmpc campaign ARGS`: execs the Python runner (cmd_campaign.cpp); returns only if it cannot.
+int run_campaign(int argc, char** argv);
 
 /// Exit codes: 0 success (including a well-formed problem without a solution, whose status is
 /// printed), 1 bad input or usage, 2 internal failure.

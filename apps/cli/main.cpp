@@ -28,6 +28,8 @@ int main(int argc, char** argv) {
       {"tune", "Benchmark every solver on your problem and say which is fastest", add_tune},
       {"soak", "Long randomised closed loop with noise and fallbacks (reliability)", add_soak},
   };
+  // The campaign runner is Python (Dask): its own parser takes every argument.
+  if (argc >= 2 && std::string(argv[1]) == "campaign") return run_campaign(argc, argv);
   std::map<const CLI::App*, Action> actions;
   std::string names;
   bool known = argc < 2 || argv[1][0] == '-';
@@ -37,6 +39,11 @@ int main(int argc, char** argv) {
     names += std::string(names.empty() ? "" : ", ") + c.name;
     known = known || std::string(argv[1]) == c.name;
   }
+  names += ", campaign";
+  app.add_subcommand("campaign", "Fly many simulated closed loops on a Dask cluster: one table, a summary, plots "
+                                 "(lbmpc campaign --help)")
+      ->allow_extras()
+      ->prefix_command();
   // CLI11 would answer an unknown command with "A subcommand is required"; name it instead.
   if (!known) {
     std::cerr << "lbmpc: unknown command '" << argv[1] << "' (commands: " << names << ")\n";

@@ -2,6 +2,8 @@
 /// \file quadrotor.hpp
 /// The built-in quadrotor instance of the paper (the data of quad_N5.bin, compiled into the
 /// library) and the reference data of its scenarios (docs/scenarios.md).
+#include <random>
+
 #include "lbmpc/learning/oracle.hpp"
 #include "lbmpc/problem.hpp"
 #include "lbmpc/step_data.hpp"
@@ -19,6 +21,9 @@ Problem problem(int N);
 void set_constant_oracle(StepData& step, double factor = 1.0);
 /// The hover state at altitude `z` (north-east-down: z = -2 is 2 m above ground).
 Eigen::VectorXd hover_state(double z);
+/// A random hover target (the soak's, the disturbed loops' and the `random` flight's): x in
+/// [-1.5, 1.5], y in [-2, 2], z in [-2.5, -0.5] m (NED), other states 0; three draws of `rng`.
+Eigen::VectorXd random_target(std::mt19937& rng);
 
 /// What the vehicle's estimator learned (quadrotor.md): 13 entries of [L M t] — offsets of vx,
 /// pitch_rate, vy, roll_rate, z, vz; L(3,2), L(3,3), M(3,0), L(7,6), L(7,7), M(7,1); M(9,2) —

@@ -13,6 +13,8 @@ The C++ toolkit's names, as in the C++ headers (docs/api.md, docs/python.md):
 - tools: quadrotor (problem, set_constant_oracle, hover_state), run_scenario, run_scenario_with,
   run_closed_loop, run_soak and their settings, replay_steps (recorded steps through every
   solver), Condenser, build_info
+- flights and campaigns: fly (one simulated flight, a dict of flight keys -> its figures),
+  check_flight, and the module lbmpc.campaign (many flights on Dask, docs/campaigns.md)
 
 Matrices are NumPy arrays. A field of Problem or StepData is a view of the C++ storage
 (``p.A[0, 1] = 2`` writes through); assigning a whole array checks its shape and raises
@@ -21,3 +23,20 @@ update. solve() releases the GIL.
 """
 from ._lbmpc import *  # noqa: F401,F403
 from ._lbmpc import __version__, quadrotor  # noqa: F401
+
+
+def fly(flight):
+    """Flies one simulated quadrotor flight and returns its figures (what `lbmpc simulate` reports).
+
+    `flight` is a dict of the flight keys of docs/campaigns.md, e.g. ``{"scenario": "steps",
+    "oracle": "rls", "seed": 3, "thrust_efficiency": 0.85}``; ValueError names a bad key."""
+    import json
+    from ._lbmpc import fly_json
+    return json.loads(fly_json(json.dumps(flight)))
+
+
+def check_flight(flight):
+    """Raises ValueError naming the key if `flight` (a dict of flight keys) is not a valid flight."""
+    import json
+    from ._lbmpc import check_flight_json
+    check_flight_json(json.dumps(flight))

@@ -10,6 +10,7 @@
 #include "lbmpc/io.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
+#include "lbmpc/sim/flight_json.hpp"
 
 namespace lbmpc::python {
 
@@ -28,6 +29,13 @@ py::array_t<double> stack(const std::vector<Eigen::VectorXd>& rows) {
 }  // namespace
 
 void bind_tools(py::module_& m) {
+  m.def("fly_json", &fly_json, py::arg("flight_json"), py::call_guard<py::gil_scoped_release>(),
+        "flies one simulated quadrotor flight described in JSON (docs/campaigns.md, flight keys) and returns its "
+        "figures as JSON text; ValueError naming the key on bad input. lbmpc.fly(dict) wraps it.");
+  m.def("flight_keys", &flight_keys, "every key a flight's JSON may have (docs/campaigns.md)");
+  m.def(
+      "check_flight_json", [](const std::string& text) { (void)flight_settings_from_json(text); },
+      py::arg("flight_json"), "raises ValueError naming the key if the flight's JSON is not a valid flight");
   m.def(
       "design",
       [](const std::string& spec_json, int N) {

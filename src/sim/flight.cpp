@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <memory>
+#include <random>
 
 #include "lbmpc/quadrotor.hpp"
 
@@ -12,11 +13,12 @@ std::string_view to_string(FlightScenario scenario) {
     case FlightScenario::Hover: return "hover";
     case FlightScenario::Steps: return "steps";
     case FlightScenario::Compare: return "compare";
+    case FlightScenario::Random: return "random";
   }
   return "?";
 }
 std::optional<FlightScenario> flight_scenario_from_string(std::string_view name) {
-  for (FlightScenario s : {FlightScenario::Hover, FlightScenario::Steps, FlightScenario::Compare})
+  for (FlightScenario s : {FlightScenario::Hover, FlightScenario::Steps, FlightScenario::Compare, FlightScenario::Random})
     if (to_string(s) == name) return s;
   return std::nullopt;
 }
@@ -90,9 +92,17 @@ FlightResult fly(const FlightSettings& settings) {
   const Eigen::VectorXd hold = quadrotor::hover_state(-1.0);
   Eigen::VectorXd left = hold;
   left(4) = -1.0;  // y = -1: 1 m left (north-east-down)
+  const bool random = settings.scenario == FlightScenario::Random;
+  std::vector<Eigen::VectorXd> random_targets;  // one per segment after the hover
+  if (random) {
+    std::mt19937 rng(settings.reference_seed);
+    for (int k = kHoldSteps; k < result.total_steps; k += kSegmentSteps) random_targets.push_back(quadrotor::random_target(rng));
+  }
   const auto target = [&](int k) -> const Eigen::VectorXd& {
     if (hover || k < kHoldSteps) return hold;
-    return ((k - kHoldSteps) / kSegmentSteps) % 2 == 0 ? left : hold;
+    const int segment = (k - kHoldSteps) / kSegmentSteps;
+    if (random) return random_targets[static_cast<std::size_t>(segment)];
+    return segment % 2 == 0 ? left : hold;
   };
   if (hover) {
     result.segment_starts = {0};
@@ -164,7 +174,12 @@ FlightResult fly(const FlightSettings& settings) {
     if (!hover) {
       for (std::size_t s = 1; s < result.segment_starts.size(); ++s) {
         const int end = s + 1 < result.segment_starts.size() ? result.segment_starts[s + 1] - 1 : steps - 1;
-        const auto error = [&](int k) { return std::abs(log.x_true(4, k) - log.reference(4, k)); };
+        const auto error = [&](int k) {
+          if (!random) return std::abs(log.x_true(4, k) - log.reference(4, k));
+          const Eigen::Vector3d d(log.x_true(0, k) - log.reference(0, k), log.x_true(4, k) - log.reference(4, k),
+                                  log.x_true(8, k) - log.reference(8, k));
+          return d.norm();
+        };
         double closest = error(end);
         for (int k = result.segment_starts[s]; k <= end; ++k) {
           closest = std::min(closest, error(k));

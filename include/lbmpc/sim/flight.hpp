@@ -6,7 +6,10 @@
 /// - `steps`: 5 s of hover at 1 m (the learning settles), then 1 m left and back, ten times, 80
 ///   periods (2 s) each, learning on;
 /// - `compare`: `steps` flown once per solver, each in its own closed loop with the same noise;
-///   the position difference against the first solver (the paper's Fig. 1).
+///   the position difference against the first solver (the paper's Fig. 1);
+/// - `random`: as `steps`, but each 80-period segment after the hover goes to a random target
+///   (quadrotor::random_target, seeded by `reference_seed`), the soak's references on the
+///   simulated vehicle.
 #include <optional>
 #include <string_view>
 #include <vector>
@@ -20,7 +23,7 @@
 namespace lbmpc {
 
 /// Which experiment.
-enum class FlightScenario { Hover, Steps, Compare };
+enum class FlightScenario { Hover, Steps, Compare, Random };
 /// How the controller gets its state.
 enum class EstimatorKind {
   None,    ///< x_hat = the plant's measurement of every state (noise included)
@@ -59,6 +62,8 @@ struct FlightSettings {
   /// Periods to fly; 0: the experiment's default (hover 1000 = 25 s; steps and compare 200 of
   /// hover, then 10 x (80 left + 80 back) = 1800).
   int steps = 0;
+  /// Seed of the `random` scenario's targets (independent of the plant's noise seed); default 1.
+  unsigned reference_seed = 1;
   SafeControllerSettings safety;                    ///< fallback policy
   std::function<void(int)> on_step;                 ///< progress callback; may be empty
   /// Called before every step of the first flight is solved (compare: the first solver's) with
@@ -75,11 +80,11 @@ struct FlightMetrics {
   /// Mean over the flight of (x - x*)' Qt (x - x*) of the true state.
   double tracking_cost = 0;
   /// Lateral error |y - y_ref| (the axis of the 1 m steps, metres) at the end of each reference
-  /// segment (steps).
+  /// segment (steps; `random`: the position error |p - p_ref| over x, y, z).
   std::vector<double> segment_end_error;
   /// Smallest lateral error during each reference segment (steps): how close the vehicle came.
   std::vector<double> segment_min_error;
-  /// Largest |z - z_ref| after the initial hover (steps): the altitude lost in the manoeuvres
+  /// Largest |z - z_ref| after the initial hover (steps, random): the altitude lost in the manoeuvres
   /// (tilting the thrust, which the nominal model ignores, costs lift until it is learned).
   double max_altitude_deviation = 0;
   /// Segments in which the vehicle came within 5 cm of the target (segment_min_error <= 0.05).

@@ -1,0 +1,108 @@
+"""The campaign's table (a row per flight), its summary grouped by axes, and their files."""
+import json
+import math
+import os
+
+import pandas as pd
+
+# Columns that depend on the machine and the moment, not on the flight: left out when two runs of
+# a spec are compared (the rest are equal bit for bit, docs/campaigns.md).
+TIMING_COLUMNS = ["solve_us_median", "solve_us_mean", "solve_us_p99", "solve_us_max", "deadline_misses",
+                  "wall_s", "worker"]
+
+FIGURES = [
+    ("failures", "failures"), ("fallbacks", "fallbacks"), ("input_violations", "input_violations"),
+    ("state_violations", "state_violations"), ("prediction_violations", "prediction_violations"),
+    ("tracking_cost", "tracking_cost"), ("steady_state_altitude_error_m", "steady_state_altitude_error_m"),
+    ("max_altitude_deviation_m", "max_altitude_deviation_m"), ("segments_reached", "segments_reached"),
+    ("true_hover_thrust_N", "true_hover_thrust_N"), ("learned_hover_thrust_N", "learned_hover_thrust_N"),
+]
+# Summary: per group, percentiles across flights (seeds) of these; counts of flights with any of the events.
+SUMMARY_FIGURES = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m",
+                   "segment_end_error_max_m", "solve_us_median", "solve_us_p99", "solve_us_max"]
+EVENTS = ["failures", "fallbacks", "state_violations", "prediction_violations", "deadline_misses"]
+
+
+def row(campaign, record):
+    """The table's row of one flight record."""
+    r = {"index": record["index"], "id": record["id"]}
+    for axis in campaign.axes:
+        r[axis] = record["flight"].get(axis)
+    figures = record.get("figures")
+    # What every flight has, axis or not: the solver, the oracle and the horizon it flew.
+    for key in ("solver", "oracle", "N"):
+        if key not in r:
+            r[key] = figures[key] if figures else record["flight"].get(key)
+    if figures:
+        r["steps"] = figures["steps"]
+        for column, key in FIGURES:
+            r[column] = figures[key]
+        ends = figures.get("segment_end_error_m") or []
+        r["segment_end_error_max_m"] = max(ends) if ends else math.nan
+        r["segment_end_error_mean_m"] = sum(ends) / len(ends) if ends else math.nan
+        paths = figures.get("auto_paths")
+        for name in ("unconstrained", "riccati_active_set", "handed_over"):
+            r[f"auto_{name}"] = paths[name] if paths else math.nan
+        for stat in ("median", "mean", "p99", "max"):
+            r[f"solve_us_{stat}"] = figures["solve_us"][stat]
+        r["deadline_misses"] = figures["deadline_misses"]
+    r["wall_s"] = record.get("wall_s")
+    r["worker"] = record.get("worker")
+    r["error"] = record.get("error") or ""
+    return r
+
+
+def table(campaign, records):
+    """A DataFrame with a row per flight (records: {index: record}), in the campaign's order."""
+    rows = [row(campaign, records[i]) for i in sorted(records)]
+    frame = pd.DataFrame(rows)
+    return frame
+
+
+def summary(frame, group_by):
+    """Per group: the number of flights, of flights that ended in an error, of flights with each
+    event, and the 5th, 50th and 95th percentiles across the group's flights of SUMMARY_FIGURES."""
+    groups = frame.groupby(_grouper(group_by), sort=False, dropna=False) if group_by else [((), frame)]
+    out = []
+    for key, group in groups:
+        key = key if isinstance(key, tuple) else (key,)
+        s = dict(zip(group_by, key))
+        s["flights"] = len(group)
+        failed = group["error"] != ""
+        s["errors"] = int(failed.sum())
+        ok = group[~failed]
+        for event in EVENTS:
+            if event in ok:
+                s[f"flights_with_{event}"] = int((ok[event] > 0).sum())
+        for figure in SUMMARY_FIGURES:
+            if figure in ok:
+                values = ok[figure].dropna()
+                for q, name in ((0.05, "p5"), (0.5, "median"), (0.95, "p95")):
+                    s[f"{figure}_{name}"] = float(values.quantile(q)) if len(values) else math.nan
+        out.append(s)
+    return pd.DataFrame(out)
+
+
+def write(out, campaign, frame, summary_frame, build):
+    """table.csv, table.json (spec, build, rows) and summary.csv in `out`."""
+    frame.to_csv(os.path.join(out, "table.csv"), index=False)
+    rows = json.loads(frame.to_json(orient="records", double_precision=15))
+    with open(os.path.join(out, "table.json"), "w", encoding="utf-8") as f:
+        json.dump({"format": "lbmpc-campaign-table", "version": 1, "spec": campaign.spec, "build": build,
+                   "axes": campaign.axes, "timing_columns": TIMING_COLUMNS, "rows": rows}, f, indent=1)
+        f.write("\n")
+    summary_frame.to_csv(os.path.join(out, "summary.csv"), index=False)
+
+
+def text(summary_frame, group_by):
+    """The summary as a few readable columns for the terminal."""
+    columns = list(group_by) + ["flights", "errors"] + [c for c in (
+        "flights_with_failures", "flights_with_fallbacks", "flights_with_state_violations",
+        "flights_with_deadline_misses", "tracking_cost_median", "tracking_cost_p95",
+        "steady_state_altitude_error_m_median", "solve_us_p99_median", "solve_us_max_p95") if c in summary_frame]
+    return summary_frame[columns].to_string(index=False, float_format=lambda v: f"{v:.4g}")
+
+
+def _grouper(group_by):
+    # One axis by name, not as a list: pandas then yields plain keys (a list of one is deprecated).
+    return group_by[0] if len(group_by) == 1 else list(group_by)

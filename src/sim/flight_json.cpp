@@ -1,0 +1,207 @@
+// A flight in JSON and its figures (flight_json.hpp). Every defect of the input is a one-line
+// InputError naming the key; unknown keys are errors (a misspelt axis of a campaign must not
+// silently fly the default).
+#include "lbmpc/sim/flight_json.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+#include <string>
+
+#include "detail/json_fields.hpp"
+#include "lbmpc/quadrotor.hpp"
+#include "lbmpc/solver_flags.hpp"
+
+namespace lbmpc {
+namespace {
+
+using json = nlohmann::json;
+using namespace detail::json_fields;
+
+std::string path(const std::string& key) { return "flight." + key; }
+
+double number_at_least(const json& v, const std::string& key, double lo, bool strict) {
+  const double x = read_number(v, path(key));
+  if (strict ? !(x > lo) : !(x >= lo))
+    fail(path(key) + ": must be " + (strict ? "> " : ">= ") + json(lo).dump() + ", got " + v.dump());
+  return x;
+}
+
+long long integer(const json& v, const std::string& key, long long lo, long long hi) {
+  const double x = read_number(v, path(key));
+  if (std::floor(x) != x) fail(path(key) + ": expected an integer, got " + v.dump());
+  if (x < static_cast<double>(lo) || x > static_cast<double>(hi))
+    fail(path(key) + ": must be in " + std::to_string(lo) + ".." + std::to_string(hi) + ", got " + v.dump());
+  return static_cast<long long>(x);
+}
+
+std::string text(const json& v, const std::string& key) {
+  if (!v.is_string()) fail(path(key) + ": expected a string, got " + v.type_name());
+  return v.get<std::string>();
+}
+
+bool boolean(const json& v, const std::string& key) {
+  if (!v.is_boolean()) fail(path(key) + ": expected true or false, got " + v.dump());
+  return v.get<bool>();
+}
+
+}  // namespace
+
+const std::vector<std::string>& flight_keys() {
+  static const std::vector<std::string> keys = {
+      "scenario", "N", "steps", "seed", "reference_seed", "oracle", "estimator", "solver", "warm_start",
+      "max_iterations", "eps", "time_limit_us", "precision", "auto_constrained", "unconstrained_first", "hot_start",
+      "nominal_plant", "noise", "disturbance", "measurement_noise", "mass", "thrust_efficiency",
+      "ground_effect_radius", "drag", "rls_forgetting", "rls_prior_weight", "ekf_initial_std", "ekf_random_walk",
+      "ekf_noise", "deadline_us"};
+  return keys;
+}
+
+FlightSettings flight_settings_from_json(const std::string& input, double* deadline_us) {
+  json root;
+  try {
+    root = json::parse(input);
+  } catch (const json::exception& e) {
+    fail(std::string("flight: invalid JSON: ") + e.what());
+  }
+  require_object(root, "flight");
+  for (const auto& [key, value] : root.items()) {
+    if (std::find(flight_keys().begin(), flight_keys().end(), key) == flight_keys().end()) {
+      std::string known;
+      for (const std::string& k : flight_keys()) known += (known.empty() ? "" : ", ") + k;
+      fail(path(key) + ": unknown key (known: " + known + ")");
+    }
+  }
+  FlightSettings s;
+  s.scenario = FlightScenario::Steps;
+  s.solvers.clear();
+  const auto get = [&](const char* key) { return optional(root, key); };
+  if (const json* v = get("scenario")) {
+    const std::string name = text(*v, "scenario");
+    const auto scenario = flight_scenario_from_string(name);
+    if (!scenario || *scenario == FlightScenario::Compare)
+      fail(path("scenario") + ": expected hover, steps or random, got '" + name + "'");
+    s.scenario = *scenario;
+  }
+  if (const json* v = get("N")) s.N = static_cast<int>(integer(*v, "N", 1, 10000));
+  if (const json* v = get("steps")) s.steps = static_cast<int>(integer(*v, "steps", 0, 10000000));
+  if (const json* v = get("seed")) s.plant.seed = static_cast<unsigned>(integer(*v, "seed", 0, 4294967295LL));
+  if (const json* v = get("reference_seed"))
+    s.reference_seed = static_cast<unsigned>(integer(*v, "reference_seed", 0, 4294967295LL));
+  if (const json* v = get("oracle")) {
+    const std::string name = text(*v, "oracle");
+    const auto kind = oracle_kind_from_string(name);
+    if (!kind) fail(path("oracle") + ": expected none, constant, rls or ekf, got '" + name + "'");
+    s.oracle = *kind;
+  }
+  if (const json* v = get("estimator")) {
+    const std::string name = text(*v, "estimator");
+    const auto kind = estimator_kind_from_string(name);
+    if (!kind) fail(path("estimator") + ": expected none or kalman, got '" + name + "'");
+    s.estimator = *kind;
+  }
+
+  // Solver: the CLI's flags, one mapping (solver_flags.hpp). auto's calibration times the machine,
+  // so its choice (and the flight) could differ between two runs: a campaign fixes it unless the
+  // flight asks for "calibrate".
+  SolverKind kind = SolverKind::Auto;
+  if (const json* v = get("solver")) {
+    const std::string name = text(*v, "solver");
+    const auto k = solver_kind_from_string(name);
+    if (!k) fail(path("solver") + ": expected sparse-ipm, dense-active-set or auto, got '" + name + "'");
+    kind = *k;
+  }
+  SolverFlags flags;
+  flags.auto_constrained = "sparse-ipm";
+  if (const json* v = get("warm_start")) flags.warm_start = text(*v, "warm_start");
+  if (const json* v = get("max_iterations")) flags.max_iterations = static_cast<int>(integer(*v, "max_iterations", 1, 100000));
+  if (const json* v = get("eps")) flags.eps = number_at_least(*v, "eps", 0, true);
+  if (const json* v = get("time_limit_us")) flags.time_limit_us = number_at_least(*v, "time_limit_us", 0, false);
+  if (const json* v = get("precision")) flags.precision = text(*v, "precision");
+  if (const json* v = get("auto_constrained")) flags.auto_constrained = text(*v, "auto_constrained");
+  if (const json* v = get("unconstrained_first")) flags.no_unconstrained_first = !boolean(*v, "unconstrained_first");
+  if (const json* v = get("hot_start")) flags.no_hot_start = !boolean(*v, "hot_start");
+  try {
+    s.solvers.push_back(solver_options(kind, flags));
+  } catch (const InputError& e) {
+    fail(path(e.what()));
+  }
+
+  // The plant.
+  if (const json* v = get("nominal_plant")) s.nominal_plant = boolean(*v, "nominal_plant");
+  if (const json* v = get("noise")) s.plant.noise = boolean(*v, "noise");
+  if (const json* v = get("mass")) s.plant.mass = number_at_least(*v, "mass", 0, true);
+  if (const json* v = get("thrust_efficiency")) s.plant.thrust_efficiency = number_at_least(*v, "thrust_efficiency", 0, true);
+  if (const json* v = get("drag")) s.plant.drag = number_at_least(*v, "drag", 0, false);
+  if (const json* v = get("ground_effect_radius")) {
+    const double r = number_at_least(*v, "ground_effect_radius", 0, false);
+    s.plant.ground_effect = r > 0;
+    if (r > 0) s.plant.rotor_radius = r;
+  }
+  const json* disturbance = get("disturbance");
+  const json* measurement = get("measurement_noise");
+  if (disturbance != nullptr || measurement != nullptr) {
+    // Multiples of the plant's default noise (QuadrotorPlantSettings): its constructor fills them.
+    const QuadrotorPlantSettings defaults = QuadrotorPlant(quadrotor::problem(1), QuadrotorPlantSettings{}).settings();
+    if (disturbance != nullptr)
+      s.plant.process_noise_std = number_at_least(*disturbance, "disturbance", 0, false) * defaults.process_noise_std;
+    if (measurement != nullptr)
+      s.plant.measurement_noise_std =
+          number_at_least(*measurement, "measurement_noise", 0, false) * defaults.measurement_noise_std;
+  }
+  if (const json* v = get("rls_forgetting")) s.rls.forgetting_factor = read_number(*v, path("rls_forgetting"));
+  if (const json* v = get("rls_prior_weight")) s.rls.prior_weight = read_number(*v, path("rls_prior_weight"));
+  if (const json* v = get("ekf_initial_std")) s.ekf.initial_std_fraction = read_number(*v, path("ekf_initial_std"));
+  if (const json* v = get("ekf_random_walk")) s.ekf.random_walk_fraction = read_number(*v, path("ekf_random_walk"));
+  if (const json* v = get("ekf_noise")) s.ekf.measurement_std_default = read_number(*v, path("ekf_noise"));
+  double deadline = 25000;
+  if (const json* v = get("deadline_us")) deadline = number_at_least(*v, "deadline_us", 0, true);
+  if (deadline_us != nullptr) *deadline_us = deadline;
+  if (Error e = s.validate(); !e.ok()) fail(path(e.message));
+  return s;
+}
+
+std::string flight_figures_to_json(const SimulationLog& log, const FlightMetrics& m, double deadline_us) {
+  nlohmann::ordered_json j;
+  j["solver"] = std::string(to_string(log.solver));
+  j["oracle"] = log.oracle;
+  j["N"] = log.N;
+  j["steps"] = log.steps;
+  j["failures"] = log.failures;
+  j["fallbacks"] = log.fallbacks;
+  j["input_violations"] = log.input_violations;
+  j["state_violations"] = log.state_violations;
+  j["prediction_violations"] = log.prediction_violations;
+  if (log.solver == SolverKind::Auto)
+    j["auto_paths"] = {{"unconstrained", log.unconstrained_steps},
+                       {"riccati_active_set", log.riccati_active_set_steps},
+                       {"handed_over", log.handed_over_steps}};
+  j["solve_us"] = {{"median", log.timing.median}, {"mean", log.timing.mean}, {"p99", log.timing.p99},
+                   {"max", log.timing.max}};
+  j["deadline_us"] = deadline_us;
+  j["deadline_misses"] = std::count_if(log.solve_us.begin(), log.solve_us.end(), [&](double t) { return t > deadline_us; });
+  j["steady_state_altitude_error_m"] = m.steady_state_altitude_error;
+  j["tracking_cost"] = m.tracking_cost;
+  j["segment_end_error_m"] = m.segment_end_error;
+  j["segment_min_error_m"] = m.segment_min_error;
+  j["segments_reached"] = m.segments_reached;
+  j["max_altitude_deviation_m"] = m.max_altitude_deviation;
+  j["max_position_difference_m"] = m.max_position_difference;
+  j["true_thrust_correction"] = m.true_thrust_correction;
+  j["true_hover_thrust_N"] = m.true_hover_thrust;
+  j["learned_hover_thrust_N"] = m.learned_hover_thrust;
+  j["parameter_names"] = log.parameter_names;
+  j["parameter_lower"] = std::vector<double>(log.parameter_lower.data(), log.parameter_lower.data() + log.parameter_lower.size());
+  j["parameter_upper"] = std::vector<double>(log.parameter_upper.data(), log.parameter_upper.data() + log.parameter_upper.size());
+  return j.dump();
+}
+
+std::string fly_json(const std::string& text) {
+  double deadline_us = 25000;
+  const FlightSettings settings = flight_settings_from_json(text, &deadline_us);
+  const FlightResult result = fly(settings);
+  return flight_figures_to_json(result.logs.front(), result.metrics.front(), deadline_us);
+}
+
+}  // namespace lbmpc
