@@ -63,6 +63,8 @@ Action add_simulate(CLI::App& app) {
     int N = 5, steps = 0;
     unsigned seed = 1, reference_seed = 1;
     double thrust_efficiency = QuadrotorPlantSettings{}.thrust_efficiency, drag = QuadrotorPlantSettings{}.drag;
+    double mass = QuadrotorPlantSettings{}.mass, ground_effect_radius = QuadrotorPlantSettings{}.rotor_radius;
+    double disturbance = 1, measurement_noise = 1;
     double rls_forgetting = RlsSettings{}.forgetting_factor, rls_prior = RlsSettings{}.prior_weight;
     double ekf_initial = EkfSettings{}.initial_std_fraction, ekf_walk = EkfSettings{}.random_walk_fraction;
     double ekf_noise = EkfSettings{}.measurement_std_default;
@@ -85,6 +87,13 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--thrust-efficiency", o->thrust_efficiency, "true thrust efficiency (the model assumes 0.91)")
       ->check(CLI::PositiveNumber & kFinite);
   app.add_option("--drag", o->drag, "linear drag on the velocities, 1/s")->check(CLI::NonNegativeNumber & kFinite);
+  app.add_option("--mass", o->mass, "true mass, kg (the model assumes 1.3)")->check(CLI::PositiveNumber & kFinite);
+  app.add_option("--ground-effect-radius", o->ground_effect_radius, "rotor radius of the ground-effect model, m (0: off)")
+      ->check(CLI::NonNegativeNumber & kFinite);
+  app.add_option("--disturbance", o->disturbance, "process noise, a multiple of the default")
+      ->check(CLI::NonNegativeNumber & kFinite);
+  app.add_option("--measurement-noise", o->measurement_noise, "measurement noise, a multiple of the default")
+      ->check(CLI::NonNegativeNumber & kFinite);
   app.add_option("--rls-forgetting", o->rls_forgetting, "RLS forgetting factor in (0, 1]")->check(kFinite);
   app.add_option("--rls-prior-weight", o->rls_prior, "RLS prior weight (> 0)")->check(kFinite);
   app.add_option("--ekf-initial-std", o->ekf_initial, "EKF initial std, fraction of each parameter's half range")->check(kFinite);
@@ -109,7 +118,11 @@ Action add_simulate(CLI::App& app) {
     s.plant.seed = o->seed;
     s.reference_seed = o->reference_seed;
     s.plant.thrust_efficiency = o->thrust_efficiency;
-    s.plant.ground_effect = !o->no_ground_effect;
+    s.plant.mass = o->mass;
+    s.plant.ground_effect = !o->no_ground_effect && o->ground_effect_radius > 0;
+    if (o->ground_effect_radius > 0) s.plant.rotor_radius = o->ground_effect_radius;
+    s.plant.process_noise_std = o->disturbance * QuadrotorPlantSettings::default_process_noise_std();
+    s.plant.measurement_noise_std = o->measurement_noise * QuadrotorPlantSettings::default_measurement_noise_std();
     s.plant.drag = o->drag;
     s.rls.forgetting_factor = o->rls_forgetting;
     s.rls.prior_weight = o->rls_prior;

@@ -10,7 +10,6 @@
 #include <string>
 
 #include "detail/json_fields.hpp"
-#include "lbmpc/quadrotor.hpp"
 #include "lbmpc/solver_flags.hpp"
 
 namespace lbmpc {
@@ -142,13 +141,13 @@ FlightSettings flight_settings_from_json(const std::string& input, double* deadl
   const json* disturbance = get("disturbance");
   const json* measurement = get("measurement_noise");
   if (disturbance != nullptr || measurement != nullptr) {
-    // Multiples of the plant's default noise (QuadrotorPlantSettings): its constructor fills them.
-    const QuadrotorPlantSettings defaults = QuadrotorPlant(quadrotor::problem(1), QuadrotorPlantSettings{}).settings();
+    // Multiples of the plant's default noise.
     if (disturbance != nullptr)
-      s.plant.process_noise_std = number_at_least(*disturbance, "disturbance", 0, false) * defaults.process_noise_std;
+      s.plant.process_noise_std = number_at_least(*disturbance, "disturbance", 0, false) *
+                                  QuadrotorPlantSettings::default_process_noise_std();
     if (measurement != nullptr)
-      s.plant.measurement_noise_std =
-          number_at_least(*measurement, "measurement_noise", 0, false) * defaults.measurement_noise_std;
+      s.plant.measurement_noise_std = number_at_least(*measurement, "measurement_noise", 0, false) *
+                                      QuadrotorPlantSettings::default_measurement_noise_std();
   }
   if (const json* v = get("rls_forgetting")) s.rls.forgetting_factor = read_number(*v, path("rls_forgetting"));
   if (const json* v = get("rls_prior_weight")) s.rls.prior_weight = read_number(*v, path("rls_prior_weight"));

@@ -26,6 +26,18 @@ Error QuadrotorPlantSettings::validate() const {
   return Error::none();
 }
 
+Eigen::VectorXd QuadrotorPlantSettings::default_process_noise_std() {
+  Eigen::VectorXd v(10);
+  v << 1e-4, 2e-3, 1e-4, 2e-3, 1e-4, 2e-3, 1e-4, 2e-3, 1e-4, 2e-3;
+  return v;
+}
+
+Eigen::VectorXd QuadrotorPlantSettings::default_measurement_noise_std() {
+  Eigen::VectorXd v(10);
+  v << 1e-3, 5e-3, 1e-3, 5e-3, 1e-3, 5e-3, 1e-3, 5e-3, 1e-3, 5e-3;
+  return v;
+}
+
 QuadrotorPlant::QuadrotorPlant(const Problem& problem, const QuadrotorPlantSettings& settings)
     : settings_(settings) {
   throw_if_error(settings_.validate());
@@ -45,11 +57,9 @@ QuadrotorPlant::QuadrotorPlant(const Problem& problem, const QuadrotorPlantSetti
     axis_A_[axis] = continuous.topLeftCorner<4, 4>();
     axis_B_[axis] = continuous.topRightCorner<4, 1>();
   }
-  Eigen::VectorXd process(10), measurement(10);
-  process << 1e-4, 2e-3, 1e-4, 2e-3, 1e-4, 2e-3, 1e-4, 2e-3, 1e-4, 2e-3;
-  measurement << 1e-3, 5e-3, 1e-3, 5e-3, 1e-3, 5e-3, 1e-3, 5e-3, 1e-3, 5e-3;
-  if (settings_.process_noise_std.size() == 0) settings_.process_noise_std = process;
-  if (settings_.measurement_noise_std.size() == 0) settings_.measurement_noise_std = measurement;
+  if (settings_.process_noise_std.size() == 0) settings_.process_noise_std = QuadrotorPlantSettings::default_process_noise_std();
+  if (settings_.measurement_noise_std.size() == 0)
+    settings_.measurement_noise_std = QuadrotorPlantSettings::default_measurement_noise_std();
   if (!settings_.noise) {
     settings_.process_noise_std.setZero(10);
     settings_.measurement_noise_std.setZero(10);

@@ -177,7 +177,7 @@ def test_an_interrupted_campaign_resumes_to_the_same_table(tmp_path):
 
 def test_summary_groups_and_plots(tmp_path, reference):
     result = run_cli(write_spec(tmp_path / "small.json", SMALL), "--out", reference, "--resume",
-                     "--group-by", "oracle,disturbance")
+                     "--group-by", "oracle,disturbance", "--baseline", "oracle=none")
     assert result.returncode == 0, result.stderr
     assert "(0 run now)" in result.stdout
     summary = pd.read_csv(os.path.join(reference, "summary.csv"))
@@ -186,6 +186,16 @@ def test_summary_groups_and_plots(tmp_path, reference):
     rls = table[(table["oracle"] == "rls") & (table["disturbance"] == 3)]["tracking_cost"]
     row = summary[(summary["oracle"] == "rls") & (summary["disturbance"] == 3)].iloc[0]
     assert row["tracking_cost_median"] == pytest.approx(rls.median(), rel=1e-12)
+    # The baseline ratio: each flight against the flight without learning, same seed, efficiency, disturbance.
+    flight = table[(table["oracle"] == "rls") & (table["seed"] == 2) & (table["thrust_efficiency"] == 0.85)
+                   & (table["disturbance"] == 1)].iloc[0]
+    base = table[(table["oracle"] == "none") & (table["seed"] == 2) & (table["thrust_efficiency"] == 0.85)
+                 & (table["disturbance"] == 1)].iloc[0]
+    assert flight["tracking_cost_vs_baseline"] == pytest.approx(flight["tracking_cost"] / base["tracking_cost"], rel=1e-12)
+    assert (table[table["oracle"] == "none"]["tracking_cost_vs_baseline"] == 1).all()
+    assert row["flights_better_than_baseline"] == int((table[(table["oracle"] == "rls") & (table["disturbance"] == 3)]
+                                                        ["tracking_cost_vs_baseline"] < 1).sum())
+    assert "tracking_cost_vs_baseline_median" in result.stdout
     for name in ("campaign_distributions.png", "campaign_disturbance.png", "campaign_solve_time.png"):
         assert os.path.getsize(os.path.join(reference, name)) > 10000
 
@@ -206,6 +216,8 @@ BAD_SPECS = [
     ({"name": "x"}, "grid: no axes and no flights"),
     ({**SMALL, "grids": {}}, "spec.grids: unknown key"),
     ({**SMALL, "group_by": ["mass"]}, "group_by: 'mass' is not an axis"),
+    ({**SMALL, "baseline": {"oracle": "ekf"}}, 'baseline: no flight has oracle = "ekf"'),
+    ({**SMALL, "baseline": {"mass": 1.3}}, "baseline: 'mass' is not an axis"),
 ]
 
 
@@ -232,6 +244,7 @@ def test_bad_files_options_and_addresses_fail_naming_them(tmp_path):
         ([spec, "--out", str(tmp_path / "o7"), "--scheduler", "tcp://127.0.0.1:9", "--workers", "2"],
          "--workers: only for the local cluster"),
         ([spec, "--out", str(tmp_path / "o8"), "--bogus"], "unrecognized arguments: --bogus"),
+        ([spec, "--out", str(tmp_path / "o10"), "--baseline", "oracle"], "--baseline: expected AXIS=VALUE"),
     ]
     for args, message in cases:
         result = run_cli(*args, timeout=60)
@@ -247,23 +260,26 @@ def test_bad_files_options_and_addresses_fail_naming_them(tmp_path):
 def test_flight_keys_are_lbmpc_simulate_flags(tmp_path):
     """lbmpc.fly against the CLI's own flags: the same figures, bit for bit."""
     flight = {"scenario": "steps", "steps": 300, "seed": 4, "thrust_efficiency": 0.86, "mass": 1.35,
-              "drag": 0.2, "oracle": "ekf", "solver": "dense-active-set", "N": 8, "ground_effect_radius": 0}
+              "drag": 0.2, "oracle": "ekf", "solver": "dense-active-set", "N": 8, "ground_effect_radius": 0.25,
+              "disturbance": 2.5, "measurement_noise": 0.5}
     figures = lbmpc.fly(flight)
     out = tmp_path / "sim"
     cli = subprocess.run([CLI, "simulate", "--scenario", "steps", "--steps", "300", "--seed", "4",
-                          "--thrust-efficiency", "0.86", "--drag", "0.2", "--oracle", "ekf", "--solver",
-                          "dense-active-set", "--N", "8", "--no-ground-effect", "--out", str(out), "--no-plot",
+                          "--thrust-efficiency", "0.86", "--mass", "1.35", "--drag", "0.2", "--oracle", "ekf",
+                          "--solver", "dense-active-set", "--N", "8", "--ground-effect-radius", "0.25",
+                          "--disturbance", "2.5", "--measurement-noise", "0.5", "--out", str(out), "--no-plot",
                           "--json"], capture_output=True, text=True)
     assert cli.returncode == 0, cli.stderr
 
     def untimed(figures):
         return {k: v for k, v in figures.items() if k not in ("solve_us", "deadline_misses", "csv")}
 
-    # The CLI has no --mass flag: with the default mass the figures are the CLI's, with another not.
     simulated = untimed(json.loads(cli.stdout)["flights"][0])
-    assert untimed(lbmpc.fly({**flight, "mass": 1.3})) == simulated
-    assert untimed(figures) != simulated
+    assert untimed(figures) == simulated
     assert simulated["solver"] == "dense-active-set" and simulated["oracle"] == "ekf" and simulated["N"] == 8
+    # Each plant key takes effect: changing it changes the flight.
+    for key, value in (("mass", 1.3), ("ground_effect_radius", 0), ("disturbance", 1), ("measurement_noise", 1)):
+        assert untimed(lbmpc.fly({**flight, key: value})) != simulated, key
     # No noise at all is the same flight as zero disturbance and zero measurement noise.
 
     quiet = untimed(lbmpc.fly({"steps": 250, "noise": False}))

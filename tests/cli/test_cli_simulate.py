@@ -85,6 +85,11 @@ def test_the_same_seed_gives_the_same_log(tmp_path):
     (["--solvers", "sparse-ipm,sparse-ipm", "--scenario", "compare"], "--solvers"),
     (["--rls-forgetting", "2"], "forgetting_factor"),
     (["--estimator", "magic"], "--estimator"),
+    (["--mass", "0"], "--mass"),
+    (["--disturbance", "-1"], "--disturbance"),
+    (["--measurement-noise", "inf"], "--measurement-noise"),
+    (["--ground-effect-radius", "-0.1"], "--ground-effect-radius"),
+    (["--reference-seed", "x"], "--reference-seed"),
 ])
 def test_bad_options_name_the_field(tmp_path, args, field):
     proc = run("simulate", "--out", str(tmp_path / "x"), "--no-plot", *args, check=False)
@@ -95,3 +100,24 @@ def test_bad_options_name_the_field(tmp_path, args, field):
 def test_plot_without_a_simulation_directory_is_bad_input(tmp_path):
     proc = run("plot", str(tmp_path), check=False)
     assert proc.returncode == 1 and "summary.json" in proc.stderr
+
+
+def test_random_flies_to_targets_drawn_from_the_reference_seed(tmp_path):
+    def targets(d):
+        rows = list(csv.DictReader(open(d / "log_sparse-ipm.csv")))
+        return [tuple(float(rows[k][f"ref_{a}"]) for a in "xyz") for k in (0, 200, 280, 360, 440)]
+
+    summaries, flights = {}, {}
+    for d, seed in (("a", "1"), ("b", "1"), ("c", "2")):
+        summaries[d], [flights[d]] = simulate(tmp_path / d, "--scenario", "random", "--solver", "sparse-ipm",
+                                              "--steps", "520", "--reference-seed", seed, "--no-plot")
+    assert summaries["c"]["reference_seed"] == 2
+    assert targets(tmp_path / "a") == targets(tmp_path / "b") != targets(tmp_path / "c")
+    # The hover target, then four random ones (520 = 200 + 4 x 80); in each segment the vehicle
+    # comes much closer to the new target (x, y, z together) than where the segment started.
+    path = targets(tmp_path / "a")
+    jumps = [sum((p - q) ** 2 for p, q in zip(a, b)) ** 0.5 for a, b in zip(path, path[1:])]
+    flight = flights["a"]
+    assert len(flight["segment_min_error_m"]) == 4 and flight["failures"] == 0
+    for jump, closest in zip(jumps, flight["segment_min_error_m"]):
+        assert jump > 0.3 and closest < 0.5 * jump, (jump, closest)

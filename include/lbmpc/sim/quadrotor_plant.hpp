@@ -35,6 +35,10 @@ struct QuadrotorPlantSettings {
   bool noise = true;                ///< false: no process and no measurement noise
   unsigned seed = 1;                ///< seed of both noise sequences
   int substeps = 10;                ///< RK4 steps per control period, >= 1
+  /// The default noise levels above (the `disturbance` and `measurement_noise` multiples of a
+  /// flight, docs/campaigns.md, scale them).
+  static Eigen::VectorXd default_process_noise_std();
+  static Eigen::VectorXd default_measurement_noise_std();
   /// Ranges and sizes; the message names the field.
   [[nodiscard]] Error validate() const;
 };

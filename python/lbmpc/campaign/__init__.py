@@ -18,7 +18,7 @@ from typing import List, Optional
 from .. import _lbmpc
 from . import plots as _plots
 from . import runner, table
-from .spec import Campaign, SpecError, check_group_by, flight_id, flight_keys, load
+from .spec import Campaign, SpecError, check_baseline, check_group_by, flight_id, flight_keys, load
 
 __all__ = ["Campaign", "CampaignResult", "SpecError", "flight_id", "flight_keys", "load", "run", "build_info"]
 
@@ -41,14 +41,16 @@ class CampaignResult:
 
 def run(spec, out, scheduler: Optional[str] = None, workers: Optional[int] = None, resume: bool = False,
         group_by=None, plot: bool = True, progress: bool = False, on_result=None,
-        scheduler_file: Optional[str] = None) -> CampaignResult:
+        scheduler_file: Optional[str] = None, baseline=None) -> CampaignResult:
     """Runs the campaign `spec` (a path, a dict or a Campaign) into directory `out`.
 
     scheduler: a Dask scheduler's address (tcp://HOST:PORT), or scheduler_file: the file
     `dask-scheduler --scheduler-file` wrote; else a LocalCluster of `workers` processes (default
     one per core). on_result(record): called as each flight's result is written. resume: `out` may hold this campaign's earlier results;
     only the missing flights run. group_by: axes of the summary (default: the spec's group_by, or
-    every axis but the seeds). Raises SpecError, naming the field, before any flight runs."""
+    every axis but the seeds). baseline: {axis: value} or "axis=value" (default: the spec's): the
+    table gets the ratio of each flight's figures to the baseline flight with the same other axes
+    (e.g. oracle=none: how much learning cuts the error, seed by seed). Raises SpecError, naming the field, before any flight runs."""
     if isinstance(spec, Campaign):
         campaign = spec
     elif isinstance(spec, dict):
@@ -56,6 +58,7 @@ def run(spec, out, scheduler: Optional[str] = None, workers: Optional[int] = Non
     else:
         campaign = load(os.fspath(spec))
     groups = campaign.group_by if group_by is None else check_group_by(group_by, campaign.axes, "--group-by")
+    base = campaign.baseline if baseline is None else check_baseline(baseline, campaign, "--baseline")
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise SpecError(f"--workers: must be a positive integer, got {workers!r}")
     if (scheduler or scheduler_file) and workers is not None:
@@ -67,16 +70,16 @@ def run(spec, out, scheduler: Optional[str] = None, workers: Optional[int] = Non
     runner.check_directory(out, campaign, resume)
     ran = runner.run_missing(campaign, out, build, scheduler=scheduler, workers=workers, progress=progress,
                              on_result=on_result, scheduler_file=scheduler_file)
-    return finish(campaign, out, groups, plot, build, ran)
+    return finish(campaign, out, groups, plot, build, ran, base)
 
 
-def finish(campaign, out, groups, plot, build, ran=0):
+def finish(campaign, out, groups, plot, build, ran=0, baseline=None):
     """The table, summary and plots of the results in `out` (every flight must be there)."""
     records = runner.read_done(out, campaign)
     missing = len(campaign.flights) - len(records)
     if missing:
         raise RuntimeError(f"{missing} flights have no result in {out}; run again with resume")
-    frame = table.table(campaign, records)
+    frame = table.table(campaign, records, baseline)
     summary = table.summary(frame, groups)
     table.write(out, campaign, frame, summary, build)
     written = []

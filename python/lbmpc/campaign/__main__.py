@@ -1,5 +1,5 @@
 """lbmpc campaign SPEC.json --out DIR [--scheduler tcp://HOST:PORT | --scheduler-file F] [--workers K] [--resume]
-[--group-by AXES] [--no-plot] [--quiet]: docs/campaigns.md. Exit codes as the lbmpc CLI's:
+[--group-by AXES] [--baseline AXIS=VALUE] [--no-plot] [--quiet]: docs/campaigns.md. Exit codes as the lbmpc CLI's:
 0 done (flights that failed are rows with their error), 1 bad input or usage, 2 internal error,
 130 interrupted."""
 import argparse
@@ -24,6 +24,8 @@ def main(argv=None):
     parser.add_argument("--workers", type=int, help="local cluster: worker processes (default: one per core)")
     parser.add_argument("--resume", action="store_true", help="finish the campaign in --out: run only the missing flights")
     parser.add_argument("--group-by", help="comma-separated axes of the summary (default: the spec's group_by)")
+    parser.add_argument("--baseline", help="AXIS=VALUE, e.g. oracle=none: each flight's figures as a ratio of the "
+                        "flight with that value and the same other axes (default: the spec's baseline)")
     parser.add_argument("--no-plot", action="store_true", help="skip the PNG plots")
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary on stdout")
     args = parser.parse_args(argv)
@@ -33,7 +35,7 @@ def main(argv=None):
     try:
         result = run(args.spec, args.out, scheduler=args.scheduler, workers=args.workers, resume=args.resume,
                      group_by=args.group_by, plot=not args.no_plot, progress=not args.quiet,
-                     scheduler_file=args.scheduler_file)
+                     scheduler_file=args.scheduler_file, baseline=args.baseline)
     except SpecError as e:
         print(f"lbmpc campaign: {e}", file=sys.stderr)
         return 1

@@ -75,6 +75,9 @@ def plot(out, frame, group_by, deadline_us=25000.0):
                 ax.plot(horizons, by[stat].median().to_numpy(), style, label=f"{name} {stat[9:]}")
         ax.axhline(deadline_us, color="red", lw=1, label=f"deadline {deadline_us:g} us")
         ax.set_xlabel("horizon N")
+        horizons = ok["N"].dropna()
+        if len(horizons) and horizons.max() >= 4 * horizons.min():
+            ax.set_xscale("log")
         ax.set_ylabel("solve time (us), median across flights")
         ax.set_yscale("log")
         ax.grid(True, alpha=0.3)

@@ -31,9 +31,7 @@ def _write_atomically(path, data):
     tmp = f"{path}.tmp{os.getpid()}"
     with open(tmp, "w", encoding="utf-8") as f:
         json.dump(data, f)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    os.replace(tmp, path)  # atomic: a killed client leaves the old file or the new, never half of one
 
 
 def read_done(out, campaign):

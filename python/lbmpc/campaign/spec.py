@@ -10,7 +10,7 @@ import re
 from .. import _lbmpc
 
 FORMAT = "lbmpc-campaign"
-TOP_KEYS = ("format", "version", "name", "base", "grid", "flights", "group_by")
+TOP_KEYS = ("format", "version", "name", "base", "grid", "flights", "group_by", "baseline")
 MAX_FLIGHTS = 1_000_000
 
 
@@ -158,6 +158,7 @@ class Campaign:
 
         group_by = spec.get("group_by", [a for a in self.axes if a not in ("seed", "reference_seed")])
         self.group_by = check_group_by(group_by, self.axes, "group_by")
+        self.baseline = check_baseline(spec.get("baseline"), self, "baseline")
 
     def figures_fields(self, index):
         """The axis values of flight `index`: its row's identity in the table."""
@@ -174,6 +175,29 @@ def check_group_by(group_by, axes, where):
         if g not in axes:
             raise SpecError(f"{where}: '{g}' is not an axis of this campaign (axes: {', '.join(axes) or 'none'})")
     return group_by
+
+
+def check_baseline(baseline, campaign, where):
+    """The baseline of the comparison columns: {axis: value} (or "axis=value"), e.g. oracle=none:
+    every flight is compared with the flight that has the baseline's value on that axis and the
+    same value on every other axis. None: no comparison."""
+    if baseline is None:
+        return None
+    if isinstance(baseline, str):
+        axis, sep, text = baseline.partition("=")
+        if not sep:
+            raise SpecError(f"{where}: expected AXIS=VALUE, e.g. oracle=none, got '{baseline}'")
+        values = {json.dumps(f.get(axis)): f.get(axis) for f in campaign.flights}
+        matches = [v for v in values.values() if str(v) == text or json.dumps(v) == text]
+        baseline = {axis: matches[0] if matches else text}
+    if not isinstance(baseline, dict) or len(baseline) != 1:
+        raise SpecError(f"{where}: expected one axis and its value, e.g. {{\"oracle\": \"none\"}}")
+    (axis, value), = baseline.items()
+    if axis not in campaign.axes:
+        raise SpecError(f"{where}: '{axis}' is not an axis of this campaign (axes: {', '.join(campaign.axes) or 'none'})")
+    if not any(f.get(axis) == value for f in campaign.flights):
+        raise SpecError(f"{where}: no flight has {axis} = {json.dumps(value)}")
+    return {axis: value}
 
 
 def load(path):

@@ -52,10 +52,27 @@ def row(campaign, record):
     return r
 
 
-def table(campaign, records):
-    """A DataFrame with a row per flight (records: {index: record}), in the campaign's order."""
+# Compared with the baseline flight (same axes but the baseline's): the ratio flight / baseline.
+COMPARED = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m"]
+
+
+def table(campaign, records, baseline=None):
+    """A DataFrame with a row per flight (records: {index: record}), in the campaign's order.
+    baseline {axis: value}: adds <figure>_vs_baseline, the ratio of each COMPARED figure to the
+    flight that differs from this one only on that axis, where it has the baseline's value."""
     rows = [row(campaign, records[i]) for i in sorted(records)]
     frame = pd.DataFrame(rows)
+    if baseline:
+        (axis, value), = baseline.items()
+        others = [a for a in campaign.axes if a != axis]
+        key = frame[others].astype(str).agg("|".join, axis=1) if others else pd.Series("", index=frame.index)
+        base_rows = frame[frame[axis].astype(str) == str(value)]
+        for figure in COMPARED:
+            if figure not in frame:
+                continue
+            reference = dict(zip(key[base_rows.index], base_rows[figure]))
+            frame[f"{figure}_vs_baseline"] = [v / reference[k] if k in reference and reference[k] else math.nan
+                                             for k, v in zip(key, frame[figure])]
     return frame
 
 
@@ -74,7 +91,9 @@ def summary(frame, group_by):
         for event in EVENTS:
             if event in ok:
                 s[f"flights_with_{event}"] = int((ok[event] > 0).sum())
-        for figure in SUMMARY_FIGURES:
+        if "tracking_cost_vs_baseline" in ok:
+            s["flights_better_than_baseline"] = int((ok["tracking_cost_vs_baseline"] < 1).sum())
+        for figure in SUMMARY_FIGURES + [f"{c}_vs_baseline" for c in COMPARED]:
             if figure in ok:
                 values = ok[figure].dropna()
                 for q, name in ((0.05, "p5"), (0.5, "median"), (0.95, "p95")):
@@ -99,6 +118,7 @@ def text(summary_frame, group_by):
     columns = list(group_by) + ["flights", "errors"] + [c for c in (
         "flights_with_failures", "flights_with_fallbacks", "flights_with_state_violations",
         "flights_with_deadline_misses", "tracking_cost_median", "tracking_cost_p95",
+        "flights_better_than_baseline", "tracking_cost_vs_baseline_median", "tracking_cost_vs_baseline_p95",
         "steady_state_altitude_error_m_median", "solve_us_p99_median", "solve_us_max_p95") if c in summary_frame]
     return summary_frame[columns].to_string(index=False, float_format=lambda v: f"{v:.4g}")
 
