@@ -299,3 +299,38 @@ def test_the_example_campaign_is_a_valid_spec():
     assert example.axes == ["oracle", "disturbance", "thrust_efficiency", "seed"]
     assert example.group_by == ["oracle", "thrust_efficiency"]
     assert len(set(example.ids)) == len(example.ids)
+
+
+def test_a_failing_flight_is_tried_twice_then_recorded_with_its_error(tmp_path, monkeypatch):
+    import flaky_tasks
+
+    spec = {"base": {"steps": 220}, "grid": {"seed": [1, 2, 3, 4]}}
+
+    def attempts(name):
+        folder = tmp_path / name
+        return {int(f): len(open(folder / f).readlines()) for f in os.listdir(folder)}
+
+    def errors(result):
+        return dict(zip(result.table["seed"], result.table["error"]))
+
+    for name in ("raise", "once", "die"):
+        (tmp_path / name).mkdir()
+
+    monkeypatch.setenv("LBMPC_TEST_ATTEMPTS", str(tmp_path / "raise"))
+    result = campaign.run(spec, tmp_path / "out-raise", workers=2, plot=False, task=flaky_tasks.raise_on_seed_2)
+    assert errors(result) == {1: "", 2: "RuntimeError: seed 2 always fails", 3: "", 4: ""}
+    assert attempts("raise") == {1: 1, 2: 2, 3: 1, 4: 1}
+    assert pd.isna(result.table.loc[result.table["seed"] == 2, "tracking_cost"]).all()
+    assert result.summary["errors"].sum() == 1
+    # The failed flight is a result: --resume does not fly it again.
+    again = campaign.run(spec, tmp_path / "out-raise", resume=True, plot=False, task=flaky_tasks.raise_on_seed_2)
+    assert again.flights_run == 0 and attempts("raise")[2] == 2
+
+    monkeypatch.setenv("LBMPC_TEST_ATTEMPTS", str(tmp_path / "once"))
+    result = campaign.run(spec, tmp_path / "out-once", workers=2, plot=False, task=flaky_tasks.raise_on_first_attempt)
+    assert set(errors(result).values()) == {""} and attempts("once") == {1: 2, 2: 2, 3: 2, 4: 2}
+
+    monkeypatch.setenv("LBMPC_TEST_ATTEMPTS", str(tmp_path / "die"))
+    result = campaign.run(spec, tmp_path / "out-die", workers=2, plot=False, task=flaky_tasks.kill_worker_on_seed_3)
+    assert errors(result)[3].startswith("KilledWorker") and [errors(result)[s] for s in (1, 2, 4)] == ["", "", ""]
+    assert attempts("die")[3] == 2

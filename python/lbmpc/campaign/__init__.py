@@ -41,7 +41,7 @@ class CampaignResult:
 
 def run(spec, out, scheduler: Optional[str] = None, workers: Optional[int] = None, resume: bool = False,
         group_by=None, plot: bool = True, progress: bool = False, on_result=None,
-        scheduler_file: Optional[str] = None, baseline=None) -> CampaignResult:
+        scheduler_file: Optional[str] = None, baseline=None, task=None) -> CampaignResult:
     """Runs the campaign `spec` (a path, a dict or a Campaign) into directory `out`.
 
     scheduler: a Dask scheduler's address (tcp://HOST:PORT), or scheduler_file: the file
@@ -50,7 +50,9 @@ def run(spec, out, scheduler: Optional[str] = None, workers: Optional[int] = Non
     only the missing flights run. group_by: axes of the summary (default: the spec's group_by, or
     every axis but the seeds). baseline: {axis: value} or "axis=value" (default: the spec's): the
     table gets the ratio of each flight's figures to the baseline flight with the same other axes
-    (e.g. oracle=none: how much learning cuts the error, seed by seed). Raises SpecError, naming the field, before any flight runs."""
+    (e.g. oracle=none: how much learning cuts the error, seed by seed). task(flight): what a
+    worker runs for one flight, default runner.run_flight (lbmpc.fly, timed); a replacement must
+    be importable on the workers and return the same dict. Raises SpecError, naming the field, before any flight runs."""
     if isinstance(spec, Campaign):
         campaign = spec
     elif isinstance(spec, dict):
@@ -69,7 +71,7 @@ def run(spec, out, scheduler: Optional[str] = None, workers: Optional[int] = Non
     out = os.fspath(out)
     runner.check_directory(out, campaign, resume)
     ran = runner.run_missing(campaign, out, build, scheduler=scheduler, workers=workers, progress=progress,
-                             on_result=on_result, scheduler_file=scheduler_file)
+                             on_result=on_result, scheduler_file=scheduler_file, task=task)
     return finish(campaign, out, groups, plot, build, ran, base)
 
 

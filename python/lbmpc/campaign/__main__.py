@@ -30,6 +30,13 @@ def main(argv=None):
     parser.add_argument("--quiet", action="store_true", help="no progress bar and no summary on stdout")
     args = parser.parse_args(argv)
 
+    try:
+        import distributed  # noqa: F401
+        import pandas  # noqa: F401
+    except ImportError as e:
+        print(f"lbmpc campaign: needs Dask's distributed and pandas ({e}); on Debian: "
+              "bash scripts/install-deps.sh python3-distributed python3-pandas", file=sys.stderr)
+        return 1
     from . import SpecError, run, table
 
     try:

@@ -13,6 +13,17 @@ def _groups(frame, group_by):
     return [(_label(k, group_by), g) for k, g in frame.groupby(_grouper(group_by), sort=False, dropna=False)]
 
 
+def _finish(plt, fig, ax, path):
+    """Log y, grid, legend; writes and closes the figure; returns the path."""
+    ax.set_yscale("log")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def plot(out, frame, group_by, deadline_us=25000.0):
     """Writes campaign_distributions.png, and campaign_disturbance.png when the disturbance
     varies, and campaign_solve_time.png; returns the paths written."""
@@ -56,14 +67,7 @@ def plot(out, frame, group_by, deadline_us=25000.0):
             ax.fill_between(level, by.quantile(0.05).to_numpy(), by.quantile(0.95).to_numpy(), alpha=0.15)
         ax.set_xlabel("disturbance (multiple of the default process noise)")
         ax.set_ylabel("tracking cost: median, 5-95 %")
-        ax.set_yscale("log")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = os.path.join(out, "campaign_disturbance.png")
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(_finish(plt, fig, ax, os.path.join(out, "campaign_disturbance.png")))
 
     # Solve time against N: across flights, the median of each flight's median, p99 and max.
     if "solve_us_p99" in ok:
@@ -79,14 +83,7 @@ def plot(out, frame, group_by, deadline_us=25000.0):
         if len(horizons) and horizons.max() >= 4 * horizons.min():
             ax.set_xscale("log")
         ax.set_ylabel("solve time (us), median across flights")
-        ax.set_yscale("log")
-        ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        path = os.path.join(out, "campaign_solve_time.png")
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        written.append(path)
+        written.append(_finish(plt, fig, ax, os.path.join(out, "campaign_solve_time.png")))
     return written
 
 

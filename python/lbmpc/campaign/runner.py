@@ -4,6 +4,7 @@ Layout of DIR (docs/campaigns.md): campaign.json (the spec, the flights and the 
 (one JSON file per finished flight, written atomically, named by the flight's id), then the
 table, the summary and the plots (table.py, plots.py). A flight whose file exists is done: a
 resumed campaign submits only the others."""
+import asyncio
 import json
 import os
 import socket
@@ -12,9 +13,12 @@ import time
 
 from .spec import SpecError
 
-# A Dask task that raises is run once more (Dask's `retries`); a worker that dies mid-flight makes
-# the scheduler run the task elsewhere. A flight that still fails is recorded with its error.
+# A flight is tried twice: a Dask task that raises is run once more (Dask's `retries`), and a
+# flight whose worker dies is rescheduled once (the local scheduler's `allowed-failures`; an
+# external scheduler uses its own, 3 unless configured). A flight that still fails is recorded
+# with its error.
 RETRIES = 1
+ALLOWED_WORKER_DEATHS = 1
 
 
 def run_flight(flight):
@@ -105,45 +109,62 @@ def connect(scheduler, workers, scheduler_file=None):
             return Client(scheduler, timeout="5s"), None
         except (OSError, TimeoutError, ValueError) as e:
             raise SpecError(f"--scheduler {scheduler}: unreachable ({type(e).__name__}: {e})".splitlines()[0]) from None
+    import dask
+
     n = workers or os.cpu_count() or 1
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                           silence_logs=logging.ERROR)
+    # A dying worker counts against every flight assigned to it, so each worker gets only the flight
+    # it runs (worker-saturation 1): a flight that crashes its worker never takes an innocent one along.
+    with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_WORKER_DEATHS,
+                          "distributed.scheduler.worker-saturation": 1.0}):
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
 class Progress:
-    """One line on stderr: done/total, rate, ETA, failures."""
+    """done/total, rate, ETA and failures on stderr: one line redrawn 5 times a second on a
+    terminal; a new line every 10 % (or 30 s) in a log file."""
 
     def __init__(self, total, already, enabled):
         self.total, self.done, self.failed = total, already, 0
         self.start_done, self.start = already, time.monotonic()
         self.enabled = enabled and total > 0
-        self.last = 0.0
+        self.terminal = sys.stderr.isatty()
+        self.last, self.last_tenth = 0.0, -1
 
     def update(self, failed=False, force=False):
         self.failed += failed
-        now = time.monotonic()
-        if not self.enabled or (now - self.last < 0.2 and not force and self.done < self.total):
+        if not self.enabled:
             return
-        self.last = now
+        now = time.monotonic()
+        finished = self.done >= self.total
+        tenth = 10 * self.done // self.total
+        if self.terminal:
+            due = now - self.last >= 0.2
+        else:
+            due = tenth != self.last_tenth or now - self.last >= 30
+        if not (due or force or finished):
+            return
+        self.last, self.last_tenth = now, tenth
         ran = self.done - self.start_done
         rate = ran / max(now - self.start, 1e-9)
         eta = (self.total - self.done) / rate if rate > 0 else float("inf")
         width = 30
         filled = int(width * self.done / self.total)
         eta_text = "--:--" if eta == float("inf") else f"{int(eta) // 60}:{int(eta) % 60:02d}"
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} flights, "
-                         f"{rate:.1f}/s, ETA {eta_text}" + (f", {self.failed} failed" if self.failed else "") + " ")
-        if self.done >= self.total:
-            sys.stderr.write("\n")
+        line = (f"[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} flights, {rate:.1f}/s, "
+                f"ETA {eta_text}" + (f", {self.failed} failed" if self.failed else ""))
+        sys.stderr.write(f"\r{line} " + ("\n" if finished else "") if self.terminal else line + "\n")
         sys.stderr.flush()
 
 
 def run_missing(campaign, out, build, scheduler=None, workers=None, progress=True, on_result=None,
-                scheduler_file=None):
+                scheduler_file=None, task=None):
     """Runs every flight without a result file in `out` (check_directory first), writing each
     result as it arrives. Returns the number of flights run. `on_result(record)` is called after
-    each file is written. The cluster is reached before anything is written."""
+    each file is written. The cluster is reached before anything is written. `task(flight)` flies
+    one flight on a worker (default run_flight); it must return run_flight's dict."""
+    task = task or run_flight
     done = read_done(out, campaign) if os.path.isdir(os.path.join(out, "flights")) else {}
     todo = [i for i in range(len(campaign.flights)) if i not in done]
     bar = Progress(len(campaign.flights), len(done), progress)
@@ -164,23 +185,25 @@ def run_missing(campaign, out, build, scheduler=None, workers=None, progress=Tru
         from distributed import as_completed
 
         futures = {}
+        prefix = "lbmpc-flight" if task is run_flight else f"lbmpc-{getattr(task, '__name__', 'task')}"
         for i in todo:
-            # The key names the flight: a resubmitted campaign on the same scheduler reuses nothing stale
-            # because the key is the hash of the flight's settings, which fix its result.
-            future = client.submit(run_flight, campaign.flights[i], key=f"lbmpc-flight-{campaign.ids[i]}",
+            # The key is the flight's hash: two clients of one scheduler that submit the same flight
+            # share its one run, whose result the flight's keys fix.
+            future = client.submit(task, campaign.flights[i], key=f"{prefix}-{campaign.ids[i]}",
                                    retries=RETRIES, pure=False)
             futures[future] = i
         bar.update(force=True)
         for future in as_completed(list(futures)):
             i = futures.pop(future)
             record = {"index": i, "id": campaign.ids[i], "flight": campaign.flights[i]}
-            if future.status == "finished":
+            # result() waits when the future is not done after all: a worker that died holding a
+            # finished flight's result makes the scheduler fly it again.
+            try:
                 record.update(future.result())
                 record["error"] = None
-            else:
-                error = future.exception()
-                record.update({"figures": None, "wall_s": None, "worker": None,
-                               "error": f"{type(error).__name__}: {error}".splitlines()[0]})
+            except (Exception, asyncio.CancelledError) as error:  # the flight's, KilledWorker, cancelled
+                text = f"{type(error).__name__}: {error}".splitlines()[0] if str(error) else type(error).__name__
+                record.update({"figures": None, "wall_s": None, "worker": None, "error": text})
             _write_atomically(os.path.join(folder, campaign.ids[i] + ".json"), record)
             bar.done += 1
             bar.update(failed=record["error"] is not None)
