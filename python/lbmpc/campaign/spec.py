@@ -149,6 +149,10 @@ class Campaign:
         for entry in entries:
             listed_keys += [k for k in entry if k not in listed_keys and k not in axes]
         self.axes = axes + listed_keys
+        # Each value was checked with the base alone; a combination can still clash.
+        for i, flight in enumerate(self.flights):
+            where = f"flight {i} (" + ", ".join(f"{a}={json.dumps(flight.get(a))}" for a in self.axes) + ")"
+            _check_flight(flight, {"": where})
         self.ids = [flight_id(f) for f in self.flights]
         first = {}
         for i, fid in enumerate(self.ids):

@@ -10,13 +10,16 @@ import pandas as pd
 TIMING_COLUMNS = ["solve_us_median", "solve_us_mean", "solve_us_p99", "solve_us_max", "deadline_misses",
                   "wall_s", "worker"]
 
-FIGURES = [
-    ("failures", "failures"), ("fallbacks", "fallbacks"), ("input_violations", "input_violations"),
-    ("state_violations", "state_violations"), ("prediction_violations", "prediction_violations"),
-    ("tracking_cost", "tracking_cost"), ("steady_state_altitude_error_m", "steady_state_altitude_error_m"),
-    ("max_altitude_deviation_m", "max_altitude_deviation_m"), ("segments_reached", "segments_reached"),
-    ("true_hover_thrust_N", "true_hover_thrust_N"), ("learned_hover_thrust_N", "learned_hover_thrust_N"),
-]
+# The flight's figures (lbmpc.fly) copied into the table under their own names.
+FIGURES = ["failures", "fallbacks", "input_violations", "state_violations", "prediction_violations",
+           "tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m", "segments_reached",
+           "true_hover_thrust_N", "learned_hover_thrust_N"]
+# The columns after the axes, in the table's order (a failed flight has only the last three).
+FIGURE_COLUMNS = (["steps"] + FIGURES + ["segment_end_error_max_m", "segment_end_error_mean_m", "auto_unconstrained",
+                                         "auto_riccati_active_set", "auto_handed_over", "solve_us_median",
+                                         "solve_us_mean", "solve_us_p99", "solve_us_max", "deadline_misses"])
+# Compared with the baseline flight (same axes but the baseline's): the ratio flight / baseline.
+COMPARED = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m"]
 # Summary: per group, percentiles across flights (seeds) of these; counts of flights with any of the events.
 SUMMARY_FIGURES = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m",
                    "segment_end_error_max_m", "solve_us_median", "solve_us_p99", "solve_us_max"]
@@ -34,9 +37,9 @@ def row(campaign, record):
         if key not in r:
             r[key] = figures[key] if figures else record["flight"].get(key)
     if figures:
-        r["steps"] = figures["steps"]
-        for column, key in FIGURES:
-            r[column] = figures[key]
+        r.setdefault("steps", figures["steps"])  # an axis keeps the spec's value (0: the default)
+        for name in FIGURES:
+            r[name] = figures[name]
         ends = figures.get("segment_end_error_m") or []
         r["segment_end_error_max_m"] = max(ends) if ends else math.nan
         r["segment_end_error_mean_m"] = sum(ends) / len(ends) if ends else math.nan
@@ -52,16 +55,16 @@ def row(campaign, record):
     return r
 
 
-# Compared with the baseline flight (same axes but the baseline's): the ratio flight / baseline.
-COMPARED = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m"]
-
-
 def table(campaign, records, baseline=None):
     """A DataFrame with a row per flight (records: {index: record}), in the campaign's order.
     baseline {axis: value}: adds <figure>_vs_baseline, the ratio of each COMPARED figure to the
     flight that differs from this one only on that axis, where it has the baseline's value."""
     rows = [row(campaign, records[i]) for i in sorted(records)]
     frame = pd.DataFrame(rows)
+    # The same column order whichever flight comes first (a failed one has no figures).
+    leading = ["index", "id"] + list(dict.fromkeys(campaign.axes + ["solver", "oracle", "N"]))
+    order = leading + [c for c in FIGURE_COLUMNS if c in frame and c not in leading] + ["wall_s", "worker", "error"]
+    frame = frame[order + [c for c in frame if c not in order]]
     if baseline:
         (axis, value), = baseline.items()
         others = [a for a in campaign.axes if a != axis]
