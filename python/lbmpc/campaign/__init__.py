@@ -10,7 +10,6 @@ Each flight is one Dask task, on a LocalCluster (one worker process per core) or
 given as ``scheduler="tcp://HOST:PORT"``. Results stream into DIR/flights as they finish;
 ``resume=True`` runs only the flights not there yet. The same spec gives the same table on one
 worker or many, except the timing columns (table.TIMING_COLUMNS)."""
-import json
 import os
 from dataclasses import dataclass, field
 from typing import List, Optional
@@ -89,11 +88,3 @@ def finish(campaign, out, groups, plot, build, ran=0, baseline=None):
         deadline = float(campaign.base.get("deadline_us", 25000))
         written = _plots.plot(out, frame, groups, deadline)
     return CampaignResult(campaign, frame, summary, groups, ran, written)
-
-
-def read_table(out):
-    """The table of a finished campaign directory, as a DataFrame."""
-    import pandas as pd
-
-    with open(os.path.join(out, "table.json"), encoding="utf-8") as f:
-        return pd.DataFrame(json.load(f)["rows"])

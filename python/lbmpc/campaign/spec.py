@@ -164,10 +164,6 @@ class Campaign:
         self.group_by = check_group_by(group_by, self.axes, "group_by")
         self.baseline = check_baseline(spec.get("baseline"), self, "baseline")
 
-    def figures_fields(self, index):
-        """The axis values of flight `index`: its row's identity in the table."""
-        return {axis: self.flights[index].get(axis) for axis in self.axes}
-
 
 def check_group_by(group_by, axes, where):
     """The summary's grouping: a list of axes (of this campaign's varying keys)."""
