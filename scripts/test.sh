@@ -5,7 +5,9 @@
 # LBMPC_SANITIZERS=1 also runs the suite under AddressSanitizer + UndefinedBehaviorSanitizer
 # (scripts/sanitize.sh); LBMPC_FUZZ=1 also runs the libFuzzer targets for LBMPC_FUZZ_SECONDS
 # (default 30) each (scripts/fuzz.sh); LBMPC_CROSS=1 also cross-builds the embeddable core for
-# aarch64 and armhf and runs its tests under qemu-user (scripts/cross_test.sh). See docs/testing.md.
+# aarch64 and armhf and runs its tests under qemu-user (scripts/cross_test.sh); LBMPC_FIRMWARE=1 also
+# cross-builds the bare-metal test program for a Cortex-M4F and runs it under qemu-system-arm
+# (scripts/firmware_test.sh). See docs/testing.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -24,6 +26,10 @@ fi
 if [ "${LBMPC_CROSS:-0}" = 1 ]; then
   echo "== the embeddable core cross-built for ARM, under qemu-user"
   bash scripts/cross_test.sh
+fi
+if [ "${LBMPC_FIRMWARE:-0}" = 1 ]; then
+  echo "== the bare-metal Cortex-M4F program under qemu-system-arm"
+  bash scripts/firmware_test.sh
 fi
 if [ "${LBMPC_FUZZ:-0}" = 1 ]; then
   echo "== fuzzing the file readers"

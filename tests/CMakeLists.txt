@@ -87,3 +87,13 @@ lbmpc_add_test(test_design design/test_lqr.cpp design/test_polytope.cpp design/t
 if(LBMPC_BUILD_CLI)
   lbmpc_add_cli_pytest(cli_design cli/test_cli_design.py)
 endif()
+
+# The host half of the bare-metal test (firmware/, scripts/firmware_test.sh): it writes the
+# quadrotor problems and the double answers the Cortex-M4F program checks. A test here runs it, so
+# the suite catches a loops.hpp that drifts from the library's scenarios.
+add_executable(lbmpc_firmware_reference ${PROJECT_SOURCE_DIR}/firmware/reference.cpp)
+target_link_libraries(lbmpc_firmware_reference PRIVATE lbmpc)
+target_include_directories(lbmpc_firmware_reference PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
+add_test(NAME firmware_reference
+  COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
+          $<TARGET_FILE:lbmpc_firmware_reference> 5 firmware_quad_N5.json firmware_reference_N5.hpp)

@@ -1,0 +1,98 @@
+# The bare-metal test program for a Cortex-M4F (docs/embedded.md, "A bare-metal Cortex-M4F"): a
+# project of its own, configured with cmake/toolchains/arm-none-eabi-cortex-m4.cmake; see
+# scripts/firmware_test.sh. It needs the host program lbmpc_firmware_reference (built by the main
+# build with LBMPC_BUILD_TESTS, from firmware/reference.cpp) as LBMPC_FIRMWARE_REFERENCE: that
+# program writes the quadrotor problems and the host's double answers the firmware checks.
+cmake_minimum_required(VERSION 3.20)
+project(lbmpc_firmware CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
+  message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4.cmake")
+endif()
+set(LBMPC_FIRMWARE_REFERENCE "" CACHE FILEPATH "host program lbmpc_firmware_reference (main build, tests on)")
+if(NOT EXISTS "${LBMPC_FIRMWARE_REFERENCE}")
+  message(FATAL_ERROR "LBMPC_FIRMWARE_REFERENCE: not found: '${LBMPC_FIRMWARE_REFERENCE}' (build the target "
+                      "lbmpc_firmware_reference of the main build and pass its path)")
+endif()
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+set(_root ${CMAKE_CURRENT_SOURCE_DIR}/..)
+
+# What the compile-time-sized solver needs besides its headers: the settings' checks
+# (src/settings.cpp) and the status names (src/status.cpp), both sources of lbmpc_core.
+add_library(lbmpc_fixed_support STATIC ${_root}/src/settings.cpp ${_root}/src/status.cpp)
+target_include_directories(lbmpc_fixed_support PUBLIC ${_root}/include PRIVATE ${_root}/src)
+target_link_libraries(lbmpc_fixed_support PUBLIC Eigen3::Eigen)
+target_compile_definitions(lbmpc_fixed_support PUBLIC EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
+target_compile_options(lbmpc_fixed_support PRIVATE -Wall -Wextra)
+# The whole embeddable core (cmake/sources.cmake: also the heap-using SparseIpmSolver, in double
+# and float) for the board, on request only: `cmake --build build-firmware --target lbmpc_core`.
+# The ARM stage builds the same sources for 32-bit ARM Linux on every CI run; compiling them here
+# too would add minutes to CI for nothing the firmware runs.
+include(${_root}/cmake/sources.cmake)
+add_library(lbmpc_core STATIC EXCLUDE_FROM_ALL ${LBMPC_CORE_SOURCES})
+target_include_directories(lbmpc_core PUBLIC ${_root}/include PRIVATE ${_root}/src)
+target_link_libraries(lbmpc_core PUBLIC Eigen3::Eigen)
+target_compile_definitions(lbmpc_core PUBLIC EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
+target_compile_options(lbmpc_core PRIVATE -Wall -Wextra)
+
+# Problems (float headers) and host answers for each horizon.
+set(_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
+file(MAKE_DIRECTORY ${_generated})
+set(_headers)
+foreach(_N 5 15 30)
+  add_custom_command(OUTPUT ${_generated}/quad_N${_N}.json ${_generated}/reference_N${_N}.hpp
+    COMMAND ${LBMPC_FIRMWARE_REFERENCE} ${_N} ${_generated}/quad_N${_N}.json ${_generated}/reference_N${_N}.hpp
+    DEPENDS ${LBMPC_FIRMWARE_REFERENCE} ${CMAKE_CURRENT_SOURCE_DIR}/loops.hpp
+    COMMENT "Host answers in double at N = ${_N}")
+  add_custom_command(OUTPUT ${_generated}/quad_N${_N}.hpp
+    COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_generated}/quad_N${_N}.json
+            -o ${_generated}/quad_N${_N}.hpp --namespace quad_N${_N} --scalar float
+    DEPENDS ${_generated}/quad_N${_N}.json ${_root}/scripts/export_header.py
+    COMMENT "Exporting the quadrotor at N = ${_N} as a float header")
+  list(APPEND _headers ${_generated}/quad_N${_N}.hpp ${_generated}/reference_N${_N}.hpp)
+  # one compile-time-sized solver per file: its text size is the solver's flash
+  configure_file(solver_instance.cpp.in ${_generated}/solver_N${_N}.cpp @ONLY)
+  list(APPEND _solvers ${_generated}/solver_N${_N}.cpp)
+endforeach()
+
+# One target owns the generated files (two executables listing them would run the commands twice).
+add_custom_target(lbmpc_firmware_data DEPENDS ${_headers})
+# The solvers, one object each: a program links only the sizes it uses.
+add_library(lbmpc_firmware_solvers STATIC ${_solvers})
+target_include_directories(lbmpc_firmware_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${_generated})
+target_link_libraries(lbmpc_firmware_solvers PUBLIC lbmpc_fixed_support)
+# The board support: start-up (the vector table), semihosting, system hooks.
+add_library(lbmpc_firmware_board OBJECT startup.cpp semihosting.cpp syscalls.cpp)
+target_compile_options(lbmpc_firmware_board PRIVATE -Wall -Wextra)
+
+function(lbmpc_firmware_program name source)
+  add_executable(${name} ${source} $<TARGET_OBJECTS:lbmpc_firmware_board>)
+  add_dependencies(${name} lbmpc_firmware_data)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+  target_link_libraries(${name} PRIVATE lbmpc_firmware_solvers)
+  target_compile_options(${name} PRIVATE -Wall -Wextra)
+  target_link_options(${name} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+                      -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
+endfunction()
+lbmpc_firmware_program(lbmpc_firmware_tests main.cpp)
+# The smallest firmware with the solver (docs/embedded.md): its size is what the solver costs.
+lbmpc_firmware_program(lbmpc_firmware_example example_controller.cpp)
+
+enable_testing()
+add_test(NAME firmware_example COMMAND lbmpc_firmware_example)
+set_tests_properties(firmware_example PROPERTIES TIMEOUT 120)
+# CMAKE_CROSSCOMPILING_EMULATOR (the toolchain file) runs it under qemu-system-arm. The timeout
+# guards against a program that hangs (a fault handler that does not exit, say).
+add_test(NAME firmware COMMAND lbmpc_firmware_tests)
+set_tests_properties(firmware PROPERTIES TIMEOUT 600)
+# The checks can fail: malloc ends the program, and a wrong host answer is reported (N = 5 only).
+add_test(NAME firmware_heap_trap COMMAND lbmpc_firmware_tests -append check-heap-trap)
+set_tests_properties(firmware_heap_trap PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "heap use: malloc was called")
+add_test(NAME firmware_wrong_answer COMMAND lbmpc_firmware_tests -append check-wrong-answer)
+set_tests_properties(firmware_wrong_answer PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "FAILED: [1-9]")

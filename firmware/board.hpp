@@ -1,0 +1,22 @@
+#pragma once
+// What the test program needs of the board: a clock that counts instructions under QEMU's
+// -icount shift=0, and a gauge of the stack's high-water mark.
+#include <cstdint>
+
+namespace firmware {
+
+// Starts SysTick on the processor clock (startup.cpp calls it before main).
+void start_clock() noexcept;
+// Clock ticks since start_clock(), 64 bits (the 24-bit SysTick's wraps are counted in its
+// interrupt). Under -icount shift=0 one instruction takes 1 ns of virtual time; QEMU's MPS2
+// clocks SysTick at 25 MHz, so a tick is 40 instructions (main.cpp measures the ratio).
+std::uint64_t ticks() noexcept;
+
+// Fills the unused part of the stack (below the current stack pointer) with a pattern.
+void paint_stack() noexcept;
+// Bytes of stack used since the last paint_stack(): the lowest word that lost the pattern.
+std::uint32_t stack_used() noexcept;
+// Bytes of stack reserved by the linker script.
+std::uint32_t stack_size() noexcept;
+
+}  // namespace firmware

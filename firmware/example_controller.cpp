@@ -1,0 +1,69 @@
+// The smallest firmware that flies the solver (docs/embedded.md, "Into a firmware"): the problem
+// from a generated header, the solver in static memory, set up once, then each control period the
+// new state estimate, oracle and reference, one solve, and the input to apply - or a safe input
+// when the solve does not end Solved. Here the "plant" is the nominal model and the period loop
+// runs 200 times; on a vehicle it is a timer interrupt or an RTOS task. Its size is what the
+// solver costs a real firmware (scripts/firmware_test.sh prints it).
+#include "board.hpp"
+#include "firmware_solvers.hpp"
+#include "loops.hpp"
+#include "quad_N5.hpp"
+#include "semihosting.hpp"
+
+namespace {
+
+using Quad = firmware::QuadrotorLoop<float>;
+constexpr int n = quad_N5::n, m = quad_N5::m, N = quad_N5::N;
+
+// In static memory, constructed once: nothing is allocated, ever.
+firmware::IpmN5 g_solver;
+
+// Step data the estimator and the learning would fill each period.
+float g_x_hat[n], g_L[n * n], g_M[n * m], g_t[n], g_xstar[n * N];
+
+// What to apply when a solve fails: here hover thrust, the first stage's input rows kept
+// (lbmpc's SafeController does better on the host: the last good plan, shifted, then a
+// projection onto Fu u <= fu).
+void safe_input(float* u) {
+  u[0] = u[1] = 0.0f;
+  u[2] = 11.0f;
+}
+
+}  // namespace
+
+int main() {
+  lbmpc::IpmSettings settings = lbmpc::IpmSettings::single_precision();
+  settings.warm_start = lbmpc::WarmStart::Shifted;  // start each solve from the last plan
+  if (const lbmpc::embedded::Check c = g_solver.setup(quad_N5::problem, settings); !c.ok()) {
+    firmware::Line line;
+    line << "setup: " << c.field << ": " << c.reason;
+    line.end();
+    return 1;
+  }
+  int failures = 0;
+  Quad::initial_state(firmware::Loop::Hover, g_x_hat);
+  for (int k = 0; k < 200; ++k) {  // one control period
+    float target[n];
+    Quad::oracle(1.0, g_L, g_M, g_t);
+    Quad::target(firmware::Loop::Hover, k, target);
+    for (int i = 0; i < N; ++i)
+      for (int r = 0; r < n; ++r) g_xstar[r + n * i] = target[r];
+    float u[m];
+    const lbmpc::embedded::StepView<float> step{g_x_hat, g_L, g_M, g_t, g_xstar, nullptr};
+    if (g_solver.update(step).ok() && g_solver.solve() == lbmpc::SolveStatus::Solved) {
+      for (int i = 0; i < m; ++i) u[i] = g_solver.solution().u(i, 0);
+    } else {
+      ++failures;
+      safe_input(u);
+    }
+    Quad::advance(quad_N5::A, quad_N5::B, quad_N5::s, u, g_x_hat);  // the vehicle moves
+  }
+  firmware::Line line;
+  line << "example controller: 200 periods, " << failures << " failed solves, altitude ";
+  line.number(g_x_hat[8], 4);
+  line << " m (target -1)";
+  line.end();
+  // The descent from 2 m is slow at N = 5: the host's hover loop (lbmpc scenario hover --N 5
+  // --steps 200 --solver sparse-ipm) is at z = -1.108 m after 200 periods.
+  return failures == 0 && g_x_hat[8] > -1.13f && g_x_hat[8] < -1.09f ? 0 : 1;
+}

@@ -1,0 +1,19 @@
+#pragma once
+// The solvers of the bare-metal test, compiled once each in solvers.cpp (a compile-time-sized
+// core takes a while to compile; main.cpp only calls it).
+#include "lbmpc/embedded/fixed_ipm_solver.hpp"
+
+namespace firmware {
+
+// The quadrotor's sizes: n = 10, m = 3, 20 state and 6 input rows per stage, 36 terminal rows.
+template <int N>
+using Ipm = lbmpc::embedded::FixedIpmSolver<float, 10, 3, N, 20, 6, 36>;
+using IpmN5 = Ipm<5>;
+using IpmN15 = Ipm<15>;
+using IpmN30 = Ipm<30>;
+
+}  // namespace firmware
+
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>>;
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>;
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>>;

@@ -1,0 +1,194 @@
+// The bare-metal test program (docs/embedded.md, "A bare-metal Cortex-M4F"): on QEMU's
+// mps2-an386 it flies the loops of loops.hpp with the compile-time-sized solvers in float at
+// N = 5, 15, 30, and fails (exit status 1) on
+//   - any solve that does not end Solved,
+//   - any u0 further than 1e-3 x max(1, |u0|) from the host's double solve of the same step
+//     (reference_N*.hpp, written by reference.cpp),
+//   - any heap use (syscalls.cpp traps malloc), or any fault.
+// Under `qemu-system-arm -icount shift=0` it also reports instructions per solve (SysTick around
+// solve(), 40 instructions a tick, checked at start), the solver's sizeof and its stack use.
+// Two arguments (QEMU's -append) prove that the checks can fail: `check-heap-trap` calls malloc
+// (the program must end with "heap use"), `check-wrong-answer` moves one host answer by 1e-2 (it
+// must end with FAILED); both fly only N = 5.
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+
+#include "board.hpp"
+#include "firmware_solvers.hpp"
+#include "loops.hpp"
+#include "quad_N15.hpp"
+#include "quad_N30.hpp"
+#include "quad_N5.hpp"
+#include "reference_N15.hpp"
+#include "reference_N30.hpp"
+#include "reference_N5.hpp"
+#include "semihosting.hpp"
+
+namespace {
+
+using firmware::Line;
+using firmware::Loop;
+using Quad = firmware::QuadrotorLoop<float>;
+
+constexpr double kTolerance = 1e-3;  // on |u0 - u0 of the host| / max(1, |u0 of the host|)
+constexpr int kMaxSteps = 320;    // the longest loop (loops.hpp)
+constexpr int kMaxHorizon = 30;   // the longest horizon flown
+static_assert(firmware::loop_steps(Loop::Hover) <= kMaxSteps && firmware::loop_steps(Loop::Steps) <= kMaxSteps &&
+              firmware::loop_steps(Loop::HoverVarying) <= kMaxSteps);
+
+// check-wrong-answer: added to the host's first u0 of the first loop
+double g_reference_offset = 0;
+
+// Instructions per SysTick tick: 1 ns per instruction (-icount shift=0) at a 25 MHz SysTick.
+constexpr std::uint64_t kInstructionsPerTick = 40;
+
+// A loop of 2 instructions per round, 2 million instructions: its ticks prove the clock counts
+// instructions (QEMU run without -icount shift=0 gives some other ratio).
+bool clock_counts_instructions() {
+  const std::uint64_t start = firmware::ticks();
+  int rounds = 1000000;
+  asm volatile("1: subs %0, %0, #1\n\tbne 1b" : "+r"(rounds));
+  const std::uint64_t end = firmware::ticks();
+  const std::uint64_t instructions = (end - start) * kInstructionsPerTick;
+  Line line;
+  line << "clock: 2000000 instructions counted as " << instructions << " (ticks " << start << " to " << end << ")";
+  line.end();
+  return instructions > 1990000 && instructions < 2010000;
+}
+
+struct LoopFigures {
+  int steps = 0;
+  std::uint32_t median = 0, max = 0;  // instructions per solve
+  double largest_difference = 0;      // of u0 against the host, relative to max(1, |u0|)
+  int failures = 0;                   // solves not Solved, or u0 beyond tolerance
+};
+
+std::uint32_t g_instructions[kMaxSteps];
+
+// Flies `loop` with `solver` (set up again first: no warm start carries over between loops).
+template <class Solver>
+LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& problem, Loop loop, const double* reference) {
+  constexpr int n = Quad::n, m = Quad::m;
+  LoopFigures figures;
+  static_assert(Solver::Core::MaxN <= kMaxHorizon, "fly: xstar is too short for this horizon");
+  lbmpc::IpmSettings settings = lbmpc::IpmSettings::single_precision();
+  if (const lbmpc::embedded::Check c = solver.setup(problem, settings); !c.ok()) {
+    Line line;
+    line << "setup failed: " << c.field << ": " << c.reason;
+    line.end();
+    figures.failures = 1;
+    return figures;
+  }
+  static float x[n], L[n * n], M[n * m], t[n], target[n], xstar[n * kMaxHorizon];
+  Quad::initial_state(loop, x);
+  figures.steps = firmware::loop_steps(loop);
+  for (int k = 0; k < figures.steps; ++k) {
+    Quad::oracle(Quad::oracle_factor(loop, k), L, M, t);
+    Quad::target(loop, k, target);
+    for (int i = 0; i < problem.N; ++i)
+      for (int r = 0; r < n; ++r) xstar[r + n * i] = target[r];
+    const lbmpc::embedded::StepView<float> step{x, L, M, t, xstar, nullptr};
+    if (const lbmpc::embedded::Check c = solver.update(step); !c.ok()) {
+      ++figures.failures;
+      Line line;
+      line << "  step " << k << ": update failed: " << c.field << ": " << c.reason;
+      line.end();
+      figures.steps = k;
+      break;
+    }
+    const std::uint64_t start = firmware::ticks();
+    const lbmpc::SolveStatus status = solver.solve();
+    g_instructions[k] = static_cast<std::uint32_t>((firmware::ticks() - start) * kInstructionsPerTick);
+    float u[m];
+    for (int i = 0; i < m; ++i) {
+      u[i] = solver.solution().u(i, 0);
+      const double expected = reference[m * k + i] + (k == 0 && i == 0 ? g_reference_offset : 0.0);
+      const double difference = std::fabs(u[i] - expected) / std::max(1.0, std::fabs(expected));
+      figures.largest_difference = std::max(figures.largest_difference, difference);
+      if (!(difference <= kTolerance)) {
+        ++figures.failures;
+        Line line;
+        line << "  step " << k << ": u0(" << i << ") = ";
+        line.number(u[i]);
+        line << ", host ";
+        line.number(expected);
+        line.end();
+      }
+    }
+    if (status != lbmpc::SolveStatus::Solved) {
+      ++figures.failures;
+      Line line;
+      line << "  step " << k << ": status " << static_cast<int>(status);
+      line.end();
+    }
+    Quad::advance(problem.A, problem.B, problem.s, u, x);
+  }
+  if (figures.steps > 0) {
+    std::sort(g_instructions, g_instructions + figures.steps);
+    figures.median = g_instructions[figures.steps / 2];
+    figures.max = g_instructions[figures.steps - 1];
+  }
+  return figures;
+}
+
+// Runs the three loops with a solver of type Solver, built in static storage (no destructor
+// runs: a board's controller lives as long as the program).
+template <class Solver>
+int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, const double* const* reference) {
+  alignas(Solver) static unsigned char storage[sizeof(Solver)];
+  firmware::paint_stack();
+  Solver& solver = *new (storage) Solver;
+  int failures = 0;
+  for (Loop loop : firmware::kLoops) {
+    const LoopFigures f = fly(solver, problem, loop, reference[static_cast<int>(loop)]);
+    failures += f.failures;
+    Line line;
+    line << "| " << name << " | " << problem.N << " | " << firmware::loop_name(loop) << " | " << f.steps << " | "
+         << f.median << " | " << f.max << " | ";
+    line.number(f.largest_difference, 2);
+    line << " | " << f.failures << " |";
+    line.end();
+  }
+  Line line;
+  line << "memory: " << name << " N = " << problem.N << ": sizeof " << sizeof(Solver)
+       << " bytes, stack " << firmware::stack_used() << " of " << firmware::stack_size()
+       << " bytes";
+  line.end();
+  return failures;
+}
+
+}  // namespace
+
+int main() {
+  firmware::write("lbmpc on a bare-metal Cortex-M4F (QEMU mps2-an386), float solvers, loops of firmware/loops.hpp\n");
+  static char arguments[256];
+  if (!firmware::command_line(arguments, sizeof arguments)) arguments[0] = '\0';
+  const bool check_heap_trap = std::strstr(arguments, "check-heap-trap") != nullptr;
+  const bool check_wrong_answer = std::strstr(arguments, "check-wrong-answer") != nullptr;
+  if (check_heap_trap) {
+    void* volatile memory = std::malloc(64);  // must not return
+    firmware::write(memory ? "malloc returned memory: the heap trap did not fire\n" : "malloc returned null\n");
+    return 1;
+  }
+  if (check_wrong_answer) g_reference_offset = 1e-2;
+  if (!clock_counts_instructions()) {
+    firmware::write("the clock does not count instructions: run QEMU with -icount shift=0\n");
+    return 1;
+  }
+  firmware::write("| solver | N | loop | steps | median instructions | max instructions | largest u0 difference | failures |\n");
+  firmware::write("|---|---|---|---|---|---|---|---|\n");
+  int failures = 0;
+  failures += run<firmware::IpmN5>("ipm", quad_N5::problem, reference_N5::u0);
+  if (!check_wrong_answer) {
+    failures += run<firmware::IpmN15>("ipm", quad_N15::problem, reference_N15::u0);
+    failures += run<firmware::IpmN30>("ipm", quad_N30::problem, reference_N30::u0);
+  }
+  Line line;
+  line << (failures ? "FAILED: " : "passed: ") << failures << " failures";
+  line.end();
+  return failures ? 1 : 0;
+}
