@@ -21,9 +21,10 @@ firmware::IpmN5 g_solver;
 // Step data the estimator and the learning would fill each period.
 float g_x_hat[n], g_L[n * n], g_M[n * m], g_t[n], g_xstar[n * N];
 
-// What to apply when a solve fails: here hover thrust, the first stage's input rows kept
-// (lbmpc's SafeController does better on the host: the last good plan, shifted, then a
-// projection onto Fu u <= fu).
+// What to apply when a solve fails: here level attitude and about the hover thrust (the hover
+// step's u0 is 11.09), a stand-in for an input known to be safe for the vehicle. lbmpc's
+// SafeController does better on the host: the last good plan, shifted, then a projection onto
+// Fu u <= fu.
 void safe_input(float* u) {
   u[0] = u[1] = 0.0f;
   u[2] = 11.0f;
