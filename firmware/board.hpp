@@ -5,11 +5,15 @@
 
 namespace firmware {
 
+// SysTick's clock on QEMU's MPS2 boards, and what a tick is worth under -icount shift=0 (one
+// instruction per nanosecond of virtual time).
+inline constexpr std::uint64_t kClockHz = 25000000;
+inline constexpr std::uint64_t kInstructionsPerTick = 1000000000 / kClockHz;
+
 // Starts SysTick on the processor clock (startup.cpp calls it before main).
 void start_clock() noexcept;
 // Clock ticks since start_clock(), 64 bits (the 24-bit SysTick's wraps are counted in its
-// interrupt). Under -icount shift=0 one instruction takes 1 ns of virtual time; QEMU's MPS2
-// clocks SysTick at 25 MHz, so a tick is 40 instructions (main.cpp measures the ratio).
+// interrupt). main.cpp checks kInstructionsPerTick on a loop of known length.
 std::uint64_t ticks() noexcept;
 
 // Fills the unused part of the stack (below the current stack pointer) with a pattern.

@@ -1,6 +1,7 @@
 #pragma once
-// The solvers of the bare-metal test, compiled once each in solvers.cpp (a compile-time-sized
-// core takes a while to compile; main.cpp only calls it).
+// The solvers of the bare-metal test. Each core is compiled once, in a file generated from
+// solver_instance.cpp.in (a compile-time-sized core takes a while to compile); the programs only
+// call them.
 #include "lbmpc/embedded/fixed_ipm_solver.hpp"
 
 namespace firmware {

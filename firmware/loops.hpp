@@ -16,7 +16,9 @@ namespace firmware {
 
 enum class Loop { Hover, Steps, HoverVarying };
 inline constexpr Loop kLoops[] = {Loop::Hover, Loop::Steps, Loop::HoverVarying};
-inline constexpr int kLoopCount = 3;
+inline constexpr int kLoopCount = sizeof(kLoops) / sizeof(kLoops[0]);
+// kLoops lists the loops in the enum's order: tables written in kLoops' order are indexed by Loop.
+static_assert(kLoops[0] == Loop::Hover && kLoops[1] == Loop::Steps && kLoops[2] == Loop::HoverVarying && kLoopCount == 3);
 
 constexpr const char* loop_name(Loop loop) {
   return loop == Loop::Hover ? "hover" : loop == Loop::Steps ? "steps" : "hover-varying";
@@ -25,6 +27,13 @@ constexpr const char* loop_name(Loop loop) {
 // Steps flown per loop: hover settles within about 100 steps; steps covers two left-and-back
 // cycles (four target changes).
 constexpr int loop_steps(Loop loop) { return loop == Loop::Steps ? 320 : 120; }
+// The longest loop (sizes the firmware's per-step buffers).
+constexpr int max_loop_steps() {
+  int longest = 0;
+  for (Loop loop : kLoops) longest = loop_steps(loop) > longest ? loop_steps(loop) : longest;
+  return longest;
+}
+inline constexpr int kMaxLoopSteps = max_loop_steps();
 
 template <class S>
 struct QuadrotorLoop {

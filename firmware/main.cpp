@@ -30,21 +30,16 @@
 
 namespace {
 
+using firmware::kInstructionsPerTick;
 using firmware::Line;
 using firmware::Loop;
 using Quad = firmware::QuadrotorLoop<float>;
 
 constexpr double kTolerance = 1e-3;  // on |u0 - u0 of the host| / max(1, |u0 of the host|)
-constexpr int kMaxSteps = 320;    // the longest loop (loops.hpp)
-constexpr int kMaxHorizon = 30;   // the longest horizon flown
-static_assert(firmware::loop_steps(Loop::Hover) <= kMaxSteps && firmware::loop_steps(Loop::Steps) <= kMaxSteps &&
-              firmware::loop_steps(Loop::HoverVarying) <= kMaxSteps);
+constexpr int kMaxHorizon = 30;      // the longest horizon flown
 
 // check-wrong-answer: added to the host's first u0 of the first loop
 double g_reference_offset = 0;
-
-// Instructions per SysTick tick: 1 ns per instruction (-icount shift=0) at a 25 MHz SysTick.
-constexpr std::uint64_t kInstructionsPerTick = 40;
 
 // A loop of 2 instructions per round, 2 million instructions: its ticks prove the clock counts
 // instructions (QEMU run without -icount shift=0 gives some other ratio).
@@ -67,7 +62,7 @@ struct LoopFigures {
   int failures = 0;                   // solves not Solved, or u0 beyond tolerance
 };
 
-std::uint32_t g_instructions[kMaxSteps];
+std::uint32_t g_instructions[firmware::kMaxLoopSteps];
 
 // Flies `loop` with `solver` (set up again first: no warm start carries over between loops).
 template <class Solver>

@@ -3,7 +3,6 @@
 // std::chrono::steady_clock (which the solver reads for SolveInfo::solve_time_us) is SysTick.
 #include <sys/time.h>
 
-#include <cerrno>
 #include <cstddef>
 #include <cstdint>
 
@@ -18,8 +17,7 @@ void* _sbrk(std::ptrdiff_t) {
 }
 
 int _gettimeofday(struct timeval* tv, void*) {
-  // 25 ticks per microsecond (SysTick at 25 MHz)
-  const std::uint64_t us = firmware::ticks() / 25;
+  const std::uint64_t us = firmware::ticks() / (firmware::kClockHz / 1000000);
   tv->tv_sec = static_cast<time_t>(us / 1000000);
   tv->tv_usec = static_cast<suseconds_t>(us % 1000000);
   return 0;
