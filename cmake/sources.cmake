@@ -2,8 +2,8 @@
 # of it (tests/fuzz: the readers and the two base solvers) lists nothing twice.
 set(_lbmpc_src ${CMAKE_CURRENT_LIST_DIR}/../src)
 
-# The embeddable core (docs/embedded.md): the sparse interior point with its problem, step and
-# settings types; no exceptions, RTTI or iostreams.
+# The embeddable core (docs/embedded.md): the sparse interior point and the Riccati paths of the
+# automatic solver, with their problem, step and settings types; no exceptions, RTTI or iostreams.
 set(LBMPC_CORE_SOURCES
   ${_lbmpc_src}/problem.cpp
   ${_lbmpc_src}/step_data.cpp
@@ -13,7 +13,9 @@ set(LBMPC_CORE_SOURCES
   ${_lbmpc_src}/ipm/engine_dynamic_double.cpp
   ${_lbmpc_src}/ipm/engine_dynamic_float.cpp
   ${_lbmpc_src}/ipm/engine_10x3_double.cpp
-  ${_lbmpc_src}/ipm/engine_10x3_float.cpp)
+  ${_lbmpc_src}/ipm/engine_10x3_float.cpp
+  ${_lbmpc_src}/auto/lq_active_set_dynamic.cpp
+  ${_lbmpc_src}/auto/lq_active_set_10x3.cpp)
 
 # With the core: the file readers and writers and the dense active set (what the fuzzers link).
 set(LBMPC_READER_SOURCES
@@ -32,8 +34,6 @@ set(LBMPC_TOOL_SOURCES
   ${_lbmpc_src}/safe_controller.cpp
   ${_lbmpc_src}/build_info.cpp
   ${_lbmpc_src}/auto/auto_solver.cpp
-  ${_lbmpc_src}/auto/lq_active_set_dynamic.cpp
-  ${_lbmpc_src}/auto/lq_active_set_10x3.cpp
   ${_lbmpc_src}/quadrotor.cpp
   ${_lbmpc_src}/scenario.cpp
   ${_lbmpc_src}/learning/oracle.cpp

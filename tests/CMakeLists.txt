@@ -41,6 +41,8 @@ target_link_libraries(test_no_allocation PRIVATE lbmpc_test_fixed_solvers)
 lbmpc_add_test(test_single_precision solvers/test_single_precision.cpp)
 lbmpc_add_test(test_fixed_ipm_solver embedded/test_fixed_ipm_solver.cpp)
 target_link_libraries(test_fixed_ipm_solver PRIVATE lbmpc_test_fixed_solvers)
+lbmpc_add_test(test_fixed_auto_solver embedded/test_fixed_auto_solver.cpp)
+target_link_libraries(test_fixed_auto_solver PRIVATE lbmpc_test_fixed_solvers)
 lbmpc_add_test(test_scenario core/test_scenario.cpp)
 lbmpc_add_test(test_io io/test_json_io.cpp io/test_bin_io.cpp)
 

@@ -12,6 +12,7 @@
 #include <string_view>
 
 #include "lbmpc/dense_active_set.hpp"
+#include "lbmpc/riccati_outcome.hpp"
 #include "lbmpc/settings.hpp"
 #include "lbmpc/solver.hpp"
 #include "lbmpc/sparse_ipm.hpp"
@@ -37,22 +38,6 @@ std::string_view to_string(AutoPath path);
 constexpr bool is_hand_over(AutoPath path) noexcept {
   return path == AutoPath::SparseIpm || path == AutoPath::DenseActiveSet;
 }
-
-/// What the Riccati paths of the last solve found (why the constrained solver ran, if it did).
-enum class RiccatiOutcome {
-  NotRun,            ///< no solve yet, or the paths are off (AutoSettings::unconstrained_first)
-  Solved,            ///< the unconstrained or active-set solution is the QP's optimum
-  ActiveSetOff,      ///< rows were violated and max_riccati_changes is 0
-  TooManyChanges,    ///< the active set reached max_riccati_changes
-  WorkingSetFull,    ///< more rows active at once than max_riccati_working_set
-  Infeasible,        ///< a violated row that no step of the method can fix (the constrained
-                     ///< solver then decides whether the QP is infeasible)
-  NoTheta,           ///< terminal rows bind and the proximal rounds for theta did not make it
-                     ///< stationary within their cap
-  NotFinite,         ///< a non-finite number, or nearly dependent working rows
-  TimeLimit,         ///< the solve's time_limit_us ran out in the active set (the constrained
-                     ///< solver then returns its first iterate with TimeLimit)
-};
 
 /// What the Riccati active set did in the last solve (all zero when it did not run).
 struct RiccatiStats {

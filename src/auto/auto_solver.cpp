@@ -1,4 +1,4 @@
-// The automatic solver: unconstrained path first (detail/lq_active_set.hpp), then the
+// The automatic solver: unconstrained path first (lbmpc/detail/auto/lq_active_set.hpp), then the
 // constrained solver chosen by calibration.
 #include "lbmpc/auto_solver.hpp"
 
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <limits>
 
-#include "detail/lq_active_set.hpp"
+#include "detail/lq_active_set_host.hpp"
 
 namespace lbmpc {
 

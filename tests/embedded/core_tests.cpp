@@ -1,4 +1,4 @@
-// Tests of the embeddable solver core (lbmpc_core and the compile-time-sized solver), built with
+// Tests of the embeddable solver core (lbmpc_core and the compile-time-sized solvers), built with
 // -fno-exceptions -fno-rtti and without iostreams like the core itself, and without GoogleTest so
 // that the same program runs cross-built for ARM under qemu-user (scripts/cross_test.sh).
 // The problems are the quadrotor reference cases of tests/data (solutions from CVXOPT), turned
@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 #include <string_view>
+#include <type_traits>
 
 #include "fixed_solvers.hpp"
 #include "lbmpc/embedded/problem_views.hpp"
@@ -33,6 +34,9 @@ using lbmpc::test::FixedFloat;
 // Large objects: static storage, as on a board.
 FixedDouble fixed_double;
 FixedFloat fixed_float;
+lbmpc::test::FixedAutoDouble auto_double;
+lbmpc::test::FixedAutoFloat auto_float;
+using lbmpc::embedded::FixedAutoSettings;
 
 int failures = 0;
 int checks = 0;
@@ -99,6 +103,20 @@ void reference_cases() {
     check(relative_difference(u0_float, expected) <= 1e-4, ref.name, "fixed float: u0 vs CVXOPT",
           relative_difference(u0_float, expected), 1e-4);
 
+    // the automatic solver: its Riccati paths or the interior point, the same optimum
+    check(auto_double.setup(ref.problem).ok(), ref.name, "auto double: setup");
+    check(auto_double.update(ref.step).ok(), ref.name, "auto double: update");
+    check(auto_double.solve() == SolveStatus::Solved, ref.name, "auto double: solved");
+    const Eigen::Vector3d u0_auto = auto_double.solution().u.col(0);
+    check(relative_difference(u0_auto, expected) <= 1e-6, ref.name, "auto double: u0 vs CVXOPT",
+          relative_difference(u0_auto, expected), 1e-6);
+    check(auto_float.setup(ref.problem, FixedAutoSettings::single_precision()).ok(), ref.name, "auto float: setup");
+    check(auto_float.update(ref.step).ok(), ref.name, "auto float: update");
+    check(auto_float.solve() == SolveStatus::Solved, ref.name, "auto float: solved");
+    const Eigen::Vector3d u0_auto_float = auto_float.solution().u.col(0).cast<double>();
+    check(relative_difference(u0_auto_float, expected) <= 1e-4, ref.name, "auto float: u0 vs CVXOPT",
+          relative_difference(u0_auto_float, expected), 1e-4);
+
     // the dynamic solver of the same problem: the same code, so the same numbers
     const lbmpc::Problem problem = lbmpc::embedded::to_problem(ref.problem);
     lbmpc::StepData step = lbmpc::StepData::zeros(problem.dims);
@@ -136,37 +154,47 @@ void reference_cases() {
 }
 
 // A closed loop on the nominal model (the left step of the reference, then back, every 40
-// steps), warm-started: float against double, step by step.
-void closed_loop_float_vs_double() {
+// steps), warm-started: float against double, step by step, for the interior point and for the
+// automatic solver (whose double u0 is also checked against the interior point's).
+template <class Double, class Float, class Settings>
+void closed_loop_float_vs_double(Double& in_double, Float& in_float, const Settings& d_settings,
+                                 const Settings& f_settings, const char* name) {
   const ProblemView<double>& p = ref_quad_left_N30::problem;
-  IpmSettings d_settings, f_settings = IpmSettings::single_precision();
-  d_settings.warm_start = f_settings.warm_start = lbmpc::WarmStart::Shifted;
-  check(fixed_double.setup(p, d_settings).ok(), "closed loop", "double setup");
-  check(fixed_float.setup(p, f_settings).ok(), "closed loop", "float setup");
+  check(in_double.setup(p, d_settings).ok(), name, "double setup");
+  check(in_float.setup(p, f_settings).ok(), name, "float setup");
+  // the automatic solver's u0 against the interior point's (fixed_double), each step
+  constexpr bool kVersusIpm = !std::is_same_v<Double, FixedDouble>;
+  if constexpr (kVersusIpm) check(fixed_double.setup(p).ok(), name, "interior point setup");
   const Eigen::Map<const Eigen::MatrixXd> A(p.A, 10, 10), B(p.B, 10, 3);
   const Eigen::Map<const Eigen::VectorXd> s(p.s, 10);
   Eigen::VectorXd x = Eigen::Map<const Eigen::VectorXd>(ref_quad_left_N30::step.x_hat, 10);
   Eigen::MatrixXd xstar = Eigen::Map<const Eigen::MatrixXd>(ref_quad_left_N30::step.xstar, 10, p.N);
   const Eigen::VectorXd left = xstar.col(0), hold = x;
   StepView<double> step = ref_quad_left_N30::step;
-  double worst = 0;
+  double worst = 0, worst_vs_ipm = 0;
   int unsolved = 0;
   for (int k = 0; k < 160; ++k) {
     const Eigen::VectorXd& target = (k / 40) % 2 == 0 ? left : hold;
     for (int i = 0; i < p.N; ++i) xstar.col(i) = target;
     step.x_hat = x.data();
     step.xstar = xstar.data();
-    fixed_double.update(step);
-    fixed_float.update(step);
-    unsolved += fixed_double.solve() != SolveStatus::Solved;
-    unsolved += fixed_float.solve() != SolveStatus::Solved;
-    const Eigen::Vector3d ud = fixed_double.solution().u.col(0);
-    const Eigen::Vector3d uf = fixed_float.solution().u.col(0).cast<double>();
+    in_double.update(step);
+    in_float.update(step);
+    unsolved += in_double.solve() != SolveStatus::Solved;
+    unsolved += in_float.solve() != SolveStatus::Solved;
+    const Eigen::Vector3d ud = in_double.solution().u.col(0);
+    const Eigen::Vector3d uf = in_float.solution().u.col(0).template cast<double>();
     worst = std::max(worst, relative_difference(uf, ud));
+    if constexpr (kVersusIpm) {
+      fixed_double.update(step);
+      unsolved += fixed_double.solve() != SolveStatus::Solved;
+      worst_vs_ipm = std::max(worst_vs_ipm, relative_difference(ud, fixed_double.solution().u.col(0)));
+    }
     x = A * x + B * ud + s;
   }
-  check(unsolved == 0, "closed loop", "every solve Solved", unsolved, 0);
-  check(worst <= 1e-4, "closed loop", "float u0 vs double u0", worst, 1e-4);
+  check(unsolved == 0, name, "every solve Solved", unsolved, 0);
+  check(worst <= 1e-4, name, "float u0 vs double u0", worst, 1e-4);
+  check(worst_vs_ipm <= 1e-6, name, "double u0 vs the interior point's", worst_vs_ipm, 1e-6);
 }
 
 // Bad input: a clear code and field, never a crash.
@@ -230,9 +258,16 @@ void bad_input() {
 
 int main() {
   reference_cases();
-  closed_loop_float_vs_double();
+  {
+    IpmSettings d_settings, f_settings = IpmSettings::single_precision();
+    d_settings.warm_start = f_settings.warm_start = lbmpc::WarmStart::Shifted;
+    closed_loop_float_vs_double(fixed_double, fixed_float, d_settings, f_settings, "closed loop");
+    closed_loop_float_vs_double(auto_double, auto_float, FixedAutoSettings{}, FixedAutoSettings::single_precision(),
+                                "closed loop, auto");
+  }
   bad_input();
-  std::printf("%d of %d checks passed (sizeof: double solver %zu bytes, float solver %zu bytes)\n",
-              checks - failures, checks, sizeof(FixedDouble), sizeof(FixedFloat));
+  std::printf("%d of %d checks passed (sizeof: double solver %zu bytes, float solver %zu bytes; auto %zu, %zu)\n",
+              checks - failures, checks, sizeof(FixedDouble), sizeof(FixedFloat), sizeof(auto_double),
+              sizeof(auto_float));
   return failures == 0 ? 0 : 1;
 }

@@ -2,6 +2,7 @@
 // The compile-time-sized solvers of the core tests. Their cores are instantiated once each in
 // fixed_double.cpp and fixed_float.cpp (separate files build in parallel), as an application
 // would instantiate its own sizes; `extern template` keeps other files from instantiating them.
+#include "lbmpc/embedded/fixed_auto_solver.hpp"
 #include "lbmpc/embedded/fixed_ipm_solver.hpp"
 
 namespace lbmpc::test {
@@ -9,7 +10,12 @@ namespace lbmpc::test {
 using Capacity = detail::Capacity<30, 20, 6, 36>;
 using FixedDouble = embedded::FixedIpmSolver<double, 10, 3, 30, 20, 6, 36>;
 using FixedFloat = embedded::FixedIpmSolver<float, 10, 3, 30, 20, 6, 36>;
+// The automatic solvers of the same capacities; their working set holds (30 + 1) 3 = 93 rows.
+using FixedAutoDouble = embedded::FixedAutoSolver<double, 10, 3, 30, 20, 6, 36>;
+using FixedAutoFloat = embedded::FixedAutoSolver<float, 10, 3, 30, 20, 6, 36>;
 }  // namespace lbmpc::test
 
 extern template class lbmpc::detail::IpmCore<double, 10, 3, lbmpc::test::Capacity>;
 extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::test::Capacity>;
+extern template class lbmpc::detail::LqActiveSet<double, 10, 3, lbmpc::test::Capacity, 93>;
+extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::test::Capacity, 93>;

@@ -164,8 +164,8 @@ TEST(NoAllocation, SinglePrecisionClosedLoop) {
 
 // The compile-time-sized solver allocates nothing at all: construction (into static storage),
 // setup, 1000 updates and solves of a steps loop with a varying oracle, and destruction.
-template <class Solver>
-void fixed_solver_allocates_nothing(const IpmSettings& settings) {
+template <class Solver, class Settings>
+void fixed_solver_allocates_nothing(const Settings& settings) {
   const Problem p = quadrotor::problem(30);
   StepData step = StepData::zeros(p.dims);
   quadrotor::set_constant_oracle(step);
@@ -200,6 +200,12 @@ TEST(NoAllocation, FixedSizeSolverFromConstructionToDestruction) {
   IpmSettings single = IpmSettings::single_precision();
   single.warm_start = WarmStart::Shifted;
   fixed_solver_allocates_nothing<test::FixedFloat>(single);
+}
+
+// The automatic one: its Riccati paths and, on the steps they hand over, the interior point.
+TEST(NoAllocation, FixedSizeAutoSolverFromConstructionToDestruction) {
+  fixed_solver_allocates_nothing<test::FixedAutoDouble>(embedded::FixedAutoSettings{});
+  fixed_solver_allocates_nothing<test::FixedAutoFloat>(embedded::FixedAutoSettings::single_precision());
 }
 
 TEST(NoAllocation, DynamicSizeClosedLoop) {

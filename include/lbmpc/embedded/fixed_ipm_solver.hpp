@@ -54,7 +54,6 @@ class FixedIpmSolver {
       return {ErrorCode::InvalidSettings, "settings", invalid};
     if (Check c = validate(problem); !c.ok()) return c;
     core_.setup(problem, settings);
-    n_ = problem.n;
     N_ = problem.N;
     ready_ = true;
     return {};
@@ -63,9 +62,7 @@ class FixedIpmSolver {
   /// with each other (n, m, rows per stage; the view takes its sizes from them).
   Check setup(const Problem& problem, const IpmSettings& settings = IpmSettings{}) noexcept {
     ready_ = false;
-    if (problem.dims.N < 1 || problem.dims.N > MaxN || static_cast<int>(problem.stages.size()) != problem.dims.N)
-      return {ErrorCode::InvalidDimensions, "N", "must be in 1..MaxN with one stages entry per stage"};
-    if (Check c = shapes_agree(problem); !c.ok()) return c;
+    if (Check c = check_shapes(problem); !c.ok()) return c;
     StageView<double> stages[MaxN];
     return setup(problem_view(problem, stages), settings);
   }
@@ -74,26 +71,44 @@ class FixedIpmSolver {
   template <class T>
   Check update(const StepView<T>& step) noexcept {
     if (!ready_) return {ErrorCode::NotSetUp, "solver", "update() before a successful setup()"};
-    if (!step.x_hat || !step.L || !step.M || !step.t || !step.xstar)
-      return {ErrorCode::InvalidDimensions, "step", "x_hat, L, M, t and xstar must be given"};
-    const char* bad = !finite(step.x_hat, n_) ? "step.x_hat"
-                      : !finite(step.L, n_ * n_) ? "step.L"
-                      : !finite(step.M, n_ * NU) ? "step.M"
-                      : !finite(step.t, n_)      ? "step.t"
-                      : !finite(step.xstar, n_ * N_) ? "step.xstar"
-                      : (step.ustar && !finite(step.ustar, NU * N_)) ? "step.ustar"
-                                                                      : nullptr;
-    if (bad) return {ErrorCode::InvalidValue, bad, "not a finite number"};
+    if (Check c = check_step(step, N_); !c.ok()) return c;
     core_.update(step);
     return {};
   }
   /// The same from an `lbmpc::StepData` of the problem's sizes (its shapes are checked).
   Check update(const StepData& step) noexcept {
-    if (step.x_hat.size() != n_ || step.L.rows() != n_ || step.L.cols() != n_ || step.M.rows() != n_ ||
-        step.M.cols() != NU || step.t.size() != n_ || step.xstar.rows() != n_ || step.xstar.cols() != N_ ||
-        (step.has_ustar && (step.ustar.rows() != NU || step.ustar.cols() != N_)))
-      return {ErrorCode::InvalidDimensions, "step", "shapes do not match the problem"};
+    if (Check c = check_shapes(step, N_); !c.ok()) return c;
     return update(step_view(step));
+  }
+
+  /// The checks of update(): every array given, every number finite (N the problem's horizon).
+  template <class T>
+  static Check check_step(const StepView<T>& step, int N) noexcept {
+    if (!step.x_hat || !step.L || !step.M || !step.t || !step.xstar)
+      return {ErrorCode::InvalidDimensions, "step", "x_hat, L, M, t and xstar must be given"};
+    const char* bad = !finite(step.x_hat, NX) ? "step.x_hat"
+                      : !finite(step.L, NX * NX) ? "step.L"
+                      : !finite(step.M, NX * NU) ? "step.M"
+                      : !finite(step.t, NX)      ? "step.t"
+                      : !finite(step.xstar, NX * N) ? "step.xstar"
+                      : (step.ustar && !finite(step.ustar, NU * N)) ? "step.ustar"
+                                                                     : nullptr;
+    if (bad) return {ErrorCode::InvalidValue, bad, "not a finite number"};
+    return {};
+  }
+  /// The shapes of a StepData against NX, NU and the horizon N.
+  static Check check_shapes(const StepData& step, int N) noexcept {
+    if (step.x_hat.size() != NX || step.L.rows() != NX || step.L.cols() != NX || step.M.rows() != NX ||
+        step.M.cols() != NU || step.t.size() != NX || step.xstar.rows() != NX || step.xstar.cols() != N ||
+        (step.has_ustar && (step.ustar.rows() != NU || step.ustar.cols() != N)))
+      return {ErrorCode::InvalidDimensions, "step", "shapes do not match the problem"};
+    return {};
+  }
+  /// The checks of setup(Problem): the horizon within MaxN and the matrices' shapes agree.
+  static Check check_shapes(const Problem& problem) noexcept {
+    if (problem.dims.N < 1 || problem.dims.N > MaxN || static_cast<int>(problem.stages.size()) != problem.dims.N)
+      return {ErrorCode::InvalidDimensions, "N", "must be in 1..MaxN with one stages entry per stage"};
+    return shapes_agree(problem);
   }
   /// Solves the QP of the last update (NotRun before one). Never allocates.
   SolveStatus solve() noexcept { return ready_ ? core_.solve() : SolveStatus::NotRun; }
@@ -116,7 +131,7 @@ class FixedIpmSolver {
  private:
   Core core_;
   bool ready_ = false;
-  int n_ = NX, N_ = 0;
+  int N_ = 0;
 
   // Shapes of a Problem's matrices against n = A.rows() and m = B.cols() (no allocation).
   static Check shapes_agree(const Problem& p) {
@@ -142,7 +157,7 @@ class FixedIpmSolver {
   }
 
   template <class T>
-  static bool finite(const T* x, int count) {
+  static bool finite(const T* x, int count) noexcept {
     for (int i = 0; i < count; ++i)
       if (!std::isfinite(x[i])) return false;
     return true;

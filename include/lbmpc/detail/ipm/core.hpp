@@ -74,12 +74,7 @@ class IpmCore {
   using TermU = Eigen::Matrix<S, Eigen::Dynamic, NU, Eigen::ColMajor, Cap::terminal_rows, NU>;
 
   // The optimiser in the core's scalar: columns are stages (Solution's fields).
-  struct Result {
-    TrajU c, u;
-    VecU theta;
-    TrajN xt, xb;
-    double objective = 0;
-  };
+  using Result = CoreResult<S, NX, NU, MaxN>;
 
   // One search direction of the Newton system.
   struct Direction {

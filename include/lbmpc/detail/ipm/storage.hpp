@@ -35,7 +35,8 @@ struct Capacity {
 
 using DynamicCapacity = Capacity<>;
 
-// A vector of at most `Cap` elements stored inline: the std::vector operations the core uses.
+// A vector of at most `Cap` elements stored inline: the std::vector operations the cores use
+// (the caller keeps the size within Cap).
 template <class T, int Cap>
 class BoundedVector {
  public:
@@ -49,6 +50,11 @@ class BoundedVector {
     size_ = static_cast<int>(range.size());
     for (int i = 0; i < size_; ++i) items_[i] = range[i];
   }
+  void clear() { size_ = 0; }
+  void reserve(int) {}  // the capacity is Cap
+  void push_back(const T& value) { items_[size_++] = value; }
+  void pop_back() { --size_; }
+  [[nodiscard]] bool empty() const { return size_ == 0; }
   [[nodiscard]] int size() const { return size_; }
   T& operator[](int i) { return items_[i]; }
   const T& operator[](int i) const { return items_[i]; }
@@ -60,6 +66,17 @@ class BoundedVector {
  private:
   std::array<T, Cap> items_{};
   int size_ = 0;
+};
+
+// The optimiser of a QP in a core's scalar, columns are stages (Solution's fields): what the
+// interior point (IpmCore) and the Riccati paths (LqActiveSet) return, so that a solver that runs
+// either hands out the same type.
+template <class S, int NX, int NU, int MaxN>
+struct CoreResult {
+  Eigen::Matrix<S, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN> c, u;  // m x N
+  Eigen::Matrix<S, NU, 1> theta;
+  Eigen::Matrix<S, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN> xt, xb;  // n x N
+  double objective = 0;
 };
 
 template <class T, int Cap>

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "detail/lq_active_set.hpp"
+#include "lbmpc/detail/auto/lq_active_set.hpp"
 
 namespace lbmpc::detail {
 
@@ -17,8 +17,8 @@ namespace lbmpc::detail {
 // F_theta. H^-1 of the u part is the minimiser of u'H u - 2 a'u, the LQ problem with zero state,
 // references and offsets and the linear cost -2 a_k'u_k, by the cached factorisation; of the theta
 // part, a division by the proximal weight.
-template <int NX, int NU>
-void LqActiveSet<NX, NU>::inverse_hessian_normal(int row) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::inverse_hessian_normal(int row) noexcept {
   int last = 0;
   Eigen::Index input_row = -1;  // local input row (its normal is a single block), else -1
   if (is_terminal(row)) {
@@ -70,8 +70,8 @@ void LqActiveSet<NX, NU>::inverse_hessian_normal(int row) noexcept {
 }
 
 // a_row' direction, for the direction of the last inverse_hessian_normal (its nominal response).
-template <int NX, int NU>
-double LqActiveSet<NX, NU>::row_response(int row, const Eigen::VectorXd& direction) const noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+S LqActiveSet<S, NX, NU, Cap, MaxQ>::row_response(int row, const VecV& direction) const noexcept {
   if (is_terminal(row)) {
     const int t = row - total_rows_;
     return F_xTheta_.row(t).dot(response_xb_.col(j_ - 1)) + F_theta_.row(t).dot(theta_block(direction));
@@ -85,28 +85,28 @@ double LqActiveSet<NX, NU>::row_response(int row, const Eigen::VectorXd& directi
 
 // For row p: normal_, hinv_normal_ = H^-1 a_p, curvature_ = a_p' H^-1 a_p and schur_rhs_ =
 // A_W H^-1 a_p. False when the curvature is not positive (non-finite numbers).
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::prepare_row(int row) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::prepare_row(int row) noexcept {
   inverse_hessian_normal(row);
   curvature_ = row_response(row, hinv_normal_);
-  for (std::size_t k = 0; k < working_.size(); ++k) schur_rhs_(k) = row_response(working_[k], hinv_normal_);
+  for (int k = 0; k < static_cast<int>(working_.size()); ++k) schur_rhs_(k) = row_response(working_[k], hinv_normal_);
   return curvature_ > 0 && std::isfinite(curvature_);
 }
 
 // Appends the prepared row to the working set: one new row of the Cholesky factor of S, O(q^2).
 // False (nothing changed) when the row is nearly dependent on the working rows: its pivot is
-// below 1e-13 of its curvature. The caller has checked the capacity.
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::append_row(int row, double multiplier, double unconstrained_residual) noexcept {
+// below kDependentPivot of its curvature. The caller has checked the capacity.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unconstrained_residual) noexcept {
   const int q = static_cast<int>(working_.size());
   auto l = schur_factor_.row(q).head(q);
   for (int c = 0; c < q; ++c) {
-    double v = schur_rhs_(c);
+    S v = schur_rhs_(c);
     for (int k = 0; k < c; ++k) v -= schur_factor_(c, k) * l(k);
     l(c) = v / schur_factor_(c, c);
   }
-  const double pivot = curvature_ - l.squaredNorm();
-  if (!(pivot > 1e-13 * curvature_)) return false;
+  const S pivot = curvature_ - l.squaredNorm();
+  if (!(pivot > kDependentPivot * curvature_)) return false;
   schur_factor_(q, q) = std::sqrt(pivot);
   hinv_normals_.col(q) = hinv_normal_;
   multipliers_(q) = multiplier;
@@ -119,8 +119,8 @@ bool LqActiveSet<NX, NU>::append_row(int row, double multiplier, double unconstr
 // Removes working row k: the factor of S without row and column k is the factor's rows below k
 // moved up, with the trailing block updated by the rank-one term of the removed column (Givens-
 // style update, O((q - k)^2)). schur_rhs_ moves with the rows.
-template <int NX, int NU>
-void LqActiveSet<NX, NU>::remove_row(int k) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
   const int q = static_cast<int>(working_.size());
   in_working_[working_[k]] = 0;
   const int trailing = q - 1 - k;
@@ -130,12 +130,12 @@ void LqActiveSet<NX, NU>::remove_row(int k) noexcept {
     for (int c = k + 1; c <= i; ++c) schur_factor_(i - 1, c - 1) = schur_factor_(i, c);
   }
   for (int a = 0; a < trailing; ++a) {
-    double& diagonal = schur_factor_(k + a, k + a);
-    const double r = std::hypot(diagonal, update_(a));
-    const double cos = r / diagonal, sin = update_(a) / diagonal;
+    S& diagonal = schur_factor_(k + a, k + a);
+    const S r = std::hypot(diagonal, update_(a));
+    const S cos = r / diagonal, sin = update_(a) / diagonal;
     diagonal = r;
     for (int b = a + 1; b < trailing; ++b) {
-      double& entry = schur_factor_(k + b, k + a);
+      S& entry = schur_factor_(k + b, k + a);
       entry = (entry + sin * update_(b)) / cos;
       update_(b) = cos * update_(b) - sin * entry;
     }
@@ -151,8 +151,8 @@ void LqActiveSet<NX, NU>::remove_row(int k) noexcept {
 }
 
 // The multipliers of the working rows held as equalities: S lambda = A_W v_unc - b_W.
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::equality_multipliers() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::equality_multipliers() noexcept {
   const int q = static_cast<int>(working_.size());
   auto lambda = multipliers_.head(q);
   lambda = unconstrained_residuals_.head(q);
@@ -162,8 +162,8 @@ bool LqActiveSet<NX, NU>::equality_multipliers() noexcept {
 }
 
 // v = v_unc - H^-1 A_W' lambda: the minimiser with the working rows held as equalities.
-template <int NX, int NU>
-void LqActiveSet<NX, NU>::move_to_multipliers() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::move_to_multipliers() noexcept {
   const int q = static_cast<int>(working_.size());
   v_ = v_unc_;
   if (q > 0) v_.noalias() -= hinv_normals_.leftCols(q) * multipliers_.head(q);
@@ -171,8 +171,8 @@ void LqActiveSet<NX, NU>::move_to_multipliers() noexcept {
 
 // Drops working rows with negative multipliers (the most negative first, re-solving each time)
 // until the equality solution is dual feasible; false on non-finite multipliers.
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::make_dual_feasible() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
   while (true) {
     if (!equality_multipliers()) return false;
     const int q = static_cast<int>(working_.size());
@@ -187,8 +187,8 @@ bool LqActiveSet<NX, NU>::make_dual_feasible() noexcept {
 // Hot start: the last solve's working set moved one stage ahead (stage i's rows become stage
 // i - 1's, stage 0's leave; terminal rows stay), factored at the unconstrained point, then made
 // dual feasible. Rows nearly dependent on those before them are skipped.
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::hot_start() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
   const int capacity = static_cast<int>(hinv_normals_.cols());
   const int per_stage = N_ > 0 ? static_cast<int>(stages_[0].fu.size() + stages_[0].fx.size()) : 0;
   for (int previous : previous_working_) {
@@ -199,7 +199,7 @@ bool LqActiveSet<NX, NU>::hot_start() noexcept {
       row = previous - per_stage;
     }
     if (!prepare_row(row)) return false;
-    if (append_row(row, 0.0, residual_rows_(row)) && is_terminal(row)) terminal_active_ = true;
+    if (append_row(row, S(0), residual_rows_(row)) && is_terminal(row)) terminal_active_ = true;
   }
   if (!make_dual_feasible()) return false;
   hot_start_rows_ = static_cast<int>(working_.size());
@@ -209,23 +209,23 @@ bool LqActiveSet<NX, NU>::hot_start() noexcept {
 
 // rho |theta - theta_ref| within tolerance of the terms F_theta' lambda it balances: the
 // stationarity of the QP itself in theta.
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::theta_stationary() const noexcept {
-  double term = 0;
-  for (std::size_t k = 0; k < working_.size(); ++k)
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::theta_stationary() const noexcept {
+  S term = 0;
+  for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
       term = std::max(term, std::abs(multipliers_(k)) * F_theta_.row(working_[k] - total_rows_).cwiseAbs().maxCoeff());
-  const double error = rho_ * (theta_block(v_) - theta_block(v_unc_)).cwiseAbs().maxCoeff();
-  return error <= limits_.theta_tolerance * (1.0 + term);
+  const S error = rho_ * (theta_block(v_) - theta_block(v_unc_)).cwiseAbs().maxCoeff();
+  return error <= S(limits_.theta_tolerance) * (S(1) + term);
 }
 
 // theta_ref <- theta, and the equality solution of the same working set for it (theta_ref enters
 // only the terminal rows' residuals at the unconstrained point), made dual feasible again.
-template <int NX, int NU>
-bool LqActiveSet<NX, NU>::proximal_round() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
   theta_step_.head(m_) = theta_block(v_) - theta_block(v_unc_);
   theta_block(v_unc_) = theta_block(v_);
-  for (std::size_t k = 0; k < working_.size(); ++k)
+  for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
       unconstrained_residuals_(k) += F_theta_.row(working_[k] - total_rows_).dot(theta_step_.head(m_));
   if (!make_dual_feasible()) return false;
@@ -235,26 +235,26 @@ bool LqActiveSet<NX, NU>::proximal_round() noexcept {
 
 // Goldfarb-Idnani from the current dual feasible point: adds violated rows (the most violated
 // first), dropping rows whose multiplier reaches zero, until no row is violated.
-template <int NX, int NU>
-RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated) noexcept {
-  constexpr double kInfinity = std::numeric_limits<double>::infinity();
+template <class S, int NX, int NU, class Cap, int MaxQ>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcept {
+  constexpr S kInfinity = std::numeric_limits<S>::infinity();
   const int capacity = static_cast<int>(hinv_normals_.cols());
   int p = violated;
   while (p >= 0) {
     if (!prepare_row(p)) return RiccatiOutcome::NotFinite;
-    double violation = residual_rows_(p), added = 0;
+    S violation = residual_rows_(p), added = 0;
     while (true) {
       if (changes_ >= limits_.max_changes) return RiccatiOutcome::TooManyChanges;
-      if (changes_ > 0 && std::chrono::steady_clock::now() >= deadline_) return RiccatiOutcome::TimeLimit;
+      if (changes_ > 0 && expired_ && expired_(deadline_context_)) return RiccatiOutcome::TimeLimit;
       const int q = static_cast<int>(working_.size());
       // r = S^-1 A_W H^-1 a_p: how the working rows' multipliers must move to keep them active
       auto r = schur_step_.head(q);
       r = schur_rhs_.head(q);
       schur_factor_.topLeftCorner(q, q).template triangularView<Eigen::Lower>().solveInPlace(r);
       schur_factor_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Upper>().solveInPlace(r);
-      const double slope = curvature_ - schur_rhs_.head(q).dot(r);  // a_p' z, z = H^-1 a_p - D r
-      const double full = slope > 1e-12 * curvature_ ? violation / slope : kInfinity;
-      double partial = kInfinity;
+      const S slope = curvature_ - schur_rhs_.head(q).dot(r);  // a_p' z, z = H^-1 a_p - D r
+      const S full = slope > kFlatSlope * curvature_ ? violation / slope : kInfinity;
+      S partial = kInfinity;
       int blocking = -1;
       for (int k = 0; k < q; ++k)
         if (r(k) > 0 && multipliers_(k) / r(k) < partial) {
@@ -262,7 +262,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated)
           blocking = k;
         }
       if (full == kInfinity && partial == kInfinity) return RiccatiOutcome::Infeasible;
-      const double t = std::min(full, partial);
+      const S t = std::min(full, partial);
       direction_ = hinv_normal_;
       if (q > 0) direction_.noalias() -= hinv_normals_.leftCols(q) * r;
       v_ -= t * direction_;
@@ -274,7 +274,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated)
         if (q >= capacity) return RiccatiOutcome::WorkingSetFull;
         // its residual at the unconstrained point, from v = v_unc - H^-1 A_W' lambda_W - H^-1 a_p added:
         // a_p'v - b_p + a_p' H^-1 A_W' lambda_W + a_p' H^-1 a_p added
-        const double unconstrained = violation + schur_rhs_.head(q).dot(multipliers_.head(q)) + curvature_ * added;
+        const S unconstrained = violation + schur_rhs_.head(q).dot(multipliers_.head(q)) + curvature_ * added;
         if (!append_row(p, added, unconstrained)) return RiccatiOutcome::NotFinite;
         break;
       }
@@ -282,7 +282,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated)
       remove_row(blocking);
       ++drops_;
     }
-    p = evaluate_rows(step);
+    p = evaluate_rows();
   }
   return RiccatiOutcome::Solved;
 }
@@ -293,11 +293,11 @@ RiccatiOutcome LqActiveSet<NX, NU>::add_rows(const StepData& step, int violated)
 // the working rows active by construction, so this fails only when S lost its accuracy, as it can
 // on the way to an infeasible QP; the step is then handed over (NotFinite) and the constrained
 // solver decides.
-template <int NX, int NU>
-RiccatiOutcome LqActiveSet<NX, NU>::verified() const noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
   for (int row : working_) {
-    const double residual = residual_rows_(row), threshold = row_threshold_(row);
-    if (!(residual <= threshold && residual >= -1e3 * threshold - 1e-12)) return RiccatiOutcome::NotFinite;
+    const S residual = residual_rows_(row), threshold = row_threshold_(row);
+    if (!(residual <= threshold && residual >= S(-1e3) * threshold - S(1e-12))) return RiccatiOutcome::NotFinite;
   }
   return RiccatiOutcome::Solved;
 }
@@ -306,13 +306,13 @@ RiccatiOutcome LqActiveSet<NX, NU>::verified() const noexcept {
 // a theta for the terminal rows if one exists with their multipliers zero (the previous one, or a
 // barrier search), else the terminal rows join and the proximal rounds run until theta is
 // stationary.
-template <int NX, int NU>
-RiccatiOutcome LqActiveSet<NX, NU>::active_set(const StepData& step) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::active_set() noexcept {
   int p = worst_row();
   for (int round = 0;;) {
     if (p >= 0) {
       if (limits_.max_changes <= 0) return RiccatiOutcome::ActiveSetOff;
-      const RiccatiOutcome outcome = add_rows(step, p);
+      const RiccatiOutcome outcome = add_rows(p);
       if (outcome != RiccatiOutcome::Solved) return outcome;
     }
     if (!terminal_active_) {
@@ -324,7 +324,7 @@ RiccatiOutcome LqActiveSet<NX, NU>::active_set(const StepData& step) noexcept {
       if (++round > limits_.max_theta_rounds) return RiccatiOutcome::NoTheta;
       ++theta_rounds_;
       if (!proximal_round()) return RiccatiOutcome::NotFinite;
-      evaluate_rows(step);
+      evaluate_rows();
     }
     p = worst_row();
   }

@@ -1,0 +1,315 @@
+#pragma once
+// The Riccati paths of AutoSolver (docs/performance.md): the unconstrained LQ solution, and a dual
+// active-set method (Goldfarb-Idnani) started from it that uses the same Riccati factorisation.
+//
+// Without its inequalities the QP no longer depends on the nominal state through the cost: u_i is
+// a bijection of c_i along the trajectory (c_i = u_i - K xb_i), so in the variables u the cost is
+// the LQ tracking cost of the learned model (At, Bt, tt) alone, J(u) = u'H u + 2 g'u + const with
+// H SPD (R SPD). A Riccati recursion over the learned state (10 states for the quadrotor, not the
+// 20 of the stacked system the interior point factors) minimises it; the same factorisation
+// applies H^-1 to any vector in O(N n^2). Every stage row (Fu u_i <= fu, Fx xb_{i+1} <= fx, xb
+// linear in u) is a row a'u <= b; a terminal row (F_xTheta xb_j + F_theta theta <= f_xTheta) is a
+// row in v = (u, theta).
+//
+// theta has no cost. The active set works on J(u) + rho |theta - theta_ref|^2, strictly convex in
+// v, with theta_ref the previous theta, and repeats with theta_ref = the last theta until
+// rho |theta - theta_ref| (the only stationarity error left for the QP itself) is below tolerance:
+// proximal rounds, each of which re-solves on the same working set (O(q^2)). The answer is the QP's.
+//
+// Unconstrained: if u_unc = -H^-1 g satisfies every stage row, and some theta satisfies the
+// terminal rows at its xb_j, all KKT conditions of the QP hold with zero multipliers: it is the
+// optimum (c is unique; theta is not, any feasible one is as good).
+// Active set: otherwise the dual method adds violated rows one at a time, keeping the rows of its
+// working set W active and their multipliers >= 0 (dropping a row whose multiplier would become
+// negative): v = v_unc - H^-1 A_W' lambda, with S = A_W H^-1 A_W' (|W| x |W|) kept as a Cholesky
+// factor updated per change in O(|W|^2). Each change costs one H^-1 solve and one simulation of
+// the rows, O(N (n^2 + rows n)). Stage rows come first; the terminal rows join only when no theta
+// satisfies them at the stage rows' solution (then they bind).
+// Hot start: the working set of the last solve, shifted one stage (the MPC shift), is factored
+// first; rows whose multipliers come out negative are dropped until all are >= 0 (a dual feasible
+// start), and the method goes on from there. Most steps then need no change at all.
+//
+// The factorisation depends only on the oracle and the weights; it is cached and redone only when
+// L, M or t change, and the linear terms only when the references change. Nothing allocates after
+// setup.
+//
+// One implementation for the host and the embeddable core (as IpmCore): a template on the scalar
+// (double or float), on the storage capacities of storage.hpp and on the largest working set.
+// Eigen::Dynamic sizes everything at setup (AutoSolver); fixed capacities put every array inside
+// the object (embedded::FixedAutoSolver, no heap). It reads the problem and the step through the
+// views of lbmpc/embedded/views.hpp, and builds with -fno-exceptions -fno-rtti.
+#include <Eigen/Dense>
+#include <cmath>
+#include <type_traits>
+
+#include "lbmpc/detail/ipm/storage.hpp"
+#include "lbmpc/embedded/views.hpp"
+#include "lbmpc/riccati_outcome.hpp"
+
+namespace lbmpc::detail {
+
+// Limits of the active-set part; max_changes = 0 turns it off (unconstrained solution only).
+struct LqActiveSetLimits {
+  double row_tolerance = 1e-9;  // a row holds when a'u - b <= tol (1 + |b|)
+  int max_changes = 0;          // working-set changes (adds plus drops) per solve
+  int max_working_set = 0;      // rows in the working set at once (sizes the workspace)
+  bool hot_start = true;        // start from the last solve's working set, shifted one stage
+  // rho = theta_regularization x the mean diagonal of R + Bt'P Bt (the curvature of u)
+  double theta_regularization = 1e-6;
+  // proximal rounds end when rho |theta - theta_ref| <= theta_tolerance (1 + the largest
+  // |F_theta' lambda| term)
+  double theta_tolerance = 1e-10;
+  int max_theta_rounds = 30;
+};
+
+// Rows with one nonzero each (bounds, as in the quadrotor's boxes): row r is coef(r) x(index(r)),
+// a gather instead of a dense product. `all` is false when any row has another count.
+template <class S, int MaxRows>
+struct BoundRows {
+  bool all = false;
+  Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1> index;
+  Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1> coef;
+  template <class Dense>
+  void detect(const Dense& F) {
+    all = true;
+    index.setZero(F.rows());
+    coef.setZero(F.rows());
+    for (Eigen::Index r = 0; r < F.rows(); ++r) {
+      Eigen::Index col = 0, nonzeros = 0;
+      S largest = -1;
+      for (Eigen::Index c = 0; c < F.cols(); ++c) {
+        nonzeros += F(r, c) != S(0);
+        if (std::abs(F(r, c)) > largest) {
+          largest = std::abs(F(r, c));
+          col = c;
+        }
+      }
+      all = all && nonzeros == 1;
+      index(r) = static_cast<int>(col);
+      coef(r) = F(r, col);
+    }
+  }
+  // out = F x - f
+  template <class Out, class X, class Dense, class Rhs>
+  void residual(Out&& out, const X& x, const Dense& F, const Rhs& f) const {
+    if (all) {
+      for (Eigen::Index r = 0; r < f.size(); ++r) out(r) = coef(r) * x(index(r)) - f(r);
+    } else {
+      out.noalias() = F * x;
+      out -= f;
+    }
+  }
+};
+
+// S the scalar, NX and NU the state and input sizes (or Eigen::Dynamic), Cap the capacities of
+// storage.hpp, MaxWorkingSet the rows the working set can hold (Eigen::Dynamic with dynamic
+// capacities: limits.max_working_set, sized at setup).
+template <class S, int NX, int NU, class Cap = DynamicCapacity, int MaxWorkingSet = Eigen::Dynamic>
+class LqActiveSet {
+  static_assert(std::is_floating_point_v<S>, "LqActiveSet: the scalar is float or double");
+  static_assert(!Cap::fixed || (NX != Eigen::Dynamic && NU != Eigen::Dynamic && MaxWorkingSet != Eigen::Dynamic),
+                "LqActiveSet: fixed capacities need fixed state and input sizes and a fixed working set");
+  static_assert(Cap::fixed || MaxWorkingSet == Eigen::Dynamic,
+                "LqActiveSet: a fixed working set needs fixed capacities");
+
+ public:
+  static constexpr int MaxN = Cap::horizon;
+  // inputs and theta: v = (u_0 .. u_{N-1}, theta)
+  static constexpr int MaxV = Cap::fixed ? (Cap::horizon + 1) * NU : Eigen::Dynamic;
+  static constexpr int MaxQ = MaxWorkingSet;
+  using Scalar = S;
+  using MatNN = Eigen::Matrix<S, NX, NX>;
+  using MatNM = Eigen::Matrix<S, NX, NU>;
+  using MatMN = Eigen::Matrix<S, NU, NX>;
+  using MatMM = Eigen::Matrix<S, NU, NU>;
+  using VecN = Eigen::Matrix<S, NX, 1>;
+  using VecM = Eigen::Matrix<S, NU, 1>;
+  using TrajN = Eigen::Matrix<S, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN>;
+  using TrajU = Eigen::Matrix<S, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN>;
+  using RowsN = Eigen::Matrix<S, Eigen::Dynamic, NX, Eigen::ColMajor, Cap::state_rows, NX>;
+  using RowsM = Eigen::Matrix<S, Eigen::Dynamic, NU, Eigen::ColMajor, Cap::input_rows, NU>;
+  using VecLX = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::state_rows, 1>;
+  using VecLU = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::input_rows, 1>;
+  using TermN = Eigen::Matrix<S, Eigen::Dynamic, NX, Eigen::ColMajor, Cap::terminal_rows, NX>;
+  using TermM = Eigen::Matrix<S, Eigen::Dynamic, NU, Eigen::ColMajor, Cap::terminal_rows, NU>;
+  using VecLT = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::terminal_rows, 1>;
+  using VecRows = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::rows, 1>;
+  using VecV = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, MaxV, 1>;
+  using VecQ = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, MaxQ, 1>;
+  using MatVQ = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, MaxV, MaxQ>;
+  using MatQQ = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, MaxQ, MaxQ>;
+  static constexpr int kThetaSize = NU == Eigen::Dynamic ? Eigen::Dynamic : NU + 1;
+  using MatY = Eigen::Matrix<S, kThetaSize, kThetaSize>;
+  using VecY = Eigen::Matrix<S, kThetaSize, 1>;
+  using TermY = Eigen::Matrix<S, Eigen::Dynamic, kThetaSize, Eigen::ColMajor, Cap::terminal_rows, kThetaSize>;
+  // Returns true once the solve's time is up (checked after every working-set change).
+  using Expired = bool (*)(const void* context);
+
+  // The optimum in the core's scalar: columns are stages (Solution's fields).
+  using Result = CoreResult<S, NX, NU, MaxN>;
+
+  // Copies the (validated) problem and sizes all workspace: the only allocation, none at all with
+  // fixed capacities (whose bounds the caller has checked; the working set is capped at MaxQ).
+  template <class T>
+  void setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits);
+  // Copies the (validated) step and notes whether the oracle or the references changed since the
+  // last solve (which keeps its factorisation or linear terms otherwise). Allocates nothing.
+  template <class T>
+  void update(const embedded::StepView<T>& step);
+  // Solves the QP of the last update. `theta` is the candidate theta (the previous solution's)
+  // when not null. On Solved, result() is the optimum (theta feasible); on any other outcome it is
+  // partially overwritten.
+  RiccatiOutcome solve(const VecM* theta) noexcept;
+  [[nodiscard]] const Result& result() const noexcept { return result_; }
+
+  // The time check of the next solves (nullptr: none).
+  void set_deadline(Expired expired, const void* context) noexcept {
+    expired_ = expired;
+    deadline_context_ = context;
+  }
+  // Forget the working set of the last solve (the next solve starts from an empty one).
+  void reset_working_set() noexcept { previous_working_.clear(); }
+  // Rows of the working set the last solve started from (the shifted previous one).
+  [[nodiscard]] int hot_start_rows() const noexcept { return hot_start_rows_; }
+  // Rows in the working set at the end of the last solve, and of them terminal rows.
+  [[nodiscard]] int active_rows() const noexcept { return active_rows_; }
+  [[nodiscard]] int active_terminal_rows() const noexcept { return active_terminal_rows_; }
+  // Proximal rounds for theta in the last solve (0: terminal rows never bound).
+  [[nodiscard]] int theta_rounds() const noexcept { return theta_rounds_; }
+  // Riccati factorisations since setup (one per change of the oracle).
+  [[nodiscard]] long factorizations() const noexcept { return factorizations_; }
+  // Working-set changes of the last solve (0: the unconstrained solution was the answer).
+  [[nodiscard]] int changes() const noexcept { return changes_; }
+  // Of those, rows dropped again (their multiplier reached zero).
+  [[nodiscard]] int drops() const noexcept { return drops_; }
+  // Largest row violation of the returned solution (<= 0 when Solved), relative to 1 + |b|.
+  [[nodiscard]] double max_violation() const noexcept { return max_violation_; }
+  // Rows the working set can hold (min of the limit, MaxQ and N m + m).
+  [[nodiscard]] int working_set_capacity() const noexcept { return static_cast<int>(hinv_normals_.cols()); }
+
+ private:
+  // Relative pivot below which a row is taken as dependent on the working rows, and relative
+  // slope below which a step along a row's normal is taken as not moving it: the method's
+  // cancellation limits, at 500 and 4500 units of double's rounding; float's own (7 digits).
+  static constexpr S kDependentPivot = std::is_same_v<S, float> ? S(1e-5) : S(1e-13);
+  static constexpr S kFlatSlope = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
+
+  struct Stage {
+    MatMN gain;              // u_i = gain xt_i + feedforward_i
+    Eigen::LLT<MatMM> quu;   // Cholesky of R + Bt' P_{i+1} Bt
+    MatMM quu_inverse;       // its inverse: the H^-1 solves apply it m x m at a time
+    MatNM qxu;               // At' P_{i+1} Bt
+    VecN p_next_tt;          // P_{i+1} tt
+    VecM feedforward;
+    RowsN Fx;
+    VecLX fx;
+    RowsM Fu;
+    VecLU fu;
+    int first_row = 0;       // global index of its first row: lu input rows, then lx state rows
+    BoundRows<S, Cap::state_rows> fx_bounds;
+    BoundRows<S, Cap::input_rows> fu_bounds;
+  };
+
+  // lq_active_set_impl.hpp
+  bool factor();
+  void steady_inputs();
+  void linear_pass();
+  void unconstrained_inputs();
+  void stage_rows(const Stage& st, int i);
+  void terminal_rows();
+  int evaluate_rows();
+  int worst_row() const;
+  RiccatiOutcome finish() noexcept;
+  bool find_theta() noexcept;
+  bool terminal_rows_hold() const noexcept;
+  [[nodiscard]] bool is_terminal(int row) const noexcept { return row >= total_rows_; }
+  template <class V>
+  auto u_block(V& v, int i) const {
+    return v.template segment<NU>(i * m_, m_);
+  }
+  template <class V>
+  auto theta_block(V& v) const {
+    return v.template segment<NU>(N_ * m_, m_);
+  }
+
+  // lq_active_set_dual.hpp
+  RiccatiOutcome active_set() noexcept;
+  RiccatiOutcome add_rows(int violated) noexcept;
+  bool hot_start() noexcept;
+  bool prepare_row(int row) noexcept;
+  bool append_row(int row, S multiplier, S unconstrained_residual) noexcept;
+  void remove_row(int k) noexcept;
+  bool equality_multipliers() noexcept;
+  bool make_dual_feasible() noexcept;
+  void move_to_multipliers() noexcept;
+  bool theta_stationary() const noexcept;
+  RiccatiOutcome verified() const noexcept;
+  bool proximal_round() noexcept;
+  void inverse_hessian_normal(int row) noexcept;
+  S row_response(int row, const VecV& direction) const noexcept;
+
+  int n_ = 0, m_ = 0, N_ = 0, j_ = 1, lt_ = 0, total_rows_ = 0, all_rows_ = 0;
+  LqActiveSetLimits limits_;
+  Expired expired_ = nullptr;
+  const void* deadline_context_ = nullptr;
+  long factorizations_ = 0;
+  int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0;
+  double max_violation_ = 0;
+  MatNN A_, Qt_, Qtf_, At_;
+  bool diagonal_weights_ = false;  // Qt, Qtf, R diagonal: the cost by elementwise products
+  VecN qt_diagonal_, qtf_diagonal_;
+  VecM r_diagonal_;
+  MatNM B_, Bt_;
+  MatMN K_;
+  MatMM R_, BtBt_;
+  VecN s_, tt_;
+  // the step: the oracle (L, M, t as At, Bt, tt), the state estimate and the references
+  VecN x_hat_;
+  bool oracle_changed_ = true, references_changed_ = true, have_step_ = false;
+  bool factored_ = false, linear_valid_ = false;
+  S rho_ = 1;  // proximal weight of theta
+  bool ustar_given_ = false;  // the step's ustar is used (else computed from the learned model)
+  TrajU ustar_, ustar_given_values_;  // m x N input references in use, and the step's own
+  // n x N state references in use: fixed-size columns, so that products with them are unrolled
+  // (a column of a dynamic matrix would take the general matrix-vector kernel each time)
+  TrajN xstar_;
+  StageVector<Stage, MaxN> stages_;
+  StageVector<int, Cap::rows> row_stage_;  // stage of each stage row
+  bool uniform_stages_ = true;      // every stage has the same row counts (the shift maps rows)
+  TermN F_xTheta_;
+  TermM F_theta_;
+  VecLT f_xTheta_;
+  bool terminal_active_ = false;    // terminal rows take part (else theta is found afterwards)
+  // the current primal point v = (u, theta) and its rows
+  VecV v_;                          // N m + m
+  VecV v_unc_;                      // the unconstrained point (u_unc, theta_ref)
+  Result result_;                   // xt, xb: the trajectories of v (xt_1..xt_N, xb_1..xb_N)
+  VecRows residual_rows_;           // a'v - b of every row (stage rows, then terminal rows)
+  VecRows row_inverse_scale_;       // 1 / (1 + |b|) of every row
+  VecRows row_threshold_;           // row_tolerance (1 + |b|): a row holds when a'v - b <= this
+  // dual active set: working set, H^-1 A_W' (columns), the Cholesky factor of S = A_W H^-1 A_W',
+  // multipliers, and the rows' residuals at the unconstrained point (S lambda = that, for W)
+  StageVector<int, MaxQ> working_, previous_working_;
+  StageVector<char, Cap::rows> in_working_;
+  MatVQ hinv_normals_;
+  MatQQ schur_factor_;
+  VecQ multipliers_, unconstrained_residuals_, schur_rhs_, schur_step_, update_;
+  VecV hinv_normal_, direction_;
+  S curvature_ = 0;                 // a_p' H^-1 a_p of the prepared row
+  TrajN response_xb_;               // n x N: xb response to a direction in u
+  // workspace
+  MatNN P_, PA_, P_next_;
+  MatNM PB_;
+  MatMN qux_;
+  MatMM quu_;
+  VecN p_, w_, xt_, xb_, residual_, next_;
+  VecM u_i_, qu_, ru_;
+  Eigen::LLT<MatMM> btbt_llt_;
+  VecLT theta_rhs_, theta_slack_;
+  TermY theta_rows_, theta_scaled_;  // [F_theta 1]
+  MatY theta_hessian_;
+  VecY theta_y_, theta_gradient_, theta_step_;
+  Eigen::LLT<MatY> theta_llt_;
+};
+
+}  // namespace lbmpc::detail

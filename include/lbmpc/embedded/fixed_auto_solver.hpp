@@ -1,0 +1,244 @@
+#pragma once
+/// \file fixed_auto_solver.hpp
+/// The automatic solver with every size bounded at compile time: `AutoSolver`'s Riccati paths (the
+/// unconstrained LQ solution, the dual active set on the same factorisation, the theta search;
+/// the same code, lbmpc/detail/auto/lq_active_set.hpp) with the sparse interior point
+/// (`FixedIpmSolver`) as the hand-over when they do not end with the QP's optimum. The object holds
+/// all its memory: it allocates nothing from construction to destruction, throws nothing and needs
+/// no RTTI (docs/embedded.md).
+///
+///     // n = 10, m = 3, horizon up to 5, up to 20 + 6 rows per stage, 36 terminal rows, float
+///     static lbmpc::embedded::FixedAutoSolver<float, 10, 3, 5, 20, 6, 36> solver;
+///     if (!solver.setup(problem_view, lbmpc::embedded::FixedAutoSettings::single_precision()).ok()) ...
+///     solver.update(step_view);   // every control period
+///     solver.solve();             // then solver.solution().u.col(0)
+///
+/// Unlike `AutoSolver` it has no dense active set to choose from (its memory grows as (N m)^2):
+/// the interior point takes every step the Riccati paths hand over.
+#include <algorithm>
+#include <chrono>
+#include <type_traits>
+
+#include "lbmpc/detail/auto/lq_active_set.hpp"
+#include "lbmpc/detail/auto/lq_active_set_impl.hpp"
+#include "lbmpc/embedded/fixed_ipm_solver.hpp"
+#include "lbmpc/riccati_outcome.hpp"
+
+namespace lbmpc::embedded {
+
+/// Settings of `FixedAutoSolver`: the Riccati paths' fields of `AutoSettings` (same names, same
+/// meaning) and the interior point's. All take effect at setup.
+struct FixedAutoSettings {
+  /// Working-set changes (rows added plus dropped) the dual active set may make before the
+  /// interior point takes over; 0: the unconstrained solution only. Default 200, range >= 0.
+  int max_riccati_changes = 200;
+  /// Rows the active set may hold at once, terminal rows included (capped at N m + m); more hand
+  /// the step over (RiccatiOutcome::WorkingSetFull). 0: the solver's MaxWorkingSet. Default 0,
+  /// range 0..MaxWorkingSet (setup refuses more).
+  int max_riccati_working_set = 0;
+  /// Start the active set from the last solve's working set shifted one stage. Default true.
+  bool riccati_hot_start = true;
+  /// A row of the Riccati paths' solution holds when F z - f <= row_tolerance (1 + |f|).
+  /// Default 1e-9 (1e-5 in single_precision()), range [0, 1e-3].
+  double row_tolerance = 1e-9;
+  /// The interior point's settings (the hand-over). Its time_limit_us, when > 0, bounds the whole
+  /// solve: the Riccati paths stop at it, the interior point gets what they leave.
+  IpmSettings ipm;
+
+  /// The first field out of range, as "field: must be ...", or nullptr when all are valid.
+  [[nodiscard]] const char* first_invalid() const noexcept {
+    if (max_riccati_changes < 0) return "max_riccati_changes: must be >= 0";
+    if (max_riccati_working_set < 0) return "max_riccati_working_set: must be >= 0";
+    if (!(row_tolerance >= 0 && row_tolerance <= 1e-3)) return "row_tolerance: must be in [0, 1e-3]";
+    return ipm.first_invalid();
+  }
+  /// For float arithmetic: row_tolerance 1e-5 and IpmSettings::single_precision().
+  [[nodiscard]] static FixedAutoSettings single_precision() {
+    FixedAutoSettings s;
+    s.row_tolerance = 1e-5;
+    s.ipm = IpmSettings::single_precision();
+    return s;
+  }
+};
+
+/// Which path produced the last solution of a FixedAutoSolver.
+enum class FixedAutoPath {
+  None,              ///< no solve yet
+  Unconstrained,     ///< the unconstrained LQ solution satisfied every row
+  RiccatiActiveSet,  ///< the dual active set on the Riccati factorisation
+  InteriorPoint,     ///< handed over to the interior point (riccati_outcome() says why)
+};
+
+/// `Scalar` float or double; NX, NU the state and input sizes (exact); MaxN the largest horizon;
+/// MaxLX, MaxLU the largest Fx, Fu row counts of a stage; MaxLT the largest terminal row count;
+/// MaxWorkingSet the rows the active set can hold at once (default (MaxN + 1) NU, the most
+/// independent rows there can be; smaller saves (MaxN + 1) NU + MaxWorkingSet scalars a row).
+template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT, int MaxWorkingSet = (MaxN + 1) * NU>
+class FixedAutoSolver {
+  static_assert(MaxWorkingSet >= 1, "FixedAutoSolver: MaxWorkingSet >= 1");
+
+ public:
+  using Ipm = FixedIpmSolver<Scalar, NX, NU, MaxN, MaxLX, MaxLU, MaxLT>;
+  using Paths = detail::LqActiveSet<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT>, MaxWorkingSet>;
+  /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
+  using Result = typename Ipm::Result;
+  static_assert(std::is_same_v<Result, typename Paths::Result>, "both paths return the same type");
+
+  /// Validates the problem against the capacities and the settings (as FixedIpmSolver), then
+  /// copies it in. Discards any warm start and working set.
+  template <class T>
+  Check setup(const ProblemView<T>& problem, const FixedAutoSettings& settings = FixedAutoSettings{}) noexcept {
+    ready_ = have_step_ = have_theta_ = false;
+    last_path_ = FixedAutoPath::None;
+    outcome_ = RiccatiOutcome::NotRun;
+    if (const char* invalid = settings.first_invalid()) return {ErrorCode::InvalidSettings, "settings", invalid};
+    if (settings.max_riccati_working_set > MaxWorkingSet)
+      return {ErrorCode::InvalidSettings, "settings.max_riccati_working_set", "exceeds the solver's MaxWorkingSet"};
+    if (Check c = ipm_.setup(problem, settings.ipm); !c.ok()) return c;
+    detail::LqActiveSetLimits limits;
+    limits.row_tolerance = settings.row_tolerance;
+    limits.max_changes = settings.max_riccati_changes;
+    limits.max_working_set = settings.max_riccati_working_set > 0 ? settings.max_riccati_working_set : MaxWorkingSet;
+    limits.hot_start = settings.riccati_hot_start;
+    // float's 7 digits: the proximal rounds for theta stop where its rounding does
+    if constexpr (std::is_same_v<Scalar, float>) limits.theta_tolerance = 1e-6;
+    paths_.setup(problem, limits);
+    time_limit_us_ = settings.ipm.time_limit_us;
+    ipm_time_limit_ = settings.ipm;
+    N_ = problem.N;
+    ready_ = true;
+    return {};
+  }
+  /// The same from an `lbmpc::Problem` (host code and tests); its shapes must agree.
+  Check setup(const Problem& problem, const FixedAutoSettings& settings = FixedAutoSettings{}) noexcept {
+    ready_ = false;
+    if (Check c = Ipm::check_shapes(problem); !c.ok()) return c;
+    StageView<double> stages[MaxN];
+    return setup(problem_view(problem, stages), settings);
+  }
+
+  /// Checks the step for finite numbers and copies it in. Call after a successful setup.
+  template <class T>
+  Check update(const StepView<T>& step) noexcept {
+    if (!ready_) return {ErrorCode::NotSetUp, "solver", "update() before a successful setup()"};
+    if (Check c = Ipm::check_step(step, N_); !c.ok()) return c;
+    using detail::lq_detail::map;
+    x_hat_ = map(step.x_hat, NX, 1).template cast<Scalar>();
+    L_ = map(step.L, NX, NX).template cast<Scalar>();
+    M_ = map(step.M, NX, NU).template cast<Scalar>();
+    t_ = map(step.t, NX, 1).template cast<Scalar>();
+    xstar_ = map(step.xstar, NX, N_).template cast<Scalar>();
+    has_ustar_ = step.ustar != nullptr;
+    if (has_ustar_) ustar_ = map(step.ustar, NU, N_).template cast<Scalar>();
+    paths_.update(own_step());
+    have_step_ = true;
+    return {};
+  }
+  /// The same from an `lbmpc::StepData` of the problem's sizes (its shapes are checked).
+  Check update(const StepData& step) noexcept {
+    if (Check c = Ipm::check_shapes(step, N_); !c.ok()) return c;
+    return update(step_view(step));
+  }
+
+  /// Solves the QP of the last update (NotRun before one): the Riccati paths, and the interior
+  /// point when they hand over. Never allocates.
+  SolveStatus solve() noexcept {
+    if (!ready_ || !have_step_) return SolveStatus::NotRun;
+    const auto start = std::chrono::steady_clock::now();
+    if (time_limit_us_ > 0) {
+      deadline_ = start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                              std::chrono::duration<double, std::micro>(time_limit_us_));
+      paths_.set_deadline(&expired, &deadline_);
+    } else {
+      paths_.set_deadline(nullptr, nullptr);
+    }
+    outcome_ = paths_.solve(have_theta_ ? &theta_ : nullptr);
+    if (outcome_ == RiccatiOutcome::Solved) {
+      from_ipm_ = false;
+      theta_ = paths_.result().theta;
+      have_theta_ = true;
+      last_path_ = paths_.changes() > 0 || paths_.active_rows() > 0 ? FixedAutoPath::RiccatiActiveSet
+                                                                     : FixedAutoPath::Unconstrained;
+      info_ = SolveInfo{};
+      info_.status = SolveStatus::Solved;
+      info_.iterations = paths_.changes();
+      info_.primal_residual = std::max(0.0, paths_.max_violation());
+      info_.objective = paths_.result().objective;
+      info_.solve_time_us = elapsed_us(start);
+      return info_.status;
+    }
+    (void)ipm_.update(own_step());  // checked in update(): cannot fail
+    if (time_limit_us_ > 0) {
+      // the interior point gets what the Riccati paths left (at least a microsecond, so that it
+      // still returns its first iterate)
+      ipm_time_limit_.time_limit_us = std::max(1.0, time_limit_us_ - elapsed_us(start));
+      (void)ipm_.update_settings(ipm_time_limit_);
+    }
+    const SolveStatus status = ipm_.solve();
+    from_ipm_ = true;
+    have_theta_ = status == SolveStatus::Solved;
+    if (have_theta_) theta_ = ipm_.solution().theta;
+    last_path_ = FixedAutoPath::InteriorPoint;
+    info_ = ipm_.info();
+    info_.solve_time_us = elapsed_us(start);
+    return status;
+  }
+
+  /// Solution of the last solve (of the path that produced it).
+  [[nodiscard]] const Result& solution() const noexcept { return from_ipm_ ? ipm_.solution() : paths_.result(); }
+  /// Status, iterations (working-set changes, or interior-point iterations), residuals,
+  /// objective and time of the last solve.
+  [[nodiscard]] const SolveInfo& info() const noexcept { return info_; }
+  /// The path of the last solve.
+  [[nodiscard]] FixedAutoPath last_path() const noexcept { return last_path_; }
+  /// What the Riccati paths found in the last solve (why the interior point ran, if it did).
+  [[nodiscard]] RiccatiOutcome riccati_outcome() const noexcept { return outcome_; }
+  /// Working-set changes of the last solve's active set, and rows active at its end.
+  [[nodiscard]] int riccati_changes() const noexcept { return paths_.changes(); }
+  [[nodiscard]] int riccati_active_rows() const noexcept { return paths_.active_rows(); }
+  /// Riccati factorisations since setup (one per change of the oracle).
+  [[nodiscard]] long factorizations() const noexcept { return paths_.factorizations(); }
+  /// Rows the active set can hold at once (max_riccati_working_set, MaxWorkingSet, N m + m).
+  [[nodiscard]] int working_set_capacity() const noexcept { return paths_.working_set_capacity(); }
+  /// The next solve starts cold: no working set, theta or interior-point warm start.
+  void reset_warm_start() noexcept {
+    paths_.reset_working_set();
+    ipm_.reset_warm_start();
+    have_theta_ = false;
+  }
+
+ private:
+  using VecN = Eigen::Matrix<Scalar, NX, 1>;
+  using VecU = Eigen::Matrix<Scalar, NU, 1>;
+
+  static bool expired(const void* deadline) {
+    return std::chrono::steady_clock::now() >= *static_cast<const std::chrono::steady_clock::time_point*>(deadline);
+  }
+  static double elapsed_us(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
+  }
+  // The step as copied by update(), for the Riccati paths and the hand-over.
+  StepView<Scalar> own_step() const noexcept {
+    return {x_hat_.data(), L_.data(), M_.data(), t_.data(), xstar_.data(), has_ustar_ ? ustar_.data() : nullptr};
+  }
+
+  Paths paths_;
+  Ipm ipm_;
+  IpmSettings ipm_time_limit_;  // the interior point's settings, with the time the paths left
+  double time_limit_us_ = 0;
+  std::chrono::steady_clock::time_point deadline_{};
+  VecN x_hat_, t_;
+  Eigen::Matrix<Scalar, NX, NX> L_;
+  Eigen::Matrix<Scalar, NX, NU> M_;
+  Eigen::Matrix<Scalar, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN> xstar_;
+  Eigen::Matrix<Scalar, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN> ustar_;
+  bool has_ustar_ = false;
+  VecU theta_ = VecU::Zero();
+  SolveInfo info_;
+  RiccatiOutcome outcome_ = RiccatiOutcome::NotRun;
+  FixedAutoPath last_path_ = FixedAutoPath::None;
+  int N_ = 0;
+  bool ready_ = false, have_step_ = false, have_theta_ = false, from_ipm_ = false;
+};
+
+}  // namespace lbmpc::embedded

@@ -1,0 +1,191 @@
+// The compile-time-sized automatic solver against AutoSolver (the same Riccati paths with storage
+// sized at setup, the interior point as its constrained solver): over closed loops (steps with a
+// varying oracle, hover) its solutions and paths agree with AutoSolver's in double, and its u0 to
+// 1e-3 relative in float; a working set that overflows the compile-time capacity hands the step
+// over to the interior point, which still solves it; and what does not fit is refused with the
+// field named.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "fixed_solvers.hpp"
+#include "lbmpc/auto_solver.hpp"
+#include "lbmpc/quadrotor.hpp"
+#include "support/closed_loops.hpp"
+
+namespace lbmpc {
+namespace {
+
+// static storage: the solvers are hundreds of kilobytes
+test::FixedAutoDouble fixed_double;
+test::FixedAutoFloat fixed_float;
+
+template <class A, class B>
+double relative_difference(const A& a, const B& b) {
+  const Eigen::MatrixXd da = a.template cast<double>(), db = b.template cast<double>();
+  return ((da - db).cwiseAbs().array() / db.cwiseAbs().array().max(1.0)).maxCoeff();
+}
+
+SolverOptions auto_options(bool single) {
+  SolverOptions options;
+  options.kind = SolverKind::Auto;
+  options.automatic.constrained = AutoConstrained::SparseIpm;  // the fixed solver's only hand-over
+  if (single) options.automatic.row_tolerance = 1e-5;
+  return options;
+}
+
+bool same_path(embedded::FixedAutoPath fixed, AutoPath host) {
+  switch (fixed) {
+    case embedded::FixedAutoPath::None: return host == AutoPath::None;
+    case embedded::FixedAutoPath::Unconstrained: return host == AutoPath::Unconstrained;
+    case embedded::FixedAutoPath::RiccatiActiveSet: return host == AutoPath::RiccatiActiveSet;
+    case embedded::FixedAutoPath::InteriorPoint: return host == AutoPath::SparseIpm;
+  }
+  return false;
+}
+
+struct LoopFigures {
+  double worst = 0;      // largest relative difference of u, xt, xb and objective (double), of u0 (float)
+  int unsolved = 0;      // solves of either solver that did not end Solved
+  int path_differs = 0;  // steps where the two took different paths (double only)
+  int riccati = 0;       // steps the fixed solver answered on its Riccati paths
+  int handed_over = 0;   // steps it handed to the interior point
+};
+
+// A 300-step loop of the steps reference (varying oracle) or of hover (constant oracle), flown on
+// AutoSolver's inputs.
+template <class Fixed>
+LoopFigures closed_loop(Fixed& fixed, const Problem& p, bool single, bool steps) {
+  AutoSolver host;
+  EXPECT_TRUE(host.setup(p, auto_options(false)).ok());
+  const embedded::FixedAutoSettings settings =
+      single ? embedded::FixedAutoSettings::single_precision() : embedded::FixedAutoSettings{};
+  EXPECT_TRUE(fixed.setup(p, settings).ok());
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  const StepData base = step;
+  Eigen::VectorXd x = quadrotor::hover_state(-1.0), hold = x, left = x;
+  left(4) = -1.0;
+  step.xstar.colwise() = hold;
+  LoopFigures f;
+  for (int k = 0; k < 300; ++k) {
+    if (steps) {
+      test::set_varying_oracle(step, base, k);
+      test::set_steps_reference(step, k, left, hold);
+    }
+    step.x_hat = x;
+    EXPECT_TRUE(host.update(step).ok());
+    EXPECT_TRUE(fixed.update(step).ok());
+    f.unsolved += host.solve() != SolveStatus::Solved;
+    f.unsolved += fixed.solve() != SolveStatus::Solved;
+    const Solution& d = host.solution();
+    const auto& s = fixed.solution();
+    if (single) {
+      f.worst = std::max(f.worst, relative_difference(s.u.col(0), d.u.col(0)));
+    } else {
+      f.worst = std::max({f.worst, relative_difference(s.u, d.u), relative_difference(s.xt, d.xt),
+                          relative_difference(s.xb, d.xb),
+                          std::abs(s.objective - d.objective) / std::max(1.0, std::abs(d.objective))});
+      f.path_differs += !same_path(fixed.last_path(), host.last_path());
+    }
+    const bool handed_over = fixed.last_path() == embedded::FixedAutoPath::InteriorPoint;
+    f.handed_over += handed_over;
+    f.riccati += !handed_over;
+    x = p.A * x + p.B * d.u.col(0) + p.s;
+  }
+  return f;
+}
+
+TEST(FixedAutoSolver, SameAnswersAndPathsAsAutoSolver) {
+  for (int N : {5, 30}) {
+    const Problem p = quadrotor::problem(N);
+    for (bool steps : {true, false}) {
+      SCOPED_TRACE("N = " + std::to_string(N) + (steps ? ", steps" : ", hover"));
+      const LoopFigures d = closed_loop(fixed_double, p, false, steps);
+      EXPECT_EQ(d.unsolved, 0);
+      EXPECT_EQ(d.path_differs, 0);
+      EXPECT_LE(d.worst, 1e-9);
+      EXPECT_GT(d.riccati, 250);  // the paths under test did run
+      const LoopFigures f = closed_loop(fixed_float, p, true, steps);
+      EXPECT_EQ(f.unsolved, 0);
+      EXPECT_LE(f.worst, 1e-3);
+      EXPECT_GT(f.riccati, 250);
+      const std::string key = "N" + std::to_string(N) + (steps ? "_steps" : "_hover");
+      RecordProperty(key + "_double", test::format_number(d.worst));  // --gtest_output=xml shows them
+      RecordProperty(key + "_float_u0", test::format_number(f.worst));
+      RecordProperty(key + "_float_handed_over", f.handed_over);
+    }
+  }
+}
+
+// A working set of two rows at most (compile time): steps that need more are handed over, and the
+// interior point's answer is the QP's (AutoSolver's, to its tolerances).
+TEST(FixedAutoSolver, WorkingSetOverflowHandsOverToTheInteriorPoint) {
+  static embedded::FixedAutoSolver<double, 10, 3, 5, 20, 6, 36, 2> small;
+  const Problem p = quadrotor::problem(5);
+  AutoSolver host;
+  ASSERT_TRUE(host.setup(p, auto_options(false)).ok());
+  ASSERT_TRUE(small.setup(p).ok());
+  EXPECT_EQ(small.working_set_capacity(), 2);
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  Eigen::VectorXd x = quadrotor::hover_state(-1.0), hold = x, left = x;
+  left(4) = -1.0;
+  int full = 0, unsolved = 0, more_rows = 0;
+  double worst = 0;
+  for (int k = 0; k < 120; ++k) {
+    test::set_steps_reference(step, k, left, hold);
+    step.x_hat = x;
+    ASSERT_TRUE(host.update(step).ok());
+    ASSERT_TRUE(small.update(step).ok());
+    unsolved += host.solve() != SolveStatus::Solved;
+    unsolved += small.solve() != SolveStatus::Solved;
+    more_rows += host.last_path() == AutoPath::RiccatiActiveSet && host.riccati_stats().active_rows > 2;
+    if (small.riccati_outcome() == RiccatiOutcome::WorkingSetFull) {
+      ++full;
+      EXPECT_EQ(small.last_path(), embedded::FixedAutoPath::InteriorPoint);
+    }
+    EXPECT_LE(small.riccati_active_rows(), 2);
+    worst = std::max(worst, relative_difference(small.solution().u, host.solution().u));
+    x = p.A * x + p.B * host.solution().u.col(0) + p.s;
+  }
+  EXPECT_GT(more_rows, 0);  // the loop does need more than two rows at times
+  EXPECT_GT(full, 0);
+  EXPECT_EQ(unsolved, 0);
+  EXPECT_LE(worst, 1e-5);
+}
+
+TEST(FixedAutoSolver, RefusesWhatDoesNotFit) {
+  const auto refused = [](const embedded::Check& c, const std::string& field) {
+    EXPECT_FALSE(c.ok());
+    EXPECT_EQ(std::string(c.field), field) << c.reason;
+  };
+  refused(fixed_double.setup(quadrotor::problem(31)), "N");
+  embedded::FixedAutoSettings settings;
+  settings.max_riccati_working_set = 94;  // (30 + 1) 3 = 93 is the capacity
+  refused(fixed_double.setup(quadrotor::problem(5), settings), "settings.max_riccati_working_set");
+  settings.max_riccati_working_set = 0;
+  settings.row_tolerance = -1;
+  refused(fixed_double.setup(quadrotor::problem(5), settings), "settings");
+  Problem wide = quadrotor::problem(5);
+  wide.stages[2].Fu.conservativeResize(7, Eigen::NoChange);
+  wide.stages[2].fu.conservativeResize(7);
+  wide.stages[2].Fu.row(6).setZero();
+  wide.stages[2].fu(6) = 1;
+  wide.dims.lu[2] = 7;
+  const embedded::Check c = fixed_double.setup(wide);
+  refused(c, "stages[k].lu");
+  EXPECT_EQ(c.stage, 2);
+  // a bad step after a good setup
+  ASSERT_TRUE(fixed_double.setup(quadrotor::problem(5)).ok());
+  StepData step = StepData::zeros(quadrotor::problem(5).dims);
+  quadrotor::set_constant_oracle(step);
+  step.x_hat(3) = std::nan("");
+  refused(fixed_double.update(step), "step.x_hat");
+  EXPECT_EQ(fixed_double.solve(), SolveStatus::NotRun);  // no step was taken in
+}
+
+}  // namespace
+}  // namespace lbmpc
