@@ -11,3 +11,5 @@ target_compile_options(lbmpc_embedded_cost_cores PRIVATE ${LBMPC_EMBEDDED_FLAGS}
 target_compile_definitions(lbmpc_embedded_cost_cores PUBLIC EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
 add_executable(lbmpc_embedded_cost embedded_cost.cpp)
 target_link_libraries(lbmpc_embedded_cost PRIVATE lbmpc lbmpc_embedded_cost_cores)
+# the closed loops of the bare-metal test (firmware/loops.hpp), flown on the host too
+target_include_directories(lbmpc_embedded_cost PRIVATE ${PROJECT_SOURCE_DIR}/firmware)

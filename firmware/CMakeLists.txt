@@ -58,7 +58,8 @@ foreach(_N 5 15 30)
   list(APPEND _headers ${_generated}/quad_N${_N}.hpp ${_generated}/reference_N${_N}.hpp)
   # one compile-time-sized solver per file: its text size is the solver's flash
   configure_file(solver_instance.cpp.in ${_generated}/solver_N${_N}.cpp @ONLY)
-  list(APPEND _solvers ${_generated}/solver_N${_N}.cpp)
+  configure_file(auto_instance.cpp.in ${_generated}/auto_N${_N}.cpp @ONLY)
+  list(APPEND _solvers ${_generated}/solver_N${_N}.cpp ${_generated}/auto_N${_N}.cpp)
 endforeach()
 
 # One target owns the generated files (two executables listing them would run the commands twice).

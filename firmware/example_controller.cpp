@@ -15,8 +15,9 @@ namespace {
 using Quad = firmware::QuadrotorLoop<float>;
 constexpr int n = quad_N5::n, m = quad_N5::m, N = quad_N5::N;
 
-// In static memory, constructed once: nothing is allocated, ever.
-firmware::IpmN5 g_solver;
+// In static memory, constructed once: nothing is allocated, ever. The automatic solver: the
+// Riccati paths, and the interior point for the steps they hand over.
+firmware::AutoN5 g_solver;
 
 // Step data the estimator and the learning would fill each period.
 float g_x_hat[n], g_L[n * n], g_M[n * m], g_t[n], g_xstar[n * N];
@@ -33,8 +34,8 @@ void safe_input(float* u) {
 }  // namespace
 
 int main() {
-  lbmpc::IpmSettings settings = lbmpc::IpmSettings::single_precision();
-  settings.warm_start = lbmpc::WarmStart::Shifted;  // start each solve from the last plan
+  lbmpc::embedded::FixedAutoSettings settings = lbmpc::embedded::FixedAutoSettings::single_precision();
+  settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // a hand-over starts from the last plan
   if (const lbmpc::embedded::Check c = g_solver.setup(quad_N5::problem, settings); !c.ok()) {
     firmware::Line line;
     line << "setup: " << c.field << ": " << c.reason;

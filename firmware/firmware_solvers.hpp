@@ -1,7 +1,8 @@
 #pragma once
 // The solvers of the bare-metal test. Each core is compiled once, in a file generated from
-// solver_instance.cpp.in (a compile-time-sized core takes a while to compile); the programs only
-// call them.
+// solver_instance.cpp.in or auto_instance.cpp.in (a compile-time-sized core takes a while to
+// compile); the programs only call them.
+#include "lbmpc/embedded/fixed_auto_solver.hpp"
 #include "lbmpc/embedded/fixed_ipm_solver.hpp"
 
 namespace firmware {
@@ -12,9 +13,18 @@ using Ipm = lbmpc::embedded::FixedIpmSolver<float, 10, 3, N, 20, 6, 36>;
 using IpmN5 = Ipm<5>;
 using IpmN15 = Ipm<15>;
 using IpmN30 = Ipm<30>;
+// The automatic solver of the same sizes: the Riccati paths, the interior point as hand-over.
+template <int N>
+using Auto = lbmpc::embedded::FixedAutoSolver<float, 10, 3, N, 20, 6, 36>;
+using AutoN5 = Auto<5>;
+using AutoN15 = Auto<15>;
+using AutoN30 = Auto<30>;
 
 }  // namespace firmware
 
 extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>>;
 extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>;
 extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>>;
+extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18>;
+extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>, 48>;
+extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>, 93>;

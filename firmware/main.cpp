@@ -1,6 +1,7 @@
 // The bare-metal test program (docs/embedded.md, "A bare-metal Cortex-M4F"): on QEMU's
-// mps2-an386 it flies the loops of loops.hpp with the compile-time-sized solvers in float at
-// N = 5, 15, 30, and fails (exit status 1) on
+// mps2-an386 it flies the loops of loops.hpp with the compile-time-sized solvers in float (the
+// automatic one, FixedAutoSolver, and the interior point alone, FixedIpmSolver) at N = 5, 15, 30,
+// and fails (exit status 1) on
 //   - any solve that does not end Solved,
 //   - any u0 further than 1e-3 x max(1, |u0|) from the host's double solve of the same step
 //     (reference_N*.hpp, written by reference.cpp),
@@ -10,6 +11,7 @@
 // Two arguments (QEMU's -append) prove that the checks can fail: `check-heap-trap` calls malloc
 // (the program must end with "heap use"), `check-wrong-answer` moves one host answer by 1e-2 (it
 // must end with FAILED); both fly only N = 5.
+// The automatic solver's steps handed over to the interior point are counted ("handed over").
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -57,6 +59,7 @@ bool clock_counts_instructions() {
 
 struct LoopFigures {
   int steps = 0;
+  int handed_over = 0;                // steps the automatic solver handed to the interior point
   std::uint32_t median = 0, max = 0;  // instructions per solve
   double largest_difference = 0;      // of u0 against the host, relative to max(1, |u0|)
   int failures = 0;                   // solves not Solved, or u0 beyond tolerance
@@ -64,14 +67,29 @@ struct LoopFigures {
 
 std::uint32_t g_instructions[firmware::kMaxLoopSteps];
 
+// The float settings of each solver, and whether the last solve was handed over.
+template <class Solver>
+auto float_settings(const Solver*) {
+  if constexpr (requires(const Solver& s) { s.last_path(); })
+    return lbmpc::embedded::FixedAutoSettings::single_precision();
+  else
+    return lbmpc::IpmSettings::single_precision();
+}
+template <class Solver>
+bool handed_over(const Solver& solver) {
+  if constexpr (requires { solver.last_path(); })
+    return solver.last_path() == lbmpc::embedded::FixedAutoPath::InteriorPoint;
+  else
+    return false;
+}
+
 // Flies `loop` with `solver` (set up again first: no warm start carries over between loops).
 template <class Solver>
 LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& problem, Loop loop, const double* reference) {
   constexpr int n = Quad::n, m = Quad::m;
   LoopFigures figures;
-  static_assert(Solver::Core::MaxN <= kMaxHorizon, "fly: xstar is too short for this horizon");
-  lbmpc::IpmSettings settings = lbmpc::IpmSettings::single_precision();
-  if (const lbmpc::embedded::Check c = solver.setup(problem, settings); !c.ok()) {
+  static_assert(Solver::max_horizon <= kMaxHorizon, "fly: xstar is too short for this horizon");
+  if (const lbmpc::embedded::Check c = solver.setup(problem, float_settings(&solver)); !c.ok()) {
     Line line;
     line << "setup failed: " << c.field << ": " << c.reason;
     line.end();
@@ -98,6 +116,7 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
     const std::uint64_t start = firmware::ticks();
     const lbmpc::SolveStatus status = solver.solve();
     g_instructions[k] = static_cast<std::uint32_t>((firmware::ticks() - start) * kInstructionsPerTick);
+    figures.handed_over += handed_over(solver);
     float u[m];
     for (int i = 0; i < m; ++i) {
       u[i] = solver.solution().u(i, 0);
@@ -145,7 +164,7 @@ int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, co
     line << "| " << name << " | " << problem.N << " | " << firmware::loop_name(loop) << " | " << f.steps << " | "
          << f.median << " | " << f.max << " | ";
     line.number(f.largest_difference, 2);
-    line << " | " << f.failures << " |";
+    line << " | " << f.handed_over << " | " << f.failures << " |";
     line.end();
   }
   Line line;
@@ -174,12 +193,17 @@ int main() {
     firmware::write("the clock does not count instructions: run QEMU with -icount shift=0\n");
     return 1;
   }
-  firmware::write("| solver | N | loop | steps | median instructions | max instructions | largest u0 difference | failures |\n");
-  firmware::write("|---|---|---|---|---|---|---|---|\n");
+  firmware::write(
+      "| solver | N | loop | steps | median instructions | max instructions | largest u0 difference | handed over | "
+      "failures |\n");
+  firmware::write("|---|---|---|---|---|---|---|---|---|\n");
   int failures = 0;
+  failures += run<firmware::AutoN5>("auto", quad_N5::problem, reference_N5::u0);
   failures += run<firmware::IpmN5>("ipm", quad_N5::problem, reference_N5::u0);
   if (!check_wrong_answer) {
+    failures += run<firmware::AutoN15>("auto", quad_N15::problem, reference_N15::u0);
     failures += run<firmware::IpmN15>("ipm", quad_N15::problem, reference_N15::u0);
+    failures += run<firmware::AutoN30>("auto", quad_N30::problem, reference_N30::u0);
     failures += run<firmware::IpmN30>("ipm", quad_N30::problem, reference_N30::u0);
   }
   Line line;

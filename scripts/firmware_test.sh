@@ -27,7 +27,8 @@ ctest --test-dir build-firmware --output-on-failure
 echo "== what the test program printed"
 awk '/Testing: firmware$/ {on = 1} on && /^Test time/ {exit} on && /^(\||clock:|memory:|passed:)/' \
   build-firmware/Testing/Temporary/LastTest.log
-echo "== code size (bytes): the test program, the example controller, each solver's core"
+echo "== code size (bytes): the test program, the example controller, each solver's core (solver_N*:"
+echo "   the interior point; auto_N*: the Riccati paths, which hand over to it)"
 arm-none-eabi-size build-firmware/lbmpc_firmware_tests.elf build-firmware/lbmpc_firmware_example.elf
-find build-firmware -name 'solver_N*.cpp.obj' -o -name 'solver_N*.cpp.o' | sort | xargs arm-none-eabi-size
+find build-firmware -name 'solver_N*.cpp.obj' -o -name 'auto_N*.cpp.obj' | sort | xargs arm-none-eabi-size
 echo "== the bare-metal stage took $((SECONDS - start)) s"

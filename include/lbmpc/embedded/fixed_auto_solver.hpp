@@ -82,6 +82,8 @@ class FixedAutoSolver {
   using Paths = detail::LqActiveSet<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT>, MaxWorkingSet>;
   /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
   using Result = typename Ipm::Result;
+  /// The largest horizon the solver holds (MaxN).
+  static constexpr int max_horizon = MaxN;
   static_assert(std::is_same_v<Result, typename Paths::Result>, "both paths return the same type");
 
   /// Validates the problem against the capacities and the settings (as FixedIpmSolver), then

@@ -44,6 +44,8 @@ class FixedIpmSolver {
   using Core = detail::IpmCore<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT>>;
   /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
   using Result = typename Core::Result;
+  /// The largest horizon the solver holds (MaxN).
+  static constexpr int max_horizon = MaxN;
 
   /// Validates the problem against the capacities (sizes, finiteness, SPD weights, rank of
   /// F_theta) and the settings, then copies the problem in. Discards any warm start.
