@@ -3,7 +3,7 @@
 // so that `valgrind --tool=callgrind --toggle-collect=...IpmCore*solve*` counts the instructions of
 // solve() alone; also prints the iterations and the object sizes (static memory) per horizon.
 // `loop` flies a closed loop of the bare-metal test (firmware/loops.hpp) with the automatic or the
-// interior-point solver, for callgrind over a loop's solves (`--toggle-collect=*Fixed*Solver*::solve()`).
+// interior-point solver, for callgrind over a loop's solves (`--toggle-collect='*measured_solve*'`).
 // `timing` times the automatic solver of the core (FixedAutoSolver, double) against AutoSolver on
 // those loops, the two interleaved step by step, and prints medians and p99 per solve.
 // scripts/embedded_cost.sh runs it for the tables.
@@ -81,6 +81,13 @@ bool parse_loop(const char* name, firmware::Loop& loop) {
   return false;
 }
 
+// solve() of a fixed solver as a function of its own, so that callgrind can collect exactly it
+// (`--toggle-collect='*measured_solve*'`): the solvers' solve() is inline.
+template <class Solver>
+__attribute__((noinline)) lbmpc::SolveStatus measured_solve(Solver& solver) {
+  return solver.solve();
+}
+
 // Flies `loop` once with the fixed solver (its own answers drive the plant).
 template <class Solver, class Settings>
 int fly(int N, firmware::Loop loop, const Settings& settings) {
@@ -94,7 +101,7 @@ int fly(int N, firmware::Loop loop, const Settings& settings) {
   const int steps = firmware::loop_steps(loop);
   for (int k = 0; k < steps; ++k) {
     data.set(loop, k, x);
-    if (!solver.update(data.step).ok() || solver.solve() != lbmpc::SolveStatus::Solved)
+    if (!solver.update(data.step).ok() || measured_solve(solver) != lbmpc::SolveStatus::Solved)
       return std::fprintf(stderr, "step %d: not solved\n", k), 1;
     if constexpr (requires { solver.last_path(); })
       handed_over += solver.last_path() == lbmpc::embedded::FixedAutoPath::InteriorPoint;

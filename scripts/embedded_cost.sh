@@ -50,7 +50,7 @@ for N in 5 15 30; do
       row="| $N | $precision | $loop"
       for solver in auto ipm; do
         out="$work/callgrind.loop.$N.$precision.$loop.$solver"
-        summary=$(valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect='*Fixed*Solver*::solve()' \
+        summary=$(valgrind --tool=callgrind --callgrind-out-file="$out" --toggle-collect='*measured_solve*' \
           "$program" loop "$solver" "$precision" "$loop" "$N" 2>/dev/null)
         solves=$(echo "$summary" | sed -n 's/.*solves=\([0-9]*\).*/\1/p')
         total=$(callgrind_annotate "$out" 2>/dev/null | sed -n 's/^ *\([0-9,]*\) .*PROGRAM TOTALS.*/\1/p' | tr -d ,)
