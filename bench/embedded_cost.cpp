@@ -124,7 +124,8 @@ int timing(int N, int rounds) {
   const lbmpc::Problem problem = lbmpc::quadrotor::problem(N);
   lbmpc::SolverOptions options;
   options.kind = lbmpc::SolverKind::Auto;
-  std::printf("| N | loop | solves | AutoSolver median ns | p99 ns | FixedAutoSolver<double> median ns | p99 ns | median ratio | largest u0 difference |\n");
+  std::printf("| N | loop | solves | AutoSolver median ns | p99 ns | FixedAutoSolver<double> median ns | p99 ns | "
+              "median ratio | largest u0 difference |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (firmware::Loop loop : firmware::kLoops) {
     std::vector<double> host_ns, fixed_ns;
@@ -148,7 +149,8 @@ int timing(int N, int rounds) {
           (run_host ? host_ns : fixed_ns).push_back(ns);
         }
         const Eigen::Vector3d u = host.solution().u.col(0);
-        largest = std::max(largest, (fixed.solution().u.col(0) - u).cwiseAbs().maxCoeff() / std::max(1.0, u.cwiseAbs().maxCoeff()));
+        const double difference = (fixed.solution().u.col(0) - u).cwiseAbs().maxCoeff();
+        largest = std::max(largest, difference / std::max(1.0, u.cwiseAbs().maxCoeff()));
         x = problem.A * x + problem.B * u + problem.s;
       }
     }

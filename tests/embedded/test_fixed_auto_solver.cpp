@@ -22,12 +22,6 @@ namespace {
 test::FixedAutoDouble fixed_double;
 test::FixedAutoFloat fixed_float;
 
-template <class A, class B>
-double relative_difference(const A& a, const B& b) {
-  const Eigen::MatrixXd da = a.template cast<double>(), db = b.template cast<double>();
-  return ((da - db).cwiseAbs().array() / db.cwiseAbs().array().max(1.0)).maxCoeff();
-}
-
 SolverOptions auto_options(bool single) {
   SolverOptions options;
   options.kind = SolverKind::Auto;
@@ -83,10 +77,11 @@ LoopFigures closed_loop(Fixed& fixed, const Problem& p, bool single, bool steps)
     const Solution& d = host.solution();
     const auto& s = fixed.solution();
     if (single) {
-      f.worst = std::max(f.worst, relative_difference(s.u.col(0), d.u.col(0)));
+      f.worst = std::max(f.worst, test::largest_relative_difference(s.u.col(0), d.u.col(0)));
     } else {
-      f.worst = std::max({f.worst, relative_difference(s.u, d.u), relative_difference(s.xt, d.xt),
-                          relative_difference(s.xb, d.xb),
+      using test::largest_relative_difference;
+      f.worst = std::max({f.worst, largest_relative_difference(s.u, d.u), largest_relative_difference(s.xt, d.xt),
+                          largest_relative_difference(s.xb, d.xb),
                           std::abs(s.objective - d.objective) / std::max(1.0, std::abs(d.objective))});
       f.path_differs += !same_path(fixed.last_path(), host.last_path());
     }
@@ -148,7 +143,7 @@ TEST(FixedAutoSolver, WorkingSetOverflowHandsOverToTheInteriorPoint) {
       EXPECT_EQ(small.last_path(), embedded::FixedAutoPath::InteriorPoint);
     }
     EXPECT_LE(small.riccati_active_rows(), 2);
-    worst = std::max(worst, relative_difference(small.solution().u, host.solution().u));
+    worst = std::max(worst, test::largest_relative_difference(small.solution().u, host.solution().u));
     x = p.A * x + p.B * host.solution().u.col(0) + p.s;
   }
   EXPECT_GT(more_rows, 0);  // the loop does need more than two rows at times

@@ -20,12 +20,6 @@ namespace {
 test::FixedDouble fixed_double;
 test::FixedFloat fixed_float;
 
-template <class A, class B>
-double relative_difference(const A& a, const B& b) {
-  const Eigen::MatrixXd da = a.template cast<double>(), db = b.template cast<double>();
-  return ((da - db).cwiseAbs().array() / db.cwiseAbs().array().max(1.0)).maxCoeff();
-}
-
 // Largest relative difference of u, xt, xb, theta and objective over a 300-step steps loop.
 template <class Fixed>
 double closed_loop_difference(Fixed& fixed, const Problem& p, Precision precision, WarmStart warm_start) {
@@ -51,8 +45,9 @@ double closed_loop_difference(Fixed& fixed, const Problem& p, Precision precisio
     unsolved += fixed.solve() != SolveStatus::Solved;
     const Solution& d = dynamic.solution();
     const auto& s = fixed.solution();
-    worst = std::max({worst, relative_difference(s.u, d.u), relative_difference(s.xt, d.xt),
-                      relative_difference(s.xb, d.xb), relative_difference(s.theta, d.theta),
+    using test::largest_relative_difference;
+    worst = std::max({worst, largest_relative_difference(s.u, d.u), largest_relative_difference(s.xt, d.xt),
+                      largest_relative_difference(s.xb, d.xb), largest_relative_difference(s.theta, d.theta),
                       std::abs(s.objective - d.objective) / std::max(1.0, std::abs(d.objective))});
     EXPECT_EQ(fixed.info().iterations, dynamic.info().iterations);
     x = p.A * x + p.B * d.u.col(0) + p.s;

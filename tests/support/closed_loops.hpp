@@ -1,7 +1,8 @@
 #pragma once
 // Pieces of the closed loops the solver tests drive by hand: the varying oracle of lbmpc-qp.md and
-// the steps reference, written into a StepData in place (no allocation), and a number formatter
-// for the figures the tests record with RecordProperty.
+// the steps reference, written into a StepData in place (no allocation), the elementwise
+// difference of two answers, and a number formatter for the figures the tests record with
+// RecordProperty.
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -22,6 +23,14 @@ inline void set_varying_oracle(StepData& step, const StepData& base, int k) {
 /// The steps scenario's reference at step k: `left` for 80 steps, then `hold` for 80, ...
 inline void set_steps_reference(StepData& step, int k, const Eigen::VectorXd& left, const Eigen::VectorXd& hold) {
   step.set_constant_reference((k / 80) % 2 == 0 ? left : hold);
+}
+
+/// Largest elementwise |a - b| / max(1, |b|), of matrices of any scalar (a fixed solver's float
+/// answer against a double one).
+template <class A, class B>
+double largest_relative_difference(const A& a, const B& b) {
+  const Eigen::MatrixXd da = a.template cast<double>(), db = b.template cast<double>();
+  return ((da - db).cwiseAbs().array() / db.cwiseAbs().array().max(1.0)).maxCoeff();
 }
 
 /// "%.3g" of x, for RecordProperty (std::to_string would print 1e-7 as 0.000000).

@@ -449,7 +449,8 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::finish() noexcept {
     }
   }
   if (!std::isfinite(cost) || !out.c.allFinite() || !out.theta.allFinite()) return RiccatiOutcome::NotFinite;
-  max_violation_ = all_rows_ ? static_cast<double>((residual_rows_.array() * row_inverse_scale_.array()).maxCoeff()) : -1.0;
+  max_violation_ =
+      all_rows_ ? static_cast<double>((residual_rows_.array() * row_inverse_scale_.array()).maxCoeff()) : -1.0;
   out.objective = static_cast<double>(cost);
   return RiccatiOutcome::Solved;
 }
