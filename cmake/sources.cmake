@@ -4,7 +4,8 @@ set(_lbmpc_src ${CMAKE_CURRENT_LIST_DIR}/../src)
 
 # The embeddable core (docs/embedded.md): the sparse interior point and the Riccati paths of the
 # automatic solver, with their problem, step and settings types; no exceptions, RTTI or iostreams.
-set(LBMPC_CORE_SOURCES
+# The interior point with the types first (what the fuzzers need), then the Riccati paths.
+set(LBMPC_IPM_SOURCES
   ${_lbmpc_src}/problem.cpp
   ${_lbmpc_src}/step_data.cpp
   ${_lbmpc_src}/settings.cpp
@@ -13,11 +14,14 @@ set(LBMPC_CORE_SOURCES
   ${_lbmpc_src}/ipm/engine_dynamic_double.cpp
   ${_lbmpc_src}/ipm/engine_dynamic_float.cpp
   ${_lbmpc_src}/ipm/engine_10x3_double.cpp
-  ${_lbmpc_src}/ipm/engine_10x3_float.cpp
+  ${_lbmpc_src}/ipm/engine_10x3_float.cpp)
+set(LBMPC_CORE_SOURCES
+  ${LBMPC_IPM_SOURCES}
   ${_lbmpc_src}/auto/lq_active_set_dynamic.cpp
   ${_lbmpc_src}/auto/lq_active_set_10x3.cpp)
 
-# With the core: the file readers and writers and the dense active set (what the fuzzers link).
+# With the core: the file readers and writers and the dense active set (the fuzzers link these
+# and the interior point).
 set(LBMPC_READER_SOURCES
   ${_lbmpc_src}/error.cpp
   ${_lbmpc_src}/io/json_io.cpp

@@ -19,6 +19,15 @@ endif()
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
+# Optimisation levels (docs/embedded.md, "Flash and speed"): the solvers' objects (the Riccati
+# paths, which run every period, and the interior point they hand over to; generated/*_N*.cpp) at
+# LBMPC_FIRMWARE_SOLVER_OPT, everything else (setup-time checks, the programs, the board support)
+# at LBMPC_FIRMWARE_OPT. Measured at N = 5: all at -O3, the example controller's text is 171.5 KB;
+# -O2 for the solvers and -Os for the rest keep it under 128 KB at about the instruction counts
+# of -O2. Both levels are replaced, not added to, the build type's -O.
+set(LBMPC_FIRMWARE_OPT "-Os" CACHE STRING "optimisation level of the firmware outside the solvers")
+set(LBMPC_FIRMWARE_SOLVER_OPT "-O2" CACHE STRING "optimisation level of the solvers' objects")
+set(CMAKE_CXX_FLAGS_RELEASE "${LBMPC_FIRMWARE_OPT} -DNDEBUG")
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 set(_root ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -68,6 +77,8 @@ add_custom_target(lbmpc_firmware_data DEPENDS ${_headers})
 add_library(lbmpc_firmware_solvers STATIC ${_solvers})
 target_include_directories(lbmpc_firmware_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${_generated})
 target_link_libraries(lbmpc_firmware_solvers PUBLIC lbmpc_fixed_support)
+# after the build type's flags on the command line, so this level is the one that holds
+target_compile_options(lbmpc_firmware_solvers PRIVATE ${LBMPC_FIRMWARE_SOLVER_OPT})
 # The board support: start-up (the vector table), semihosting, system hooks.
 add_library(lbmpc_firmware_board OBJECT startup.cpp semihosting.cpp syscalls.cpp)
 target_compile_options(lbmpc_firmware_board PRIVATE -Wall -Wextra)

@@ -22,9 +22,23 @@ using AutoN30 = Auto<30>;
 
 }  // namespace firmware
 
+// Compiled in generated/solver_N*.cpp and auto_N*.cpp, with the member template that copies a
+// float step in (what runs every period; firmware/CMakeLists.txt sets those objects' level).
 extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>>;
-extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>;
-extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>>;
+extern template void lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
 extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18>;
+extern template void lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>;
+extern template void lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
 extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>, 48>;
+extern template void lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>, 48>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>>;
+extern template void lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
 extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>, 93>;
+extern template void lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>, 93>::update<float>(
+    const lbmpc::embedded::StepView<float>&);

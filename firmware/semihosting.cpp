@@ -68,18 +68,24 @@ Line& Line::number(double value, int digits) noexcept {
     put('-');
     value = -value;
   }
+  // Scaling by tens instead of log10 and pow keeps libm's double pow and log (about 5 KB of
+  // flash) out of every program that prints: a few ulps of rounding do not show in 17 digits.
   int exponent = 0;
   if (value != 0) {
-    exponent = static_cast<int>(std::floor(std::log10(value)));
-    value /= std::pow(10.0, exponent);
-    if (value >= 10) {  // rounding of log10
+    while (value >= 10) {
       value /= 10;
       ++exponent;
     }
+    while (value < 1) {
+      value *= 10;
+      --exponent;
+    }
   }
   // the mantissa's digits, rounded
-  long scaled = std::lround(value * std::pow(10.0, digits - 1));
-  if (scaled >= std::lround(std::pow(10.0, digits))) {
+  double power = 1;  // 10^(digits - 1)
+  for (int i = 1; i < digits; ++i) power *= 10;
+  long long scaled = std::llround(value * power);
+  if (scaled >= std::llround(power * 10)) {
     scaled /= 10;
     ++exponent;
   }

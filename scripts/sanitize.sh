@@ -19,4 +19,8 @@ cmake --build build-asan -j2
 export ASAN_OPTIONS="detect_leaks=1:exitcode=86"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
 # packaging builds an uninstrumented consumer against the installed (instrumented) library.
-ctest --test-dir build-asan --output-on-failure -j2 -E "NoAllocation|test_no_allocation_NOT_BUILT|packaging"
+# MaximalSet.QuadrotorWithThePapersDisturbanceBoxIsEmpty iterates the design's LPs on the
+# quadrotor until the set is empty: 80 s here (3 s in Release) for the code paths the Guarantee and
+# the other MaximalSet tests already run under the sanitizers. The Release suite runs it.
+ctest --test-dir build-asan --output-on-failure -j2 \
+  -E "NoAllocation|test_no_allocation_NOT_BUILT|packaging|MaximalSet.QuadrotorWithThePapersDisturbanceBoxIsEmpty"

@@ -26,12 +26,13 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O1 -g1" CACHE STRING "" FORCE)
 string(APPEND CMAKE_CXX_FLAGS
   " -fsanitize=address,undefined -fsanitize=fuzzer-no-link -fno-sanitize-recover=undefined -fno-omit-frame-pointer")
 
-# Only what the targets link: the core, the readers and the dense active set (cmake/sources.cmake),
-# not the whole library (auto, design, simulation), which took most of this stage's build time.
+# Only what the targets link: the interior point, the readers and the dense active set
+# (cmake/sources.cmake), not the whole library (auto and its Riccati paths, design, simulation),
+# which took most of this stage's build time.
 include(${CMAKE_CURRENT_SOURCE_DIR}/../../cmake/sources.cmake)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
-add_library(lbmpc_readers STATIC ${LBMPC_CORE_SOURCES} ${LBMPC_READER_SOURCES})
+add_library(lbmpc_readers STATIC ${LBMPC_IPM_SOURCES} ${LBMPC_READER_SOURCES})
 target_include_directories(lbmpc_readers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../../include
                            PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../src)
 target_link_libraries(lbmpc_readers PUBLIC Eigen3::Eigen PRIVATE nlohmann_json::nlohmann_json)

@@ -26,6 +26,7 @@
 // It reads its data through the views of lbmpc/embedded/views.hpp and never throws, allocates
 // (after setup) or uses RTTI: it builds with -fno-exceptions -fno-rtti.
 #include <Eigen/Dense>
+#include <array>
 #include <type_traits>
 
 #include "lbmpc/detail/ipm/row_block.hpp"
@@ -197,7 +198,9 @@ class IpmCore {
   S hessian_term_norm_ = 0; // ||H w||_inf of the current iterate
 
   // --- Riccati factorisation (per iteration) ---
-  StageVector<MatZZ, MaxN1> P_;       // value Hessians of z_k (index k = 1..N)
+  // Value Hessians of z_{k+1} and z_k in the backward recursion, P_[k % 2] holding P_k: only the
+  // recursion reads them (the solves use the gains), so two suffice whatever the horizon.
+  std::array<MatZZ, 2> P_;
   StageVector<MatNN, MaxN1> Qb_;       // barrier Hessian blocks of xb_k (index k = 1..N)
   StageVector<MatUZ, MaxN> Kfb_;       // feedback of stage k
   StageVector<MatUU, MaxN> Ktheta_;    // feedforward sensitivity to dtheta (stages k < j)

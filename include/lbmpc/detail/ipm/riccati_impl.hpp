@@ -55,11 +55,12 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
   scratch_tx_.noalias() = dt.asDiagonal() * F_xTheta_;
   Qb_[j_].noalias() += F_xTheta_.transpose() * scratch_tx_;
 
-  P_[N_].setZero();
-  P_[N_].template topLeftCorner<NX, NX>(n_, n_) = H2Qf_;
-  P_[N_].template bottomRightCorner<NX, NX>(n_, n_) = Qb_[N_];
+  MatZZ& PN = P_[N_ % 2];
+  PN.setZero();
+  PN.template topLeftCorner<NX, NX>(n_, n_) = H2Qf_;
+  PN.template bottomRightCorner<NX, NX>(n_, n_) = Qb_[N_];
   for (int k = N_ - 1; k >= 0; --k) {
-    const MatZZ& P = P_[k + 1];
+    const MatZZ& P = P_[(k + 1) % 2];
     // input block 2R + Fu' D Fu + Bbar' P Bbar; coupling Sbar = Bbar' P Abar, Abar = blkdiag(At, A)
     Rbar_ = H2R_;
     Fu_[k].add_weighted_gram(d_.segment(off_u_[k], lu_[k]), Rbar_);
@@ -116,7 +117,7 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       T11.noalias() = P11 * At_;
       nominal_A_.right_multiply(P12, T12);
       nominal_A_.right_multiply(P22, T22);
-      MatZZ& Pk = P_[k];
+      MatZZ& Pk = P_[k % 2];
       Pk.noalias() = Sbar_.transpose() * Kfb;
       auto Pk11 = Pk.template topLeftCorner<NX, NX>(n_, n_);
       auto Pk12 = Pk.template topRightCorner<NX, NX>(n_, n_);

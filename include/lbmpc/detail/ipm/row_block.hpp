@@ -32,7 +32,6 @@ class RowBlock {
         }
       if (nonzeros != 1) box_ = false;
     }
-    scratch_.setZero(rows_, F_.cols());
   }
   [[nodiscard]] int rows() const { return rows_; }
 
@@ -59,15 +58,22 @@ class RowBlock {
   void add_weighted_gram(const D& d, Q&& q) const {
     if (box_) {
       for (int r = 0; r < rows_; ++r) q(column_[r], column_[r]) += coefficient_[r] * coefficient_[r] * d[r];
-    } else if (rows_ > 0) {
-      scratch_.noalias() = d.asDiagonal() * F_;
-      q.noalias() += F_.transpose() * scratch_;
+    } else {
+      // one rank-one term a row, entry by entry: no scratch copy of F (a stage's F again, 800
+      // bytes of a 20 x 10 block in float, in every stage of a fixed-size solver) and no
+      // temporary, which a dynamic-size outer product would allocate
+      for (int r = 0; r < rows_; ++r) {
+        for (int c = 0; c < F_.cols(); ++c) {
+          const S weighted = d[r] * F_(r, c);
+          if (weighted == S(0)) continue;
+          for (int i = 0; i < F_.cols(); ++i) q(i, c) += F_(r, i) * weighted;
+        }
+      }
     }
   }
 
  private:
   Rows F_;
-  mutable Rows scratch_;
   int rows_ = 0;
   bool box_ = true;
   StageVector<int, MaxRows> column_;

@@ -110,7 +110,6 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
 
   // (resize + setZero rather than assign(count, Zero(..)): the latter builds a temporary of the
   // element type on the stack, too large at fixed sizes for small stacks.)
-  P_.resize(N_ + 1);
   for (auto& x : P_) x.setZero(n2_, n2_);
   Qb_.resize(N_ + 1);
   for (auto& x : Qb_) x.setZero(n_, n_);
