@@ -69,7 +69,8 @@ Line& Line::number(double value, int digits) noexcept {
     value = -value;
   }
   // Scaling by tens instead of log10 and pow keeps libm's double pow and log (about 5 KB of
-  // flash) out of every program that prints: a few ulps of rounding do not show in 17 digits.
+  // flash) out of every program that prints; the few ulps the repeated scaling can lose do not
+  // show in the digits printed (5 by default).
   int exponent = 0;
   if (value != 0) {
     while (value >= 10) {
