@@ -24,7 +24,7 @@ endif()
 # LBMPC_FIRMWARE_SOLVER_OPT, everything else (setup-time checks, the programs, the board support)
 # at LBMPC_FIRMWARE_OPT. Measured at N = 5: all at -O3, the example controller's text is 171.5 KB;
 # -O2 for the solvers and -Os for the rest keep it under 128 KB at about the instruction counts
-# of -O2. Both levels are replaced, not added to, the build type's -O.
+# of -O2. LBMPC_FIRMWARE_OPT replaces the build type's -O; the solvers' level comes after it.
 set(LBMPC_FIRMWARE_OPT "-Os" CACHE STRING "optimisation level of the firmware outside the solvers")
 set(LBMPC_FIRMWARE_SOLVER_OPT "-O2" CACHE STRING "optimisation level of the solvers' objects")
 set(CMAKE_CXX_FLAGS_RELEASE "${LBMPC_FIRMWARE_OPT} -DNDEBUG")
