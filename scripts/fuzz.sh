@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets of tests/fuzz/ with clang in build-fuzz/ and runs each for
 # LBMPC_FUZZ_SECONDS (default 30; all three at once) from a copy of the seed corpus
-# (docs/testing.md). Exits non-zero if any fuzzer finds a crash, hang, leak, sanitizer report or excessive allocation; the input is
-# saved in build-fuzz/artifacts/ (copy it to tests/fuzz/regressions/ once understood).
+# (docs/testing.md). Exits non-zero if any fuzzer finds a crash, hang, leak, sanitizer report or
+# excessive allocation; the input is saved in build-fuzz/artifacts/ (copy it to
+# tests/fuzz/regressions/ once understood).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${LBMPC_FUZZ_SECONDS:-30}"
