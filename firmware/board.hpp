@@ -22,5 +22,7 @@ void paint_stack() noexcept;
 std::uint32_t stack_used() noexcept;
 // Bytes of stack reserved by the linker script.
 std::uint32_t stack_size() noexcept;
+// Bytes of stack in use now: from the top down to the current stack pointer.
+std::uint32_t stack_depth() noexcept;
 
 }  // namespace firmware

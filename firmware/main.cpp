@@ -7,11 +7,15 @@
 //     (reference_N*.hpp, written by reference.cpp),
 //   - any heap use (syscalls.cpp traps malloc), or any fault.
 // Under `qemu-system-arm -icount shift=0` it also reports instructions per solve (SysTick around
-// solve(), 40 instructions a tick, checked at start), the solver's sizeof and its stack use.
+// solve(), 40 instructions a tick, checked at start), the solver's sizeof and the stack each of its
+// calls (setup, update, solve) takes.
 // Two arguments (QEMU's -append) prove that the checks can fail: `check-heap-trap` calls malloc
 // (the program must end with "heap use"), `check-wrong-answer` moves one host answer by 1e-2 (it
 // must end with FAILED); both fly only N = 5.
-// The automatic solver's steps handed over to the interior point are counted ("handed over").
+// The automatic solver's steps handed over to the interior point are counted ("handed over"), and
+// it flies the steps loop once more with its active set off (max_riccati_changes = 0), so that the
+// hand-over runs on the board, its answers are checked and its stack is gauged (it must hand at
+// least one step over).
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -57,27 +61,58 @@ bool clock_counts_instructions() {
   return instructions > 1990000 && instructions < 2010000;
 }
 
+// The stack that each of the solver's calls takes below its caller's frame (bytes, largest over
+// the calls made): the solver's RAM is its sizeof plus the largest of the three.
+struct StackUse {
+  std::uint32_t setup = 0, update = 0, solve = 0;
+  void widen(const StackUse& other) {
+    setup = std::max(setup, other.setup);
+    update = std::max(update, other.update);
+    solve = std::max(solve, other.solve);
+  }
+};
+
+// Makes `call` on a freshly painted stack and widens `worst` to what it used below the stack
+// pointer of the call site (the lowest word that lost the paint).
+template <class Call>
+auto gauge_stack(std::uint32_t& worst, Call&& call) {
+  firmware::paint_stack();
+  const std::uint32_t depth = firmware::stack_depth();
+  const auto result = call();
+  worst = std::max(worst, firmware::stack_used() - depth);
+  return result;
+}
+
 struct LoopFigures {
   int steps = 0;
   int handed_over = 0;                // steps the automatic solver handed to the interior point
   std::uint32_t median = 0, max = 0;  // instructions per solve
   double largest_difference = 0;      // of u0 against the host, relative to max(1, |u0|)
   int failures = 0;                   // solves not Solved, or u0 beyond tolerance
+  StackUse stack;
 };
 
 std::uint32_t g_instructions[firmware::kMaxLoopSteps];
 
-// The float settings of each solver, and whether the last solve was handed over.
 template <class Solver>
-auto float_settings(const Solver*) {
-  if constexpr (requires(const Solver& s) { s.last_path(); })
-    return lbmpc::embedded::FixedAutoSettings::single_precision();
-  else
+constexpr bool kAutomatic = requires(const Solver& s) { s.last_path(); };
+
+// The float settings of each solver, and whether the last solve was handed over. With
+// `hand_over_all`, the automatic solver's active set is off (max_riccati_changes = 0): every step
+// that has an active row goes to its interior point.
+template <class Solver>
+auto float_settings(const Solver*, bool hand_over_all) {
+  if constexpr (kAutomatic<Solver>) {
+    lbmpc::embedded::FixedAutoSettings settings = lbmpc::embedded::FixedAutoSettings::single_precision();
+    if (hand_over_all) settings.max_riccati_changes = 0;
+    return settings;
+  } else {
     return lbmpc::IpmSettings::single_precision();
+  }
 }
 template <class Solver>
 bool handed_over(const Solver& solver) {
-  if constexpr (requires { solver.last_path(); })
+  if constexpr (kAutomatic<Solver>)
     return solver.last_path() == lbmpc::embedded::FixedAutoPath::InteriorPoint;
   else
     return false;
@@ -85,11 +120,15 @@ bool handed_over(const Solver& solver) {
 
 // Flies `loop` with `solver` (set up again first: no warm start carries over between loops).
 template <class Solver>
-LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& problem, Loop loop, const double* reference) {
+LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& problem, Loop loop, const double* reference,
+                bool hand_over_all = false) {
   constexpr int n = Quad::n, m = Quad::m;
   LoopFigures figures;
   static_assert(Solver::max_horizon <= kMaxHorizon, "fly: xstar is too short for this horizon");
-  if (const lbmpc::embedded::Check c = solver.setup(problem, float_settings(&solver)); !c.ok()) {
+  const auto settings = float_settings(&solver, hand_over_all);
+  if (const lbmpc::embedded::Check c =
+          gauge_stack(figures.stack.setup, [&] { return solver.setup(problem, settings); });
+      !c.ok()) {
     Line line;
     line << "setup failed: " << c.field << ": " << c.reason;
     line.end();
@@ -105,7 +144,8 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
     for (int i = 0; i < problem.N; ++i)
       for (int r = 0; r < n; ++r) xstar[r + n * i] = target[r];
     const lbmpc::embedded::StepView<float> step{x, L, M, t, xstar, nullptr};
-    if (const lbmpc::embedded::Check c = solver.update(step); !c.ok()) {
+    if (const lbmpc::embedded::Check c = gauge_stack(figures.stack.update, [&] { return solver.update(step); });
+        !c.ok()) {
       ++figures.failures;
       Line line;
       line << "  step " << k << ": update failed: " << c.field << ": " << c.reason;
@@ -113,9 +153,12 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
       figures.steps = k;
       break;
     }
-    const std::uint64_t start = firmware::ticks();
-    const lbmpc::SolveStatus status = solver.solve();
-    g_instructions[k] = static_cast<std::uint32_t>((firmware::ticks() - start) * kInstructionsPerTick);
+    const lbmpc::SolveStatus status = gauge_stack(figures.stack.solve, [&] {
+      const std::uint64_t start = firmware::ticks();
+      const lbmpc::SolveStatus solved = solver.solve();
+      g_instructions[k] = static_cast<std::uint32_t>((firmware::ticks() - start) * kInstructionsPerTick);
+      return solved;
+    });
     figures.handed_over += handed_over(solver);
     float u[m];
     for (int i = 0; i < m; ++i) {
@@ -154,23 +197,35 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
 template <class Solver>
 int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, const double* const* reference) {
   alignas(Solver) static unsigned char storage[sizeof(Solver)];
-  firmware::paint_stack();
   Solver& solver = *new (storage) Solver;
   int failures = 0;
-  for (Loop loop : firmware::kLoops) {
-    const LoopFigures f = fly(solver, problem, loop, reference[static_cast<int>(loop)]);
-    failures += f.failures;
+  StackUse stack;
+  const auto print = [&](const char* label, Loop loop, const LoopFigures& f) {
     Line line;
-    line << "| " << name << " | " << problem.N << " | " << firmware::loop_name(loop) << " | " << f.steps << " | "
+    line << "| " << label << " | " << problem.N << " | " << firmware::loop_name(loop) << " | " << f.steps << " | "
          << f.median << " | " << f.max << " | ";
     line.number(f.largest_difference, 2);
     line << " | " << f.handed_over << " | " << f.failures << " |";
     line.end();
+  };
+  for (Loop loop : firmware::kLoops) {
+    const LoopFigures f = fly(solver, problem, loop, reference[static_cast<int>(loop)]);
+    failures += f.failures;
+    stack.widen(f.stack);
+    print(name, loop, f);
+  }
+  if constexpr (kAutomatic<Solver>) {
+    // The loops above never hand over; the hand-over runs here, so that its answers are checked
+    // and its stack (the interior point's solve inside the automatic solver's) is gauged.
+    const LoopFigures f = fly(solver, problem, Loop::Steps, reference[static_cast<int>(Loop::Steps)], true);
+    failures += f.failures + (f.handed_over == 0);
+    stack.widen(f.stack);
+    print("auto, every constrained step handed over", Loop::Steps, f);
   }
   Line line;
   line << "memory: " << name << " N = " << problem.N << ": sizeof " << sizeof(Solver)
-       << " bytes, stack " << firmware::stack_used() << " of " << firmware::stack_size()
-       << " bytes";
+       << " bytes; stack below the caller: setup " << stack.setup << ", update " << stack.update << ", solve "
+       << stack.solve << " bytes (of " << firmware::stack_size() << ")";
   line.end();
   return failures;
 }

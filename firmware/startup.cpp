@@ -98,6 +98,12 @@ std::uint32_t stack_used() noexcept {
   return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) - reinterpret_cast<std::uintptr_t>(p));
 }
 
+std::uint32_t stack_depth() noexcept {
+  std::uintptr_t sp;
+  asm volatile("mov %0, sp" : "=r"(sp));
+  return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) - sp);
+}
+
 std::uint32_t stack_size() noexcept {
   return static_cast<std::uint32_t>(reinterpret_cast<std::uintptr_t>(&__stack_top) -
                                     reinterpret_cast<std::uintptr_t>(&__stack_limit));

@@ -8,8 +8,11 @@ bash scripts/install-deps.sh
 # uninstrumented python3 or octave.
 # -O1 without debug info: RelWithDebInfo (-O2 -g) took over 3 GB and minutes per translation unit
 # under ASan on the 2-core machine; -O1 keeps the build to a few minutes and still catches UB.
+# UBSan's `null` check is off: ASan already stops at any access through a null pointer, and the
+# check, one test a member access, made the heavy template files take a third longer to compile
+# (tests/embedded/fixed_double.cpp: 161 s with it, 110 s without; docs/testing.md).
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=None -DLBMPC_BUILD_TESTS=ON -DLBMPC_BUILD_PYTHON=OFF -DLBMPC_BUILD_OCTAVE=OFF \
-  -DCMAKE_CXX_FLAGS="-O1 -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
+  -DCMAKE_CXX_FLAGS="-O1 -fsanitize=address,undefined -fno-sanitize=null -fno-sanitize-recover=undefined -fno-omit-frame-pointer" >/dev/null
 cmake --build build-asan -j2
 # The NoAllocation tests replace malloc with a counting allocator, which cannot coexist with
 # ASan's; tests/CMakeLists.txt does not build them here, so ctest sees test_no_allocation_NOT_BUILT

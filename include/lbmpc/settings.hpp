@@ -42,7 +42,8 @@ struct IpmSettings {
   double eps_mu = 1e-12;
   /// Acceptable gap, relative as eps_mu; max(eps_mu, eps_mu_acceptable) is used. When the iteration
   /// cannot reach eps_mu (the Newton system no longer factors, the iteration cap or the time limit
-  /// is hit) but an iterate met eps_primal, eps_dual and this gap, that iterate is returned Solved.
+  /// is hit, or three iterations after one that met eps_primal, eps_dual and this gap do not
+  /// improve on it) but an iterate met them, that iterate is returned Solved.
   /// Near the optimum of long horizons barrier weights pass 1e15 and the last digits of the gap are
   /// out of reach of double precision (N = 240 on the disturbed loop). Default 1e-10.
   double eps_mu_acceptable = 1e-10;

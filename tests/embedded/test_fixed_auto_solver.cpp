@@ -116,9 +116,11 @@ TEST(FixedAutoSolver, SameAnswersAndPathsAsAutoSolver) {
 }
 
 // A working set of two rows at most (compile time): steps that need more are handed over, and the
-// interior point's answer is the QP's (AutoSolver's, to its tolerances).
+// interior point's answer is the QP's (AutoSolver's, to its tolerances). The capacities are the
+// shared ones of fixed_solvers.hpp (flying N = 5), so that its interior point is the one compiled
+// in fixed_double.cpp: a core of its own took about 2 minutes to compile under the sanitizers.
 TEST(FixedAutoSolver, WorkingSetOverflowHandsOverToTheInteriorPoint) {
-  static embedded::FixedAutoSolver<double, 10, 3, 5, 20, 6, 36, 2> small;
+  static embedded::FixedAutoSolver<double, 10, 3, 30, 20, 6, 36, 2> small;
   const Problem p = quadrotor::problem(5);
   AutoSolver host;
   ASSERT_TRUE(host.setup(p, auto_options(false)).ok());

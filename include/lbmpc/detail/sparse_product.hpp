@@ -7,6 +7,8 @@
 // scalar loop over the nonzeros was measured no faster than the vectorised dense product.
 // Header-only, no allocation for fixed sizes (the embeddable core uses it), no exceptions.
 #include <Eigen/Core>
+#include <cstdint>
+#include <type_traits>
 
 namespace lbmpc::detail {
 
@@ -27,8 +29,8 @@ class SparseProduct {
     for (Eigen::Index c = 0; c < matrix.cols(); ++c)
       for (Eigen::Index r = 0; r < matrix.rows(); ++r)
         if (matrix(r, c) != S(0)) {
-          row_(count_) = static_cast<int>(r);
-          col_(count_) = static_cast<int>(c);
+          row_(count_) = static_cast<Position>(r);
+          col_(count_) = static_cast<Position>(c);
           value_(count_) = matrix(r, c);
           ++count_;
         }
@@ -58,7 +60,11 @@ class SparseProduct {
 
  private:
   Matrix dense_;
-  Eigen::Matrix<int, kMaxEntries, 1> row_, col_;
+  // Positions as bytes when both sizes are fixed and below 256 (the quadrotor's 10 x 10 A: 200
+  // bytes instead of 800 in a fixed-size solver), else as ints.
+  using Position = std::conditional_t<(Rows != Eigen::Dynamic && Cols != Eigen::Dynamic && Rows < 256 && Cols < 256),
+                                      std::uint8_t, int>;
+  Eigen::Matrix<Position, kMaxEntries, 1> row_, col_;
   Eigen::Matrix<S, kMaxEntries, 1> value_;
   int count_ = 0;
   bool sparse_ = false;

@@ -104,7 +104,7 @@ class FixedAutoSolver {
     limits.hot_start = settings.riccati_hot_start;
     // float's 7 digits: the proximal rounds for theta stop where its rounding does
     if constexpr (std::is_same_v<Scalar, float>) limits.theta_tolerance = 1e-6;
-    paths_.setup(problem, limits);
+    paths_.setup(problem, limits, &ipm_.core());  // the paths read the interior point's copy of the rows
     time_limit_us_ = settings.ipm.time_limit_us;
     ipm_time_limit_ = settings.ipm;
     N_ = problem.N;

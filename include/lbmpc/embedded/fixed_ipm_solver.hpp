@@ -122,13 +122,18 @@ class FixedIpmSolver {
   /// Settings in force.
   [[nodiscard]] const IpmSettings& settings() const noexcept { return core_.settings; }
   /// Replaces the settings (take effect at the next solve).
-  Check update_settings(const IpmSettings& settings) noexcept {
+  // Not inlined: g++ 12 folds the float and double versions (the same code) and, inlining the
+  // double one into a float solver's solve(), warns of an out-of-bounds access that is not there.
+  [[gnu::noinline]] Check update_settings(const IpmSettings& settings) noexcept {
     if (const char* invalid = settings.first_invalid()) return {ErrorCode::InvalidSettings, "settings", invalid};
     core_.settings = settings;
     return {};
   }
   /// The next solve starts cold even with a warm start set.
   void reset_warm_start() noexcept { core_.have_previous = false; }
+  /// The interior-point core (lbmpc::detail; FixedAutoSolver's Riccati paths read the problem's
+  /// rows that it copied at setup).
+  [[nodiscard]] const Core& core() const noexcept { return core_; }
 
  private:
   Core core_;
@@ -199,24 +204,27 @@ class FixedIpmSolver {
       if (st.lu > 0 && !finite(st.Fu, st.lu * NU)) return {Dim::InvalidValue, "stages[k].Fu", "not a finite number", k};
       if (st.lu > 0 && !finite(st.fu, st.lu)) return {Dim::InvalidValue, "stages[k].fu", "not a finite number", k};
     }
-    using MatNN = Eigen::Matrix<double, NX, NX>;
-    using MatUU = Eigen::Matrix<double, NU, NU>;
-    const MatNN Qt = Eigen::Map<const Eigen::Matrix<T, NX, NX>>(p.Qt).template cast<double>();
-    const MatNN Qtf = Eigen::Map<const Eigen::Matrix<T, NX, NX>>(p.Qtf).template cast<double>();
-    const MatUU R = Eigen::Map<const Eigen::Matrix<T, NU, NU>>(p.R).template cast<double>();
-    if (Check c = spd("Qt", Qt); !c.ok()) return c;
-    if (Check c = spd("Qtf", Qtf); !c.ok()) return c;
-    if (Check c = spd("R", R); !c.ok()) return c;
+    // one check at a time, each with its double copy in its own frame: the stack holds one of
+    // them at once (setup's stack is the solver's deepest on a board)
+    if (Check c = spd<NX>("Qt", p.Qt); !c.ok()) return c;
+    if (Check c = spd<NX>("Qtf", p.Qtf); !c.ok()) return c;
+    if (Check c = spd<NU>("R", p.R); !c.ok()) return c;
+    return full_column_rank(p.F_theta, p.lt);
+  }
+
+  template <class T>
+  [[gnu::noinline]] static Check full_column_rank(const T* F_theta, int lt) {
     using TermU = Eigen::Matrix<double, Eigen::Dynamic, NU, Eigen::ColMajor, MaxLT, NU>;
-    const TermU F_theta =
-        Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, NU>>(p.F_theta, p.lt, NU).template cast<double>();
-    if (detail::column_rank(F_theta) < NU)
-      return {Dim::InvalidValue, "terminal.F_theta", "must have full column rank m"};
+    const TermU F = Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, NU>>(F_theta, lt, NU).template cast<double>();
+    if (detail::column_rank(F) < NU)
+      return {ErrorCode::InvalidValue, "terminal.F_theta", "must have full column rank m"};
     return {};
   }
 
-  template <class Square>
-  static Check spd(const char* field, const Square& x) {
+  template <int Size, class T>
+  [[gnu::noinline]] static Check spd(const char* field, const T* values) {
+    const Eigen::Matrix<double, Size, Size> x =
+        Eigen::Map<const Eigen::Matrix<T, Size, Size>>(values).template cast<double>();
     switch (detail::spd_defect(x, 1e-9)) {
       case detail::SpdDefect::None: return {};
       case detail::SpdDefect::NotSymmetric: return {ErrorCode::InvalidValue, field, "not symmetric"};

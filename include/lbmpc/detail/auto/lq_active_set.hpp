@@ -42,6 +42,7 @@
 #include <cmath>
 #include <type_traits>
 
+#include "lbmpc/detail/ipm/row_block.hpp"
 #include "lbmpc/detail/ipm/storage.hpp"
 #include "lbmpc/embedded/views.hpp"
 #include "lbmpc/riccati_outcome.hpp"
@@ -62,44 +63,8 @@ struct LqActiveSetLimits {
   int max_theta_rounds = 30;
 };
 
-// Rows with one nonzero each (bounds, as in the quadrotor's boxes): row r is coef(r) x(index(r)),
-// a gather instead of a dense product. `all` is false when any row has another count.
-template <class S, int MaxRows>
-struct BoundRows {
-  bool all = false;
-  Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1> index;
-  Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, MaxRows, 1> coef;
-  template <class Dense>
-  void detect(const Dense& F) {
-    all = true;
-    index.setZero(F.rows());
-    coef.setZero(F.rows());
-    for (Eigen::Index r = 0; r < F.rows(); ++r) {
-      Eigen::Index col = 0, nonzeros = 0;
-      S largest = -1;
-      for (Eigen::Index c = 0; c < F.cols(); ++c) {
-        nonzeros += F(r, c) != S(0);
-        if (std::abs(F(r, c)) > largest) {
-          largest = std::abs(F(r, c));
-          col = c;
-        }
-      }
-      all = all && nonzeros == 1;
-      index(r) = static_cast<int>(col);
-      coef(r) = F(r, col);
-    }
-  }
-  // out = F x - f
-  template <class Out, class X, class Dense, class Rhs>
-  void residual(Out&& out, const X& x, const Dense& F, const Rhs& f) const {
-    if (all) {
-      for (Eigen::Index r = 0; r < f.size(); ++r) out(r) = coef(r) * x(index(r)) - f(r);
-    } else {
-      out.noalias() = F * x;
-      out -= f;
-    }
-  }
-};
+// What LqActiveSet::setup is given when it keeps a copy of the problem's rows of its own.
+struct OwnRows {};
 
 // S the scalar, NX and NU the state and input sizes (or Eigen::Dynamic), Cap the capacities of
 // storage.hpp, MaxWorkingSet the rows the working set can hold (Eigen::Dynamic with dynamic
@@ -113,6 +78,10 @@ class LqActiveSet {
                 "LqActiveSet: a fixed working set needs fixed capacities");
 
  public:
+  LqActiveSet() = default;
+  // Not copyable: the row pointers point into this object (or into the core given to setup).
+  LqActiveSet(const LqActiveSet&) = delete;
+  LqActiveSet& operator=(const LqActiveSet&) = delete;
   static constexpr int MaxN = Cap::horizon;
   // inputs and theta: v = (u_0 .. u_{N-1}, theta)
   static constexpr int MaxV = Cap::fixed ? (Cap::horizon + 1) * NU : Eigen::Dynamic;
@@ -142,6 +111,8 @@ class LqActiveSet {
   using MatY = Eigen::Matrix<S, kThetaSize, kThetaSize>;
   using VecY = Eigen::Matrix<S, kThetaSize, 1>;
   using TermY = Eigen::Matrix<S, Eigen::Dynamic, kThetaSize, Eigen::ColMajor, Cap::terminal_rows, kThetaSize>;
+  using InputRows = RowBlock<S, NU, Cap::input_rows>;
+  using StateRows = RowBlock<S, NX, Cap::state_rows>;
   // Returns true once the solve's time is up (checked after every working-set change).
   using Expired = bool (*)(const void* context);
 
@@ -150,8 +121,13 @@ class LqActiveSet {
 
   // Copies the (validated) problem and sizes all workspace: the only allocation, none at all with
   // fixed capacities (whose bounds the caller has checked; the working set is capped at MaxQ).
-  template <class T>
-  void setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits);
+  // The constraint rows are copied too, unless `rows` is another core that keeps them in the same
+  // scalar and capacities (IpmCore's row accessors: embedded::FixedAutoSolver, whose interior
+  // point always holds them), which must then outlive this object's solves, set up with the same
+  // problem. Fixed capacities always read them there: one copy of the rows in a heap-free solver.
+  template <class T, class RowSource = OwnRows>
+  void setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits,
+             const RowSource* rows = nullptr);
   // Copies the (validated) step and notes whether the oracle or the references changed since the
   // last solve (which keeps its factorisation or linear terms otherwise). Allocates nothing.
   template <class T>
@@ -201,13 +177,22 @@ class LqActiveSet {
     MatNM qxu;               // At' P_{i+1} Bt
     VecN p_next_tt;          // P_{i+1} tt
     VecM feedforward;
-    RowsN Fx;
-    VecLX fx;
-    RowsM Fu;
-    VecLU fu;
+    // Fu u_i <= fu and Fx xb_{i+1} <= fx: in owned_rows_[i] or in the core that setup was given
+    const InputRows* input_rows = nullptr;
+    const StateRows* state_rows = nullptr;
+    const S* fu = nullptr;
+    const S* fx = nullptr;
+    int lu = 0, lx = 0;
     int first_row = 0;       // global index of its first row: lu input rows, then lx state rows
-    BoundRows<S, Cap::state_rows> fx_bounds;
-    BoundRows<S, Cap::input_rows> fu_bounds;
+    [[nodiscard]] const RowsM& Fu() const { return input_rows->dense(); }
+    [[nodiscard]] const RowsN& Fx() const { return state_rows->dense(); }
+  };
+  // A stage's rows when this object keeps its own copy (dynamic capacities only).
+  struct OwnedStageRows {
+    InputRows input_rows;
+    StateRows state_rows;
+    VecLU fu;
+    VecLX fx;
   };
 
   // lq_active_set_impl.hpp
@@ -276,9 +261,22 @@ class LqActiveSet {
   StageVector<Stage, MaxN> stages_;
   StageVector<int, Cap::rows> row_stage_;  // stage of each stage row
   bool uniform_stages_ = true;      // every stage has the same row counts (the shift maps rows)
-  TermN F_xTheta_;
-  TermM F_theta_;
-  VecLT f_xTheta_;
+  // The rows' storage when this object keeps its own copy: none with fixed capacities, which read
+  // the rows of the core given to setup (the pointers below point there, or here).
+  struct NoStorage {};
+  StageVector<OwnedStageRows, Cap::fixed ? 0 : Eigen::Dynamic> owned_rows_;
+  std::conditional_t<Cap::fixed, NoStorage, TermN> owned_F_xTheta_;
+  std::conditional_t<Cap::fixed, NoStorage, TermM> owned_F_theta_;
+  std::conditional_t<Cap::fixed, NoStorage, VecLT> owned_f_xTheta_;
+  const TermN* terminal_state_rows_ = nullptr;  // F_xTheta xb_j + F_theta theta <= f_xTheta
+  const TermM* terminal_theta_rows_ = nullptr;
+  const S* terminal_rhs_ = nullptr;
+  [[nodiscard]] const TermN& F_xTheta() const noexcept { return *terminal_state_rows_; }
+  [[nodiscard]] const TermM& F_theta() const noexcept { return *terminal_theta_rows_; }
+  [[nodiscard]] auto f_xTheta() const noexcept { return rhs(terminal_rhs_, lt_); }
+  [[nodiscard]] static auto rhs(const S* values, int size) noexcept {
+    return Eigen::Map<const Eigen::Matrix<S, Eigen::Dynamic, 1>>(values, size);
+  }
   bool terminal_active_ = false;    // terminal rows take part (else theta is found afterwards)
   // the current primal point v = (u, theta) and its rows
   VecV v_;                          // N m + m

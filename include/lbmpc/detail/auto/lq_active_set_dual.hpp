@@ -23,24 +23,24 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::inverse_hessian_normal(int row) noexcept
   Eigen::Index input_row = -1;  // local input row (its normal is a single block), else -1
   if (is_terminal(row)) {
     const int t = row - total_rows_;
-    theta_block(hinv_normal_) = F_theta_.row(t).transpose() / rho_;
-    w_ = F_xTheta_.row(t).transpose();
+    theta_block(hinv_normal_) = F_theta().row(t).transpose() / rho_;
+    w_ = F_xTheta().row(t).transpose();
     last = j_ - 1;
   } else {
     theta_block(hinv_normal_).setZero();
     last = row_stage_[row];
     const Stage& st = stages_[last];
-    const Eigen::Index local = row - st.first_row, lu = st.fu.size();
+    const Eigen::Index local = row - st.first_row, lu = st.lu;
     if (local < lu)
       input_row = local;
     else
-      w_ = st.Fx.row(local - lu).transpose();
+      w_ = st.Fx().row(local - lu).transpose();
   }
   p_.setZero();
   for (int k = last; k >= 0; --k) {
     const Stage& st = stages_[k];
     if (input_row >= 0) {
-      if (k == last) u_i_ = st.Fu.row(input_row).transpose(); else u_i_.setZero();
+      if (k == last) u_i_ = st.Fu().row(input_row).transpose(); else u_i_.setZero();
     } else {
       u_i_.noalias() = B_.transpose().lazyProduct(w_);  // block k of the normal
       next_.noalias() = A_.transpose().lazyProduct(w_);
@@ -74,13 +74,13 @@ template <class S, int NX, int NU, class Cap, int MaxQ>
 S LqActiveSet<S, NX, NU, Cap, MaxQ>::row_response(int row, const VecV& direction) const noexcept {
   if (is_terminal(row)) {
     const int t = row - total_rows_;
-    return F_xTheta_.row(t).dot(response_xb_.col(j_ - 1)) + F_theta_.row(t).dot(theta_block(direction));
+    return F_xTheta().row(t).dot(response_xb_.col(j_ - 1)) + F_theta().row(t).dot(theta_block(direction));
   }
   const int i = row_stage_[row];
   const Stage& st = stages_[i];
-  const Eigen::Index local = row - st.first_row, lu = st.fu.size();
-  if (local < lu) return st.Fu.row(local).dot(u_block(direction, i));
-  return st.Fx.row(local - lu).dot(response_xb_.col(i));
+  const Eigen::Index local = row - st.first_row, lu = st.lu;
+  if (local < lu) return st.Fu().row(local).dot(u_block(direction, i));
+  return st.Fx().row(local - lu).dot(response_xb_.col(i));
 }
 
 // For row p: normal_, hinv_normal_ = H^-1 a_p, curvature_ = a_p' H^-1 a_p and schur_rhs_ =
@@ -190,7 +190,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
   const int capacity = static_cast<int>(hinv_normals_.cols());
-  const int per_stage = N_ > 0 ? static_cast<int>(stages_[0].fu.size() + stages_[0].fx.size()) : 0;
+  const int per_stage = N_ > 0 ? stages_[0].lu + stages_[0].lx : 0;
   for (int previous : previous_working_) {
     if (static_cast<int>(working_.size()) >= capacity) break;
     int row = previous;
@@ -214,7 +214,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::theta_stationary() const noexcept {
   S term = 0;
   for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
-      term = std::max(term, std::abs(multipliers_(k)) * F_theta_.row(working_[k] - total_rows_).cwiseAbs().maxCoeff());
+      term = std::max(term, std::abs(multipliers_(k)) * F_theta().row(working_[k] - total_rows_).cwiseAbs().maxCoeff());
   const S error = rho_ * (theta_block(v_) - theta_block(v_unc_)).cwiseAbs().maxCoeff();
   return error <= S(limits_.theta_tolerance) * (S(1) + term);
 }
@@ -227,7 +227,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
   theta_block(v_unc_) = theta_block(v_);
   for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
-      unconstrained_residuals_(k) += F_theta_.row(working_[k] - total_rows_).dot(theta_step_.head(m_));
+      unconstrained_residuals_(k) += F_theta().row(working_[k] - total_rows_).dot(theta_step_.head(m_));
   if (!make_dual_feasible()) return false;
   move_to_multipliers();
   return true;

@@ -19,9 +19,12 @@ auto map(const T* data, int rows, int cols) {
 }  // namespace lq_detail
 
 template <class S, int NX, int NU, class Cap, int MaxQ>
-template <class T>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits) {
+template <class T, class RowSource>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits,
+                                              const RowSource* rows) {
   using lq_detail::map;
+  constexpr bool own_rows = std::is_same_v<RowSource, OwnRows>;
+  static_assert(own_rows != Cap::fixed, "LqActiveSet: fixed capacities read the rows of the core given to setup");
   n_ = problem.n;
   m_ = problem.m;
   N_ = problem.N;
@@ -54,6 +57,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   ustar_.setZero(m, N_);
   xstar_.setZero(n, N_);
   stages_.resize(N_);
+  if constexpr (own_rows) owned_rows_.resize(N_);
   total_rows_ = 0;
   for (int i = 0; i < N_; ++i) {
     Stage& st = stages_[i];
@@ -64,12 +68,24 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
     st.qxu.setZero(n, m);
     st.p_next_tt.setZero(n);
     st.feedforward.setZero(m);
-    st.Fx = map(view.Fx, view.lx, n).template cast<S>();
-    st.fx = map(view.fx, view.lx, 1).template cast<S>();
-    st.Fu = map(view.Fu, view.lu, m).template cast<S>();
-    st.fu = map(view.fu, view.lu, 1).template cast<S>();
-    st.fx_bounds.detect(st.Fx);
-    st.fu_bounds.detect(st.Fu);
+    if constexpr (own_rows) {
+      OwnedStageRows& own = owned_rows_[i];
+      own.input_rows.assign(map(view.Fu, view.lu, m));
+      own.state_rows.assign(map(view.Fx, view.lx, n));
+      own.fu = map(view.fu, view.lu, 1).template cast<S>();
+      own.fx = map(view.fx, view.lx, 1).template cast<S>();
+      st.input_rows = &own.input_rows;
+      st.state_rows = &own.state_rows;
+      st.fu = own.fu.data();
+      st.fx = own.fx.data();
+    } else {
+      st.input_rows = &rows->input_rows(i);
+      st.state_rows = &rows->state_rows(i);
+      st.fu = rows->input_rhs(i);
+      st.fx = rows->state_rhs(i);
+    }
+    st.lu = view.lu;
+    st.lx = view.lx;
     st.first_row = total_rows_;
     total_rows_ += view.lu + view.lx;
   }
@@ -80,16 +96,25 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   uniform_stages_ = true;
   for (int i = 0; i < N_; ++i) {
     const Stage& st = stages_[i];
-    const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
-    for (Eigen::Index r = 0; r < lu + lx; ++r) row_stage_[static_cast<int>(st.first_row + r)] = i;
-    row_inverse_scale_.segment(st.first_row, lu) = S(1) + st.fu.cwiseAbs().array();
-    row_inverse_scale_.segment(st.first_row + lu, lx) = S(1) + st.fx.cwiseAbs().array();
-    uniform_stages_ = uniform_stages_ && lu == stages_[0].fu.size() && lx == stages_[0].fx.size();
+    const int lu = st.lu, lx = st.lx;
+    for (int r = 0; r < lu + lx; ++r) row_stage_[st.first_row + r] = i;
+    row_inverse_scale_.segment(st.first_row, lu) = S(1) + rhs(st.fu, lu).cwiseAbs().array();
+    row_inverse_scale_.segment(st.first_row + lu, lx) = S(1) + rhs(st.fx, lx).cwiseAbs().array();
+    uniform_stages_ = uniform_stages_ && lu == stages_[0].lu && lx == stages_[0].lx;
   }
-  F_xTheta_ = map(problem.F_xTheta, lt_, n).template cast<S>();
-  F_theta_ = map(problem.F_theta, lt_, m).template cast<S>();
-  f_xTheta_ = map(problem.f_xTheta, lt_, 1).template cast<S>();
-  row_inverse_scale_.tail(lt_) = S(1) + f_xTheta_.cwiseAbs().array();
+  if constexpr (own_rows) {
+    owned_F_xTheta_ = map(problem.F_xTheta, lt_, n).template cast<S>();
+    owned_F_theta_ = map(problem.F_theta, lt_, m).template cast<S>();
+    owned_f_xTheta_ = map(problem.f_xTheta, lt_, 1).template cast<S>();
+    terminal_state_rows_ = &owned_F_xTheta_;
+    terminal_theta_rows_ = &owned_F_theta_;
+    terminal_rhs_ = owned_f_xTheta_.data();
+  } else {
+    terminal_state_rows_ = &rows->terminal_state_rows();
+    terminal_theta_rows_ = &rows->terminal_theta_rows();
+    terminal_rhs_ = rows->terminal_rhs();
+  }
+  row_inverse_scale_.tail(lt_) = S(1) + f_xTheta().cwiseAbs().array();
   row_threshold_ = S(limits_.row_tolerance) * row_inverse_scale_;
   row_inverse_scale_ = row_inverse_scale_.cwiseInverse();
   // v = (u, theta); at most that many linearly independent rows can be active at once
@@ -129,7 +154,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   theta_rhs_.setZero(lt_);
   theta_slack_.setZero(lt_);
   theta_rows_.setZero(lt_, m + 1);
-  theta_rows_.leftCols(m) = F_theta_;
+  theta_rows_.leftCols(m) = F_theta();
   theta_rows_.col(m).setOnes();
   theta_scaled_.setZero(lt_, m + 1);
   theta_hessian_.setZero(m + 1, m + 1);
@@ -236,10 +261,10 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::find_theta() noexcept {
   const Eigen::Index lt = theta_rhs_.size();
   if (lt == 0) return true;
   xb_ = result_.xb.col(j_ - 1);
-  theta_rhs_.noalias() = F_xTheta_ * xb_;
-  theta_rhs_ = f_xTheta_ - theta_rhs_;
+  theta_rhs_.noalias() = F_xTheta() * xb_;
+  theta_rhs_ = f_xTheta() - theta_rhs_;
   theta_y_.head(m) = theta_block(v_);
-  theta_slack_.noalias() = F_theta_ * theta_y_.head(m);
+  theta_slack_.noalias() = F_theta() * theta_y_.head(m);
   theta_slack_ = theta_rhs_ - theta_slack_;
   theta_y_(m) = theta_slack_.minCoeff() - S(1);
   S mu = std::max(S(1e-12), (theta_slack_.array() - theta_y_(m)).mean());
@@ -370,13 +395,12 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::unconstrained_inputs() {
 // With u_i_ = u_i and xb_ = xb_i: advances xb_ to xb_{i+1} and writes stage i's rows a'u - b.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::stage_rows(const Stage& st, int i) {
-  const Eigen::Index lu = st.fu.size(), lx = st.fx.size();
-  st.fu_bounds.residual(residual_rows_.segment(st.first_row, lu), u_i_, st.Fu, st.fu);
+  st.input_rows->residual(u_i_, rhs(st.fu, st.lu), residual_rows_.segment(st.first_row, st.lu));
   next_.noalias() = A_.lazyProduct(xb_);
   next_.noalias() += B_.lazyProduct(u_i_);
   xb_ = next_ + s_;
   result_.xb.col(i) = xb_;
-  st.fx_bounds.residual(residual_rows_.segment(st.first_row + lu, lx), xb_, st.Fx, st.fx);
+  st.state_rows->residual(xb_, rhs(st.fx, st.lx), residual_rows_.segment(st.first_row + st.lu, st.lx));
 }
 
 // The terminal rows' residuals at (xb_j, theta) of the current point.
@@ -384,9 +408,9 @@ template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::terminal_rows() {
   if (lt_ == 0) return;
   auto out = residual_rows_.segment(total_rows_, lt_);
-  out.noalias() = F_xTheta_ * result_.xb.col(j_ - 1);
-  out.noalias() += F_theta_ * theta_block(v_);
-  out -= f_xTheta_;
+  out.noalias() = F_xTheta() * result_.xb.col(j_ - 1);
+  out.noalias() += F_theta() * theta_block(v_);
+  out -= f_xTheta();
 }
 
 // Simulates the nominal model with v_ and evaluates every row; returns worst_row().

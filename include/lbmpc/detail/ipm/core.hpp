@@ -73,6 +73,7 @@ class IpmCore {
   using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::rows, 1>;
   using TermX = Eigen::Matrix<S, Eigen::Dynamic, NX, Eigen::ColMajor, Cap::terminal_rows, NX>;
   using TermU = Eigen::Matrix<S, Eigen::Dynamic, NU, Eigen::ColMajor, Cap::terminal_rows, NU>;
+  using VecT = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::terminal_rows, 1>;
 
   // The optimiser in the core's scalar: columns are stages (Solution's fields).
   using Result = CoreResult<S, NX, NU, MaxN>;
@@ -97,6 +98,16 @@ class IpmCore {
   [[nodiscard]] const Result& result() const { return result_; }
   [[nodiscard]] const SolveInfo& info() const { return info_; }
   [[nodiscard]] int horizon() const { return N_; }
+  // The problem's rows as copied at setup (stage k's input and state rows, their right-hand
+  // sides, the terminal rows and theirs), for the Riccati paths of embedded::FixedAutoSolver,
+  // which read them here instead of keeping a second copy. Valid until the next setup.
+  [[nodiscard]] const RowBlock<S, NU, Cap::input_rows>& input_rows(int k) const { return Fu_[k]; }
+  [[nodiscard]] const RowBlock<S, NX, Cap::state_rows>& state_rows(int k) const { return Fx_[k]; }
+  [[nodiscard]] const S* input_rhs(int k) const { return h_.data() + off_u_[k]; }
+  [[nodiscard]] const S* state_rhs(int k) const { return h_.data() + off_x_[k]; }
+  [[nodiscard]] const TermX& terminal_state_rows() const { return F_xTheta_; }
+  [[nodiscard]] const TermU& terminal_theta_rows() const { return F_theta_; }
+  [[nodiscard]] const S* terminal_rhs() const { return h_.data() + off_t_; }
 
   IpmSettings settings;
   bool have_previous = false;  // the last solve was Solved and its solution is stored for warm starts
@@ -112,6 +123,9 @@ class IpmCore {
   // meet neither.
   static constexpr S kRefineWithin = S(10);
   static constexpr S kRefineWeight = S(1e4);
+  // Iterations after an acceptable iterate (eps_mu_acceptable) that do not improve on it, before
+  // the solve stops with it (iterations_impl.hpp).
+  static constexpr int kStalledIterations = 3;
   // Centrality correctors (Gondzio) per iteration at most, tried when the step is below
   // kCorrectAlpha; each one solve with the same factorisation.
   static constexpr int kMaxCorrectors = 2;
@@ -213,11 +227,10 @@ class IpmCore {
   MatNN T21_;  // (P22 A)' in the factorisation
   MatZU PB_, Ptheta_, Ptheta_prev_;
   MatUZ Sbar_;
-  TermU scratch_tu_;
-  TermX scratch_tx_;
   TrajU Kff_, rut_;
   TrajZ rzt_;
   VecU rthetat_, rbar_, tmp_u_;
+  VecT terminal_column_;  // a column of D F_theta or D F_xTheta of the terminal rows (factor())
   // residual of a direction in the linearised stationarity (iterative refinement)
   TrajU eu_;
   TrajZ ez_;

@@ -337,6 +337,16 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     remember_if_best(std::max({primal_residual / (eps_primal * primal_scale_), dual_residual / (eps_dual * dual_scale),
                                mu * S(nc_) / (eps_mu * gap_scale)}),
                      residuals_met && mu * S(nc_) <= eps_mu_acceptable * gap_scale, it);
+    // Iterations that do not improve on an acceptable iterate are rounding at work: the end
+    // game's barrier weights outgrow what the factorisation resolves, and the dual residual stalls
+    // above its tolerance while the gap collapses (tests/data/ref_random_00: acceptable at
+    // iteration 12, 10 % short of the gap, then 38 iterations at 15-500 times the dual tolerance
+    // until the cap returned that same iterate). After kStalledIterations of them, stop: the
+    // acceptable iterate is the answer, as it would be at the cap.
+    if (best_acceptable_ && it - best_iteration_ >= kStalledIterations) {
+      status = SolveStatus::MaxIterations;  // answered below as Solved, with the acceptable iterate
+      break;
+    }
     if (it > 0 && certificate_of_infeasibility(static_cast<S>(settings.eps_infeasible))) {
       status = SolveStatus::PrimalInfeasible;
       break;

@@ -48,12 +48,20 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     Qb_[k].setZero();
     Fx_[k - 1].add_weighted_gram(d_.segment(off_x_[k - 1], lx_[k - 1]), Qb_[k]);
   }
+  // The terminal rows' Htt = F_theta' D F_theta, Hxt = F_xTheta' D F_theta and their share of
+  // Qb_j, F_xTheta' D F_xTheta, one column of D F at a time (in terminal_column_): no scratch copy
+  // of D F (1.9 KB of a fixed-size solver in float at the quadrotor's 36 rows), and products that
+  // keep their sums in registers (a rank-one update a row cost a Cortex-M4F 8 % more per solve).
   const auto dt = d_.segment(off_t_, lt_);
-  scratch_tu_.noalias() = dt.asDiagonal() * F_theta_;
-  Htt_.noalias() = F_theta_.transpose() * scratch_tu_;
-  Hxt_.noalias() = F_xTheta_.transpose() * scratch_tu_;
-  scratch_tx_.noalias() = dt.asDiagonal() * F_xTheta_;
-  Qb_[j_].noalias() += F_xTheta_.transpose() * scratch_tx_;
+  for (int c = 0; c < m_; ++c) {
+    terminal_column_ = dt.cwiseProduct(F_theta_.col(c));
+    Htt_.col(c).noalias() = F_theta_.transpose() * terminal_column_;
+    Hxt_.col(c).noalias() = F_xTheta_.transpose() * terminal_column_;
+  }
+  for (int c = 0; c < n_; ++c) {
+    terminal_column_ = dt.cwiseProduct(F_xTheta_.col(c));
+    Qb_[j_].col(c).noalias() += F_xTheta_.transpose() * terminal_column_;
+  }
 
   MatZZ& PN = P_[N_ % 2];
   PN.setZero();

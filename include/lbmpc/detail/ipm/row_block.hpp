@@ -34,6 +34,8 @@ class RowBlock {
     }
   }
   [[nodiscard]] int rows() const { return rows_; }
+  // F itself (rows x Cols), whether or not it is a box.
+  [[nodiscard]] const Rows& dense() const { return F_; }
 
   // out = F x
   template <class X, class Out>
@@ -42,6 +44,16 @@ class RowBlock {
       for (int r = 0; r < rows_; ++r) out[r] = coefficient_[r] * x[column_[r]];
     } else {
       out.noalias() = F_ * x;
+    }
+  }
+  // out = F x - f (one multiply-subtract a row for a box)
+  template <class X, class Rhs, class Out>
+  void residual(const X& x, const Rhs& f, Out&& out) const {
+    if (box_) {
+      for (int r = 0; r < rows_; ++r) out[r] = coefficient_[r] * x[column_[r]] - f[r];
+    } else {
+      out.noalias() = F_ * x;
+      out -= f;
     }
   }
   // out += F' y

@@ -132,8 +132,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   Ptheta_.setZero(n2_, m_);
   Ptheta_prev_.setZero(n2_, m_);
   Sbar_.setZero(m_, n2_);
-  scratch_tu_.setZero(lt_, m_);
-  scratch_tx_.setZero(lt_, n_);
+  terminal_column_.setZero(lt_);
   Kff_.setZero(m_, N_);
   rut_.setZero(m_, N_);
   rzt_.setZero(n2_, N_ + 1);
