@@ -17,7 +17,9 @@ BIN = os.path.join(SOURCE, "data", "quad_N5.bin")
 
 
 def run(*args, check=True):
-    proc = subprocess.run([CLI, *args], capture_output=True, text=True, timeout=120)
+    # 600 s: a hang guard, not a speed test. Under the sanitizers the empty maximal set's
+    # bisection takes 100-130 s (4 s in Release; scripts/sanitize.sh).
+    proc = subprocess.run([CLI, *args], capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
         raise AssertionError(f"{args} exited {proc.returncode}: {proc.stderr}")
     return proc
