@@ -24,6 +24,8 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:exitcode=86"
 # packaging builds an uninstrumented consumer against the installed (instrumented) library.
 # MaximalSet.QuadrotorWithThePapersDisturbanceBoxIsEmpty iterates the design's LPs on the
 # quadrotor until the set is empty: 80 s here (3 s in Release) for the code paths the Guarantee and
-# the other MaximalSet tests already run under the sanitizers. The Release suite runs it.
+# the other MaximalSet tests already run under the sanitizers. The Release suite runs it. Its CLI
+# twin (the empty maximal set in tests/cli/test_cli_design.py, 100-130 s here) skips itself when
+# ctest sets LBMPC_SANITIZED=1, as it does in this build.
 ctest --test-dir build-asan --output-on-failure -j2 \
   -E "NoAllocation|test_no_allocation_NOT_BUILT|packaging|MaximalSet.QuadrotorWithThePapersDisturbanceBoxIsEmpty"

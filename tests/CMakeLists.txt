@@ -17,10 +17,17 @@ endfunction()
 
 # pytest on the CLI as users run it, with Debian's python3-pytest and numpy: LBMPC_CLI is the
 # binary, LBMPC_TEST_DATA the reference files, LBMPC_SOURCE_DIR the checkout (examples, data).
+# LBMPC_SANITIZED=1 tells a test that the CLI it runs is the sanitized build (scripts/sanitize.sh),
+# where a case may be left out that only repeats, 25 times slower, code paths others run there.
 function(lbmpc_add_cli_pytest name file)
   add_test(NAME ${name} COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/${file})
+  if(LBMPC_SANITIZED)
+    set(sanitized 1)
+  else()
+    set(sanitized 0)
+  endif()
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1")
+    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;LBMPC_SANITIZED=${sanitized}")
 endfunction()
 
 lbmpc_add_test(test_problem core/test_problem.cpp core/test_settings.cpp)

@@ -16,9 +16,11 @@ EXAMPLE = os.path.join(SOURCE, "examples", "quadrotor.design.json")
 BIN = os.path.join(SOURCE, "data", "quad_N5.bin")
 
 
+SANITIZED = os.environ.get("LBMPC_SANITIZED") == "1"
+
+
 def run(*args, check=True):
-    # 600 s: a hang guard, not a speed test. Under the sanitizers the empty maximal set's
-    # bisection takes 100-130 s (4 s in Release; scripts/sanitize.sh).
+    # 600 s: a hang guard, not a speed test.
     proc = subprocess.run([CLI, *args], capture_output=True, text=True, timeout=600)
     if check and proc.returncode != 0:
         raise AssertionError(f"{args} exited {proc.returncode}: {proc.stderr}")
@@ -186,6 +188,10 @@ def test_unstabilisable_and_invalid_json(tmp_path):
     assert proc.returncode == 1 and "missing.json" in proc.stderr
 
 
+# Under the sanitizers the bisection on the largest disturbance scaling takes 100-130 s (4 s in
+# Release), for the LP and polytope code the other maximal designs here and the C++ MaximalSet
+# tests run there too; scripts/sanitize.sh leaves out its C++ twin for the same reason.
+@pytest.mark.skipif(SANITIZED, reason="the Release suite runs it; 25x slower under ASan")
 def test_maximal_set_that_is_empty_is_reported(tmp_path):
     # With the paper's W there is no disturbance-invariant set inside X (see docs/design.md).
     spec = edited(tmp_path, lambda s: s["terminal"].update({"set": "maximal", "include_s": True}))
