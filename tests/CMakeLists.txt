@@ -21,13 +21,8 @@ endfunction()
 # where a case may be left out that only repeats, 25 times slower, code paths others run there.
 function(lbmpc_add_cli_pytest name file)
   add_test(NAME ${name} COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/${file})
-  if(LBMPC_SANITIZED)
-    set(sanitized 1)
-  else()
-    set(sanitized 0)
-  endif()
   set_tests_properties(${name} PROPERTIES ENVIRONMENT
-    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;LBMPC_SANITIZED=${sanitized}")
+    "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>;LBMPC_TEST_DATA=${CMAKE_CURRENT_SOURCE_DIR}/data;LBMPC_SOURCE_DIR=${PROJECT_SOURCE_DIR};PYTHONDONTWRITEBYTECODE=1;LBMPC_SANITIZED=$<BOOL:${LBMPC_SANITIZED}>")
 endfunction()
 
 lbmpc_add_test(test_problem core/test_problem.cpp core/test_settings.cpp)
