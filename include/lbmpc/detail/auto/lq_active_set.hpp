@@ -55,6 +55,10 @@ struct LqActiveSetLimits {
   int max_changes = 0;          // working-set changes (adds plus drops) per solve
   int max_working_set = 0;      // rows in the working set at once (sizes the workspace)
   bool hot_start = true;        // start from the last solve's working set, shifted one stage
+  // when at least this many rows are violated where the method starts (after the hot start), all
+  // of them join the working set at once, made dual feasible by drops, before the first change
+  // (0: off). A jump of the reference violates tens of rows; one by one, each costs a change.
+  int batch_start_rows = 8;
   // rho = theta_regularization x the mean diagonal of R + Bt'P Bt (the curvature of u)
   double theta_regularization = 1e-6;
   // proximal rounds end when rho |theta - theta_ref| <= theta_tolerance (1 + the largest
@@ -147,6 +151,8 @@ class LqActiveSet {
   void reset_working_set() noexcept { previous_working_.clear(); }
   // Rows of the working set the last solve started from (the shifted previous one).
   [[nodiscard]] int hot_start_rows() const noexcept { return hot_start_rows_; }
+  // Rows that joined in the batch start of the last solve and stayed (0: no batch start).
+  [[nodiscard]] int batch_rows() const noexcept { return batch_rows_; }
   // Rows in the working set at the end of the last solve, and of them terminal rows.
   [[nodiscard]] int active_rows() const noexcept { return active_rows_; }
   [[nodiscard]] int active_terminal_rows() const noexcept { return active_terminal_rows_; }
@@ -161,7 +167,7 @@ class LqActiveSet {
   // Largest row violation of the returned solution (<= 0 when Solved), relative to 1 + |b|.
   [[nodiscard]] double max_violation() const noexcept { return max_violation_; }
   // Rows the working set can hold (min of the limit, MaxQ and N m + m).
-  [[nodiscard]] int working_set_capacity() const noexcept { return static_cast<int>(hinv_normals_.cols()); }
+  [[nodiscard]] int working_set_capacity() const noexcept { return static_cast<int>(half_normals_.cols()); }
 
  private:
   // Relative pivot below which a row is taken as dependent on the working rows, and relative
@@ -169,11 +175,13 @@ class LqActiveSet {
   // cancellation limits, at 500 and 4500 units of double's rounding; float's own (7 digits).
   static constexpr S kDependentPivot = std::is_same_v<S, float> ? S(1e-5) : S(1e-13);
   static constexpr S kFlatSlope = std::is_same_v<S, float> ? S(1e-4) : S(1e-12);
+  // Batch start rounds at most (each adds the rows still violated after the last one's drops).
+  static constexpr int kBatchRounds = 4;
 
   struct Stage {
     MatMN gain;              // u_i = gain xt_i + feedforward_i
-    Eigen::LLT<MatMM> quu;   // Cholesky of R + Bt' P_{i+1} Bt
-    MatMM quu_inverse;       // its inverse: the H^-1 solves apply it m x m at a time
+    Eigen::LLT<MatMM> quu;   // Cholesky L L' of R + Bt' P_{i+1} Bt
+    MatMM factor_inverse;    // L^-1 (lower triangular): the half normals apply it m x m at a time
     MatNM qxu;               // At' P_{i+1} Bt
     VecN p_next_tt;          // P_{i+1} tt
     VecM feedforward;
@@ -221,24 +229,26 @@ class LqActiveSet {
   RiccatiOutcome active_set() noexcept;
   RiccatiOutcome add_rows(int violated) noexcept;
   bool hot_start() noexcept;
+  bool batch_start() noexcept;
   bool prepare_row(int row) noexcept;
   bool append_row(int row, S multiplier, S unconstrained_residual) noexcept;
   void remove_row(int k) noexcept;
   bool equality_multipliers() noexcept;
+  void inverse_hessian(const VecV& half, VecV& out) noexcept;
+  S half_dot(int k) const noexcept;
   bool make_dual_feasible() noexcept;
   void move_to_multipliers() noexcept;
   bool theta_stationary() const noexcept;
   RiccatiOutcome verified() const noexcept;
   bool proximal_round() noexcept;
-  void inverse_hessian_normal(int row) noexcept;
-  S row_response(int row, const VecV& direction) const noexcept;
+  void half_normal(int row) noexcept;
 
   int n_ = 0, m_ = 0, N_ = 0, j_ = 1, lt_ = 0, total_rows_ = 0, all_rows_ = 0;
   LqActiveSetLimits limits_;
   Expired expired_ = nullptr;
   const void* deadline_context_ = nullptr;
   long factorizations_ = 0;
-  int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0;
+  int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, batch_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0;
   double max_violation_ = 0;
   MatNN A_, Qt_, Qtf_, At_;
   bool diagonal_weights_ = false;  // Qt, Qtf, R diagonal: the cost by elementwise products
@@ -253,6 +263,7 @@ class LqActiveSet {
   bool oracle_changed_ = true, references_changed_ = true, have_step_ = false;
   bool factored_ = false, linear_valid_ = false;
   S rho_ = 1;  // proximal weight of theta
+  S theta_scale_ = 1;  // 1 / sqrt(rho_): theta's part of H^-1/2
   bool ustar_given_ = false;  // the step's ustar is used (else computed from the learned model)
   TrajU ustar_, ustar_given_values_;  // m x N input references in use, and the step's own
   // n x N state references in use: fixed-size columns, so that products with them are unrolled
@@ -285,16 +296,20 @@ class LqActiveSet {
   VecRows residual_rows_;           // a'v - b of every row (stage rows, then terminal rows)
   VecRows row_inverse_scale_;       // 1 / (1 + |b|) of every row
   VecRows row_threshold_;           // row_tolerance (1 + |b|): a row holds when a'v - b <= this
-  // dual active set: working set, H^-1 A_W' (columns), the Cholesky factor of S = A_W H^-1 A_W',
-  // multipliers, and the rows' residuals at the unconstrained point (S lambda = that, for W)
+  // dual active set: working set, the half normals of its rows (columns: see half_normal()) and
+  // how many u blocks of each can be nonzero, the Cholesky factor of S = A_W H^-1 A_W' (the Gram
+  // matrix of the half normals), multipliers, and the rows' residuals at the unconstrained point
+  // (S lambda = that, for W)
   StageVector<int, MaxQ> working_, previous_working_;
   StageVector<char, Cap::rows> in_working_;
-  MatVQ hinv_normals_;
+  MatVQ half_normals_;
+  Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, MaxQ, 1> normal_blocks_;
   MatQQ schur_factor_;
   VecQ multipliers_, unconstrained_residuals_, schur_rhs_, schur_step_, update_;
-  VecV hinv_normal_, direction_;
+  VecV half_normal_;                // the prepared row's half normal, nonzero in half_blocks_ u blocks and theta
+  int half_blocks_ = 0;
+  VecV half_step_, direction_;      // a combination of half normals, and H^-1 of it (a step in v)
   S curvature_ = 0;                 // a_p' H^-1 a_p of the prepared row
-  TrajN response_xb_;               // n x N: xb response to a direction in u
   // workspace
   MatNN P_, PA_, P_next_;
   MatNM PB_;

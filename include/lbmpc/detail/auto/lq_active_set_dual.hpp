@@ -9,25 +9,29 @@
 
 namespace lbmpc::detail {
 
-// hinv_normal_ = H^-1 a_row, and response_xb_ = the nominal states' response to its u part, in one
-// backward and one forward pass. a_row is the row's gradient in v = (u, theta): an input row of
-// stage i is Fu_r on block i; a state row of stage i acts on xb_{i+1} = ... + sum_{k <= i}
-// A^{i-k} B u_k, so block k is B'(A')^{i-k} Fx_r' (an adjoint recursion, run here stage by stage
-// inside the backward pass); a terminal row acts on xb_j the same way, and on theta through
-// F_theta. H^-1 of the u part is the minimiser of u'H u - 2 a'u, the LQ problem with zero state,
-// references and offsets and the linear cost -2 a_k'u_k, by the cached factorisation; of the theta
-// part, a division by the proximal weight.
+// The half normal of a row: w = D^-1/2 (U')^-1 a_row for the factorisation H = U'D U that the
+// Riccati recursion is, so that a'H^-1 b = w(a)'w(b) for any two rows, and H^-1 a = U^-1 D^-1/2 w(a)
+// is one forward pass (inverse_hessian). a_row is the row's gradient in v = (u, theta): an input
+// row of stage i is Fu_r on block i; a state row of stage i acts on xb_{i+1} = ... +
+// sum_{k <= i} A^{i-k} B u_k, so block k is B'(A')^{i-k} Fx_r' (an adjoint recursion, run here
+// stage by stage inside the backward pass); a terminal row acts on xb_j the same way, and on theta
+// through F_theta. The backward pass of the LQ problem min u'H u - 2 a'u (zero state, references
+// and offsets) gives at each stage the vector q_k whose feedforward is Quu_k^-1 q_k, and its
+// optimal value is -a'H^-1 a = -sum_k q_k'Quu_k^-1 q_k: so w_k = L_k^-1 q_k, Quu_k = L_k L_k'.
+// Block k is zero beyond the row's stage (half_blocks_ = stage + 1); theta's part is the
+// proximal term's, F_theta_r / sqrt(rho). One backward pass over the row's stages, no forward
+// pass: the hot start's cost per row.
 template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::inverse_hessian_normal(int row) noexcept {
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::half_normal(int row) noexcept {
   int last = 0;
   Eigen::Index input_row = -1;  // local input row (its normal is a single block), else -1
   if (is_terminal(row)) {
     const int t = row - total_rows_;
-    theta_block(hinv_normal_) = F_theta().row(t).transpose() / rho_;
+    theta_block(half_normal_) = F_theta().row(t).transpose() * theta_scale_;
     w_ = F_xTheta().row(t).transpose();
     last = j_ - 1;
   } else {
-    theta_block(hinv_normal_).setZero();
+    theta_block(half_normal_).setZero();
     last = row_stage_[row];
     const Stage& st = stages_[last];
     const Eigen::Index local = row - st.first_row, lu = st.lu;
@@ -47,49 +51,51 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::inverse_hessian_normal(int row) noexcept
       w_ = next_;
     }
     u_i_.noalias() -= Bt_.transpose().lazyProduct(p_);
-    u_block(hinv_normal_, k).noalias() = st.quu_inverse.lazyProduct(u_i_);  // the feedforward, until the forward pass
-    u_i_ = u_block(hinv_normal_, k);
+    qu_.noalias() = st.factor_inverse.lazyProduct(u_i_);  // w_k
+    u_block(half_normal_, k) = qu_;
+    u_i_.noalias() = st.factor_inverse.transpose().lazyProduct(qu_);  // the feedforward Quu^-1 q_k
     next_.noalias() = At_.transpose().lazyProduct(p_);
     next_.noalias() += st.qxu.lazyProduct(u_i_);
     p_ = next_;
   }
+  half_blocks_ = last + 1;
+  half_normal_.segment(half_blocks_ * m_, (N_ - half_blocks_) * m_).setZero();
+}
+
+// out = U^-1 D^-1/2 half: H^-1 of the vector whose half normal is `half` (any combination of half
+// normals), by the forward pass u_k = gain_k xt_k + L_k^-T half_k from xt_0 = 0.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::inverse_hessian(const VecV& half, VecV& out) noexcept {
   xt_.setZero();
-  xb_.setZero();
   for (int k = 0; k < N_; ++k) {
-    if (k <= last) u_i_ = u_block(hinv_normal_, k); else u_i_.setZero();
-    u_i_.noalias() += stages_[k].gain.lazyProduct(xt_);
-    u_block(hinv_normal_, k) = u_i_;
+    const Stage& st = stages_[k];
+    u_i_.noalias() = st.factor_inverse.transpose().lazyProduct(u_block(half, k));
+    u_i_.noalias() += st.gain.lazyProduct(xt_);
+    u_block(out, k) = u_i_;
     next_.noalias() = At_.lazyProduct(xt_);
     next_.noalias() += Bt_.lazyProduct(u_i_);
     xt_ = next_;
-    next_.noalias() = A_.lazyProduct(xb_);
-    next_.noalias() += B_.lazyProduct(u_i_);
-    xb_ = next_;
-    response_xb_.col(k) = xb_;
   }
+  theta_block(out) = theta_block(half) * theta_scale_;
 }
 
-// a_row' direction, for the direction of the last inverse_hessian_normal (its nominal response).
+// a_k' H^-1 a_p for working row k and the prepared row p: their half normals' product over the u
+// blocks both can have nonzero, and theta.
 template <class S, int NX, int NU, class Cap, int MaxQ>
-S LqActiveSet<S, NX, NU, Cap, MaxQ>::row_response(int row, const VecV& direction) const noexcept {
-  if (is_terminal(row)) {
-    const int t = row - total_rows_;
-    return F_xTheta().row(t).dot(response_xb_.col(j_ - 1)) + F_theta().row(t).dot(theta_block(direction));
-  }
-  const int i = row_stage_[row];
-  const Stage& st = stages_[i];
-  const Eigen::Index local = row - st.first_row, lu = st.lu;
-  if (local < lu) return st.Fu().row(local).dot(u_block(direction, i));
-  return st.Fx().row(local - lu).dot(response_xb_.col(i));
+S LqActiveSet<S, NX, NU, Cap, MaxQ>::half_dot(int k) const noexcept {
+  const Eigen::Index length = std::min(normal_blocks_(k), half_blocks_) * m_;
+  const auto column = half_normals_.col(k);
+  return column.head(length).dot(half_normal_.head(length)) +
+         theta_block(column).dot(theta_block(half_normal_));
 }
 
-// For row p: normal_, hinv_normal_ = H^-1 a_p, curvature_ = a_p' H^-1 a_p and schur_rhs_ =
-// A_W H^-1 a_p. False when the curvature is not positive (non-finite numbers).
+// For row p: half_normal_, curvature_ = a_p' H^-1 a_p and schur_rhs_ = A_W H^-1 a_p. False when the
+// curvature is not positive (non-finite numbers).
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::prepare_row(int row) noexcept {
-  inverse_hessian_normal(row);
-  curvature_ = row_response(row, hinv_normal_);
-  for (int k = 0; k < static_cast<int>(working_.size()); ++k) schur_rhs_(k) = row_response(working_[k], hinv_normal_);
+  half_normal(row);
+  curvature_ = half_normal_.head(half_blocks_ * m_).squaredNorm() + theta_block(half_normal_).squaredNorm();
+  for (int k = 0; k < static_cast<int>(working_.size()); ++k) schur_rhs_(k) = half_dot(k);
   return curvature_ > 0 && std::isfinite(curvature_);
 }
 
@@ -108,7 +114,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unco
   const S pivot = curvature_ - l.squaredNorm();
   if (!(pivot > kDependentPivot * curvature_)) return false;
   schur_factor_(q, q) = std::sqrt(pivot);
-  hinv_normals_.col(q) = hinv_normal_;
+  half_normals_.col(q) = half_normal_;
+  normal_blocks_(q) = half_blocks_;
   multipliers_(q) = multiplier;
   unconstrained_residuals_(q) = unconstrained_residual;
   working_.push_back(row);
@@ -142,7 +149,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
   }
   for (int i = k; i + 1 < q; ++i) {
     working_[i] = working_[i + 1];
-    hinv_normals_.col(i) = hinv_normals_.col(i + 1);
+    half_normals_.col(i) = half_normals_.col(i + 1);
+    normal_blocks_(i) = normal_blocks_(i + 1);
     multipliers_(i) = multipliers_(i + 1);
     unconstrained_residuals_(i) = unconstrained_residuals_(i + 1);
     schur_rhs_(i) = schur_rhs_(i + 1);
@@ -166,7 +174,10 @@ template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::move_to_multipliers() noexcept {
   const int q = static_cast<int>(working_.size());
   v_ = v_unc_;
-  if (q > 0) v_.noalias() -= hinv_normals_.leftCols(q) * multipliers_.head(q);
+  if (q == 0) return;
+  half_step_.noalias() = half_normals_.leftCols(q) * multipliers_.head(q);
+  inverse_hessian(half_step_, direction_);
+  v_ -= direction_;
 }
 
 // Drops working rows with negative multipliers (the most negative first, re-solving each time)
@@ -189,7 +200,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
 // dual feasible. Rows nearly dependent on those before them are skipped.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
-  const int capacity = static_cast<int>(hinv_normals_.cols());
+  const int capacity = static_cast<int>(half_normals_.cols());
   const int per_stage = N_ > 0 ? stages_[0].lu + stages_[0].lx : 0;
   for (int previous : previous_working_) {
     if (static_cast<int>(working_.size()) >= capacity) break;
@@ -204,6 +215,45 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
   if (!make_dual_feasible()) return false;
   hot_start_rows_ = static_cast<int>(working_.size());
   move_to_multipliers();
+  return true;
+}
+
+// Batch start: when at least batch_start_rows rows are violated at the current (dual feasible)
+// point, and more than twice as many as the working set holds (the hot start does not explain
+// them: a jump of the reference), every violated row outside the working set joins it at once
+// (capacity and dependence permitting), and rows are dropped until the equality solution is dual
+// feasible again: a valid start for the dual method, reached with one backward pass per row
+// instead of one change each. Rounds repeat on the rows still violated while they pay: a round
+// whose rows were mostly dropped again ends the batch (where rows are violated but not active,
+// each further round would only add and drop them). A joining row's residual at the
+// unconstrained point is its residual here plus a_p'H^-1 A_W' lambda_W (v = v_unc - H^-1 A_W'
+// lambda_W; rows that joined before it have lambda 0). Returns false on non-finite numbers.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::batch_start() noexcept {
+  if (limits_.batch_start_rows <= 0) return true;
+  const int rows = terminal_active_ ? all_rows_ : total_rows_;
+  const int capacity = static_cast<int>(half_normals_.cols());
+  const int start = static_cast<int>(working_.size());
+  for (int round = 0; round < kBatchRounds; ++round) {
+    int violated = 0;
+    for (int r = 0; r < rows; ++r) violated += !(residual_rows_(r) <= row_threshold_(r)) && !in_working_[r];
+    const int before = static_cast<int>(working_.size());
+    if (violated < limits_.batch_start_rows || (round == 0 && violated <= 2 * before)) break;
+    int added = 0;
+    for (int r = 0; r < rows && static_cast<int>(working_.size()) < capacity; ++r) {
+      if (residual_rows_(r) <= row_threshold_(r) || in_working_[r]) continue;
+      if (!prepare_row(r)) return false;
+      const int q = static_cast<int>(working_.size());
+      const S unconstrained = residual_rows_(r) + schur_rhs_.head(q).dot(multipliers_.head(q));
+      added += append_row(r, S(0), unconstrained);
+    }
+    if (added == 0) break;
+    if (!make_dual_feasible()) return false;
+    move_to_multipliers();
+    evaluate_rows();
+    if (2 * (static_cast<int>(working_.size()) - before) < added) break;
+  }
+  batch_rows_ = std::max(0, static_cast<int>(working_.size()) - start);
   return true;
 }
 
@@ -238,7 +288,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
 template <class S, int NX, int NU, class Cap, int MaxQ>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcept {
   constexpr S kInfinity = std::numeric_limits<S>::infinity();
-  const int capacity = static_cast<int>(hinv_normals_.cols());
+  const int capacity = static_cast<int>(half_normals_.cols());
   int p = violated;
   while (p >= 0) {
     if (!prepare_row(p)) return RiccatiOutcome::NotFinite;
@@ -263,8 +313,10 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
         }
       if (full == kInfinity && partial == kInfinity) return RiccatiOutcome::Infeasible;
       const S t = std::min(full, partial);
-      direction_ = hinv_normal_;
-      if (q > 0) direction_.noalias() -= hinv_normals_.leftCols(q) * r;
+      // z = H^-1 (a_p - A_W' r), by its half normal
+      half_step_ = half_normal_;
+      if (q > 0) half_step_.noalias() -= half_normals_.leftCols(q) * r;
+      inverse_hessian(half_step_, direction_);
       v_ -= t * direction_;
       multipliers_.head(q) -= t * r;
       added += t;
@@ -308,6 +360,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
 // stationary.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::active_set() noexcept {
+  if (limits_.max_changes > 0 && !batch_start()) return RiccatiOutcome::NotFinite;
   int p = worst_row();
   for (int round = 0;;) {
     if (p >= 0) {

@@ -51,7 +51,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   oracle_changed_ = references_changed_ = true;
   have_step_ = factored_ = linear_valid_ = ustar_given_ = false;
   factorizations_ = 0;
-  changes_ = drops_ = hot_start_rows_ = active_rows_ = active_terminal_rows_ = theta_rounds_ = 0;
+  changes_ = drops_ = hot_start_rows_ = batch_rows_ = active_rows_ = active_terminal_rows_ = theta_rounds_ = 0;
   max_violation_ = 0;
   ustar_given_values_.setZero(m, N_);
   ustar_.setZero(m, N_);
@@ -64,7 +64,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
     const embedded::StageView<T>& view = problem.stages[i];
     st.gain.setZero(m, n);
     st.quu.compute(MatMM::Identity(m, m));  // sizes its storage now (no LLT copies: see Condenser)
-    st.quu_inverse.setIdentity(m, m);
+    st.factor_inverse.setIdentity(m, m);
     st.qxu.setZero(n, m);
     st.p_next_tt.setZero(n);
     st.feedforward.setZero(m);
@@ -134,16 +134,18 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   working_.reserve(q);
   previous_working_.reserve(q);
   in_working_.assign(all_rows_, 0);
-  hinv_normals_.setZero(nv, q);
+  half_normals_.setZero(nv, q);
+  normal_blocks_.setZero(q);
   schur_factor_.setZero(q, q);
   multipliers_.setZero(q);
   unconstrained_residuals_.setZero(q);
   schur_rhs_.setZero(q);
   schur_step_.setZero(q);
   update_.setZero(q);
-  hinv_normal_.setZero(nv);
+  half_normal_.setZero(nv);
+  half_blocks_ = 0;
+  half_step_.setZero(nv);
   direction_.setZero(nv);
-  response_xb_.setZero(n, N_);
   for (MatNN* mat : {&P_, &PA_, &P_next_}) mat->setZero(n, n);
   PB_.setZero(n, m);
   qux_.setZero(m, n);
@@ -215,8 +217,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
     st.quu.compute(quu_);
     if (st.quu.info() != Eigen::Success) return false;
     curvature += quu_.trace();
-    st.quu_inverse.setIdentity(m_, m_);
-    st.quu.solveInPlace(st.quu_inverse);
+    st.factor_inverse.setIdentity(m_, m_);
+    st.quu.matrixL().solveInPlace(st.factor_inverse);
     st.gain = qux_;
     st.quu.solveInPlace(st.gain);
     st.gain *= S(-1);
@@ -229,6 +231,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
   }
   // the proximal weight of theta, relative to the curvature of the inputs
   rho_ = S(limits_.theta_regularization) * std::max(curvature / S(N_ * m_), std::numeric_limits<S>::min());
+  theta_scale_ = S(1) / std::sqrt(rho_);
   ++factorizations_;
   return true;
 }
@@ -345,7 +348,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::solve(const VecM* theta) noexc
     theta_block(v_).setZero();
   v_unc_ = v_;
   terminal_rows();
-  changes_ = drops_ = hot_start_rows_ = theta_rounds_ = 0;
+  changes_ = drops_ = hot_start_rows_ = batch_rows_ = theta_rounds_ = 0;
   for (int row : working_) in_working_[row] = 0;  // the last solve's working set
   working_.clear();
   terminal_active_ = false;
