@@ -8,6 +8,7 @@
 #include <string>
 
 #include "lbmpc/auto_solver.hpp"
+#include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/io.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
@@ -173,6 +174,35 @@ TEST(SparseIpmHardSteps, AWarmStartNeverComesFromBeforeAnUnsolvedStep) {
     ASSERT_EQ(warm.solve(), SolveStatus::Solved);
     EXPECT_EQ(warm.info().iterations, cold.info().iterations);
     EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
+  }
+}
+
+// A step of the disturbed loop at N = 5 (seed 2, k = 1827, the one-step terminal set of issue #17)
+// with no feasible point, which the dense active set proves. The interior point's iterates do not
+// diverge there: from iteration 5 on they stay at a point of least infeasibility, where the
+// certificate holds at 1e-4 but never at eps_infeasible (1e-6); before the stall rule every warm
+// start ran to the cap (50 iterations, MaxIterations). It must be proved infeasible, early.
+TEST(SparseIpmHardSteps, AnInfeasibleStepWhoseIteratesStallIsProvedInfeasible) {
+  const Problem p = quadrotor::problem(5);
+  const StepData infeasible = read_step_file(data_file("disturbed_infeasible_N5_k1827.json"), p.dims);
+  DenseActiveSetSolver dense;
+  ASSERT_TRUE(dense.setup(p).ok());
+  ASSERT_TRUE(dense.update(infeasible).ok());
+  ASSERT_EQ(dense.solve(), SolveStatus::PrimalInfeasible);
+  StepData hover = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(hover);
+  hover.x_hat = quadrotor::hover_state(-2.0);
+  hover.set_constant_reference(quadrotor::hover_state(-1.0));
+  for (const WarmStart warm_start : kWarmStarts) {
+    IpmSettings settings;
+    settings.warm_start = warm_start;
+    SparseIpmSolver ipm;
+    ASSERT_TRUE(ipm.setup(p, settings).ok());
+    ASSERT_TRUE(ipm.update(hover).ok());
+    ASSERT_EQ(ipm.solve(), SolveStatus::Solved);
+    ASSERT_TRUE(ipm.update(infeasible).ok());
+    EXPECT_EQ(ipm.solve(), SolveStatus::PrimalInfeasible) << to_string(ipm.info().status);
+    EXPECT_LT(ipm.info().iterations, 25) << static_cast<int>(warm_start);
   }
 }
 

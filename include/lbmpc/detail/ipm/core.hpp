@@ -126,6 +126,9 @@ class IpmCore {
   // Iterations after an acceptable iterate (eps_mu_acceptable) that do not improve on it, before
   // the solve stops with it (iterations_impl.hpp).
   static constexpr int kStalledIterations = 3;
+  // Iterations without a better iterate, none acceptable, after which a certificate of
+  // infeasibility at 1e-3 ends the solve (iterations_impl.hpp).
+  static constexpr int kStalledInfeasible = 8;
   // Centrality correctors (Gondzio) per iteration at most, tried when the step is below
   // kCorrectAlpha; each one solve with the same factorisation.
   static constexpr int kMaxCorrectors = 2;

@@ -351,6 +351,17 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
       status = SolveStatus::PrimalInfeasible;
       break;
     }
+    // A weakly infeasible problem can also converge instead: to a point of least infeasibility,
+    // where the certificate sharpens to a few digits and then stops (the disturbed loop at N = 5,
+    // tests/data/disturbed_infeasible_N5_k1827.json: the same iterate from iteration 5 on, the
+    // certificate at 1e-4 by iteration 9, never at eps_infeasible 1e-6 in 200). No better iterate
+    // for kStalledInfeasible iterations and none acceptable: report what the certificate supports at
+    // the looser accuracy below, rather than run on to the cap.
+    if (!best_acceptable_ && best_iteration_ >= 0 && it - best_iteration_ >= kStalledInfeasible &&
+        certificate_of_infeasibility(S(1e-3))) {
+      status = SolveStatus::PrimalInfeasible;
+      break;
+    }
     // Iterates of a (weakly) infeasible problem can diverge faster than the certificate sharpens;
     // once complementarity has grown by 1e12 the iteration is lost either way: report what the
     // certificate supports at a looser accuracy.
