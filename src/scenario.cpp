@@ -269,6 +269,13 @@ std::vector<ScenarioResult> replay_steps(const Problem& problem, const std::vect
     if (const Error e = steps[k].validate(problem.dims); !e.ok())  // "step.x_hat: ..." -> "steps[3].x_hat: ..."
       throw InputError(e.message.rfind("step.", 0) == 0 ? where + e.message.substr(4) : where + ": " + e.message);
   }
+  // A throwaway copy of every solver solves the first step once, untimed: the first solve of a
+  // process pays for the first touch of the solver's code (page faults, cold caches; 60-170 us on
+  // the quadrotor at N = 5), which no later step, and no controller that has solved before, pays.
+  {
+    SolverRuns warm_up = start_runs(problem, solvers, safety, 1);
+    solve_with_all(problem, steps.front(), warm_up);
+  }
   SolverRuns runs = start_runs(problem, solvers, safety, static_cast<int>(steps.size()));
   for (std::size_t k = 0; k < steps.size(); ++k) {
     solve_with_all(problem, steps[k], runs);

@@ -151,6 +151,8 @@ ScenarioResult run_soak(const SoakSettings& settings);
 /// Solves recorded steps (e.g. read by `read_step_records` from a `--record` file) in order with
 /// every solver of `solvers`, each inside its own `SafeController`, as the closed loop did:
 /// open loop (x_hat is the record's, no plant), warm starts carried from one step to the next.
+/// Before the timed steps, a throwaway copy of each solver solves the first step once (untimed):
+/// the first solve of a process would otherwise pay for its first touch of the solver's code.
 /// One result per solver, in order, with the closed loops' fields (x is each step's x_hat,
 /// max_u0_difference is against the first solver, final_z is the last step's x_hat(8)).
 /// `on_step` gets the number of steps done (progress); may be empty. Throws InputError: no steps,
