@@ -55,6 +55,7 @@ Error ActiveSetSettings::validate() const {
 Error AutoSettings::validate() const {
   if (max_riccati_changes < 0) return Error::settings("settings.max_riccati_changes: must be >= 0");
   if (max_riccati_working_set < 1) return Error::settings("settings.max_riccati_working_set: must be >= 1");
+  if (riccati_batch_rows < 0) return Error::settings("settings.riccati_batch_rows: must be >= 0");
   if (!(std::isfinite(row_tolerance) && row_tolerance >= 0 && row_tolerance <= 1e-3))
     return Error::settings("settings.row_tolerance: must be in [0, 1e-3]");
   if (constrained != AutoConstrained::Calibrate && constrained != AutoConstrained::SparseIpm &&

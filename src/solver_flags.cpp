@@ -42,6 +42,7 @@ SolverOptions solver_options(SolverKind kind, const SolverFlags& flags) {
   }
   o.automatic.unconstrained_first = !flags.no_unconstrained_first;
   o.automatic.riccati_hot_start = !flags.no_hot_start;
+  if (flags.no_batch_start) o.automatic.riccati_batch_rows = 0;
   if (flags.auto_constrained == "sparse-ipm") o.automatic.constrained = AutoConstrained::SparseIpm;
   if (flags.auto_constrained == "dense-active-set") o.automatic.constrained = AutoConstrained::DenseActiveSet;
   throw_if_error(o.ipm.validate());

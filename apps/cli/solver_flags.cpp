@@ -44,6 +44,9 @@ void add_solver_flags(CLI::App& app, SolverFlags& flags) {
   app.add_flag("--no-hot-start", flags.no_hot_start,
                "auto: start the Riccati active set from an empty working set every step, not from the last "
                "step's shifted one");
+  app.add_flag("--no-batch-start", flags.no_batch_start,
+               "auto: let the rows violated at the start join the Riccati working set one change at a time, "
+               "not all at once");
 }
 
 std::string solver_names() {

@@ -44,6 +44,7 @@ struct RiccatiStats {
   int changes = 0;               ///< working-set changes of the dual method (adds plus drops)
   int drops = 0;                 ///< rows dropped again (multiplier reached zero), the hot start's included
   int hot_start_rows = 0;        ///< rows of the shifted previous working set the solve started from
+  int batch_rows = 0;            ///< rows that joined at once in the batch start and stayed (0: none)
   int active_rows = 0;           ///< rows in the working set at the end (Solved only)
   int active_terminal_rows = 0;  ///< of those, terminal rows: theta was in the working set
   int theta_rounds = 0;          ///< proximal rounds for theta (0 when no terminal row bound)

@@ -162,6 +162,12 @@ struct AutoSettings {
   /// Start the method from the last solve's working set shifted one stage (the MPC shift); rows
   /// whose multipliers come out negative are dropped first. Default true.
   bool riccati_hot_start = true;
+  /// When at least this many rows are violated where the method starts (after the hot start),
+  /// all of them join the working set at once, for one backward pass each, and rows are dropped
+  /// until every multiplier is >= 0; the method goes on from there. A jump of the reference
+  /// violates tens of rows, which one by one would cost a change each. 0 turns it off. Default 8,
+  /// range >= 0.
+  int riccati_batch_rows = 8;
   /// A row of the Riccati paths' solution counts as satisfied when F z - f <= row_tolerance
   /// (1 + |f|). Default 1e-9, range [0, 1e-3].
   double row_tolerance = 1e-9;

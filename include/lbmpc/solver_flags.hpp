@@ -29,6 +29,8 @@ struct SolverFlags {
   bool no_unconstrained_first = false;
   /// auto: start the Riccati active set from an empty working set every step; default false.
   bool no_hot_start = false;
+  /// auto: no batch start of the Riccati active set (AutoSettings::riccati_batch_rows 0); default false.
+  bool no_batch_start = false;
 };
 
 /// The options of solver `kind` with the flags applied, validated. Throws InputError naming the

@@ -9,7 +9,7 @@ classdef Solver < handle
   % Options (the CLI's solver flags): solver ('auto' (default), 'sparse-ipm', 'dense-active-set'),
   % precision ('double', 'float'), warm_start ('cold', 'shifted', 'previous'), max_iterations, eps,
   % time_limit_us (0: none), auto_constrained ('calibrate', 'sparse-ipm', 'dense-active-set'),
-  % unconstrained_first (true), hot_start (true).
+  % unconstrained_first (true), hot_start (true), batch_start (true).
   %
   % Every control step:
   %   s.update(step); r = s.solve();   or   r = s.solve(step);

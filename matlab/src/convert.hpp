@@ -79,7 +79,7 @@ mxArray* step_to_struct(const StepData& step);
 /// residuals and (auto) the path that answered, or "" for the other solvers.
 mxArray* solve_result(const Solution& solution, const SolveInfo& info, const std::string& path);
 /// Solver options from name-value pairs or one struct (solver, precision, warm_start,
-/// max_iterations, eps, time_limit_us, auto_constrained, unconstrained_first, hot_start), as the
+/// max_iterations, eps, time_limit_us, auto_constrained, unconstrained_first, hot_start, batch_start), as the
 /// CLI's flags of the same names. `count` arguments starting at `args`.
 SolverOptions solver_options(int count, const mxArray* const* args, const std::string& where);
 /// Whether `name` is one of those options.

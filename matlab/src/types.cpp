@@ -260,6 +260,8 @@ void apply_option(SolverKind& kind, SolverFlags& flags, const std::string& name,
     flags.no_unconstrained_first = !read_bool(value, at);
   } else if (name == "hot_start") {
     flags.no_hot_start = !read_bool(value, at);
+  } else if (name == "batch_start") {
+    flags.no_batch_start = !read_bool(value, at);
   } else {
     throw BadInput(where + ": unknown option '" + name + "' (known: " + solver_option_names() + ")");
   }
@@ -267,7 +269,8 @@ void apply_option(SolverKind& kind, SolverFlags& flags, const std::string& name,
 
 constexpr const char* kSolverOptions[] = {"solver",        "precision",        "warm_start",
                                           "max_iterations", "eps",             "time_limit_us",
-                                          "auto_constrained", "unconstrained_first", "hot_start"};
+                                          "auto_constrained", "unconstrained_first", "hot_start",
+                                          "batch_start"};
 
 }  // namespace
 

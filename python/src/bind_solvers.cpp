@@ -88,6 +88,7 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("max_riccati_changes", &AutoSettings::max_riccati_changes)
       .def_readwrite("max_riccati_working_set", &AutoSettings::max_riccati_working_set)
       .def_readwrite("riccati_hot_start", &AutoSettings::riccati_hot_start)
+      .def_readwrite("riccati_batch_rows", &AutoSettings::riccati_batch_rows)
       .def_readwrite("row_tolerance", &AutoSettings::row_tolerance)
       .def_readwrite("constrained", &AutoSettings::constrained)
       .def_readwrite("dense_preference", &AutoSettings::dense_preference)
@@ -150,6 +151,7 @@ void bind_solvers(py::module_& m) {
       .def_readonly("changes", &RiccatiStats::changes)
       .def_readonly("drops", &RiccatiStats::drops)
       .def_readonly("hot_start_rows", &RiccatiStats::hot_start_rows)
+      .def_readonly("batch_rows", &RiccatiStats::batch_rows)
       .def_readonly("active_rows", &RiccatiStats::active_rows)
       .def_readonly("active_terminal_rows", &RiccatiStats::active_terminal_rows)
       .def_readonly("theta_rounds", &RiccatiStats::theta_rounds);

@@ -97,6 +97,7 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
     limits.max_changes = settings_.max_riccati_changes;
     limits.max_working_set = settings_.max_riccati_working_set;
     limits.hot_start = settings_.riccati_hot_start;
+    limits.batch_start_rows = settings_.riccati_batch_rows;
     path_ = detail::make_lq_active_set(problem, limits);
   }
   oracle_changed_ = true;
@@ -243,6 +244,7 @@ RiccatiStats AutoSolver::riccati_stats() const noexcept {
   stats.changes = path_->changes();
   stats.drops = path_->drops();
   stats.hot_start_rows = path_->hot_start_rows();
+  stats.batch_rows = path_->batch_rows();
   if (riccati_outcome_ == RiccatiOutcome::Solved) {
     stats.active_rows = path_->active_rows();
     stats.active_terminal_rows = path_->active_terminal_rows();

@@ -29,6 +29,7 @@ class LqActiveSetBase {
   virtual void reset_working_set() noexcept = 0;
   // The counters of LqActiveSet (see there).
   [[nodiscard]] virtual int hot_start_rows() const noexcept = 0;
+  [[nodiscard]] virtual int batch_rows() const noexcept = 0;
   [[nodiscard]] virtual int active_rows() const noexcept = 0;
   [[nodiscard]] virtual int active_terminal_rows() const noexcept = 0;
   [[nodiscard]] virtual int theta_rounds() const noexcept = 0;
@@ -68,6 +69,7 @@ class HostLqActiveSet final : public LqActiveSetBase {
   }
   void reset_working_set() noexcept override { core_.reset_working_set(); }
   int hot_start_rows() const noexcept override { return core_.hot_start_rows(); }
+  int batch_rows() const noexcept override { return core_.batch_rows(); }
   int active_rows() const noexcept override { return core_.active_rows(); }
   int active_terminal_rows() const noexcept override { return core_.active_terminal_rows(); }
   int theta_rounds() const noexcept override { return core_.theta_rounds(); }

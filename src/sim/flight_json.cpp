@@ -51,6 +51,7 @@ const std::vector<std::string>& flight_keys() {
   static const std::vector<std::string> keys = {
       "scenario", "N", "steps", "seed", "reference_seed", "oracle", "estimator", "solver", "warm_start",
       "max_iterations", "eps", "time_limit_us", "precision", "auto_constrained", "unconstrained_first", "hot_start",
+      "batch_start",
       "nominal_plant", "noise", "disturbance", "measurement_noise", "mass", "thrust_efficiency",
       "ground_effect_radius", "drag", "rls_forgetting", "rls_prior_weight", "ekf_initial_std", "ekf_random_walk",
       "ekf_noise", "deadline_us"};
@@ -121,6 +122,7 @@ FlightSettings flight_settings_from_json(const std::string& input, double* deadl
   if (const json* v = get("auto_constrained")) flags.auto_constrained = text(*v, "auto_constrained");
   if (const json* v = get("unconstrained_first")) flags.no_unconstrained_first = !boolean(*v, "unconstrained_first");
   if (const json* v = get("hot_start")) flags.no_hot_start = !boolean(*v, "hot_start");
+  if (const json* v = get("batch_start")) flags.no_batch_start = !boolean(*v, "batch_start");
   try {
     s.solvers.push_back(solver_options(kind, flags));
   } catch (const InputError& e) {

@@ -282,6 +282,12 @@ def test_flight_keys_are_lbmpc_simulate_flags(tmp_path):
         assert untimed(lbmpc.fly({**flight, key: value})) != simulated, key
     # No noise at all is the same flight as zero disturbance and zero measurement noise.
 
+    # auto's Riccati switches are flight keys too: the same loop, within rounding
+    batched, one_by_one = (lbmpc.fly({"scenario": "steps", "steps": 250, "batch_start": b, "solver": "auto"})
+                           for b in (True, False))
+    assert one_by_one["failures"] == 0 and batched["failures"] == 0
+    assert abs(batched["tracking_cost"] - one_by_one["tracking_cost"]) <= 1e-6 * (1 + abs(batched["tracking_cost"]))
+
     quiet = untimed(lbmpc.fly({"steps": 250, "noise": False}))
     assert untimed(lbmpc.fly({"steps": 250, "disturbance": 0, "measurement_noise": 0})) == quiet
     assert untimed(lbmpc.fly({"steps": 250, "disturbance": 0})) != quiet

@@ -91,6 +91,16 @@ def test_a_recorded_disturbed_loop_replays_through_every_solver(tmp_path):
             assert max(abs(a - b) for a, b in zip(u, u0[solver][k])) < 1e-6, (solver, k)
     assert "Replay of `disturbed.jsonl`: 60 recorded steps" in open(out / "table.md").read()
 
+    # auto with the rows of a jump joining one change at a time: the same answers, more changes
+    one_by_one = tmp_path / "one_by_one"
+    replay(record, one_by_one, "--solvers", "auto", "--no-batch-start", "--no-plot")
+    slow = json.load(open(one_by_one / "results.json"))["results"][0]
+    fast = results["results"][2]
+    assert slow["failures"] == 0 and slow["max_iterations"] > fast["max_iterations"], (slow, fast)
+    u0_slow = u0_by_step(solves(one_by_one))["auto"]
+    for k, u in u0["auto"].items():
+        assert max(abs(a - b) for a, b in zip(u, u0_slow[k])) < 1e-9, k
+
 
 def test_a_recorded_soak_replays_on_the_horizon_given(tmp_path):
     record, out = tmp_path / "soak.jsonl", tmp_path / "replay"

@@ -33,5 +33,18 @@ TEST(SolveStatus, NamesRoundTrip) {
   EXPECT_EQ(to_string(SolveStatus::PrimalInfeasible), "primal_infeasible");
 }
 
+TEST(AutoSettings, DefaultsAreValidAndBadFieldsAreNamed) {
+  EXPECT_TRUE(AutoSettings{}.validate().ok());
+  AutoSettings s;
+  s.riccati_batch_rows = -1;
+  EXPECT_EQ(s.validate().code, ErrorCode::InvalidSettings);
+  EXPECT_NE(s.validate().message.find("riccati_batch_rows"), std::string::npos);
+  s = AutoSettings{};
+  s.riccati_batch_rows = 0;  // off is valid
+  EXPECT_TRUE(s.validate().ok());
+  s.max_riccati_working_set = 0;
+  EXPECT_NE(s.validate().message.find("max_riccati_working_set"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace lbmpc

@@ -115,6 +115,37 @@ TEST(FixedAutoSolver, SameAnswersAndPathsAsAutoSolver) {
   }
 }
 
+// The recorded steps of a disturbed loop (learning on, noise, target jumps every 40 steps): the
+// jumps take the batch start, the band after them the hot start, and the fixed solver must take
+// the same path as AutoSolver at every step with the same answer.
+TEST(FixedAutoSolver, SameAnswersAndPathsOnTheJumpsOfTheDisturbedLoop) {
+  const int N = 30;
+  const Problem p = quadrotor::problem(N);
+  const std::vector<StepData> steps = test::disturbed_steps(N, 130, 1);
+  AutoSolver host;
+  ASSERT_TRUE(host.setup(p, auto_options(false)).ok());
+  ASSERT_TRUE(fixed_double.setup(p, embedded::FixedAutoSettings{}).ok());
+  double worst = 0;
+  int unsolved = 0, path_differs = 0, batch_rows = 0;
+  for (const StepData& step : steps) {
+    ASSERT_TRUE(host.update(step).ok());
+    ASSERT_TRUE(fixed_double.update(step).ok());
+    unsolved += host.solve() != SolveStatus::Solved;
+    unsolved += fixed_double.solve() != SolveStatus::Solved;
+    path_differs += !same_path(fixed_double.last_path(), host.last_path());
+    EXPECT_EQ(fixed_double.riccati_batch_rows(), host.riccati_stats().batch_rows);
+    batch_rows += fixed_double.riccati_batch_rows();
+    const auto& s = fixed_double.solution();
+    const Solution& d = host.solution();
+    worst = std::max({worst, test::largest_relative_difference(s.u, d.u), test::largest_relative_difference(s.xb, d.xb)});
+  }
+  EXPECT_EQ(unsolved, 0);
+  EXPECT_EQ(path_differs, 0);
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_GT(batch_rows, 20);
+  RecordProperty("disturbed_N30_double", test::format_number(worst));
+}
+
 // A working set of two rows at most (compile time): steps that need more are handed over, and the
 // interior point's answer is the QP's (AutoSolver's, to its tolerances). The capacities are the
 // shared ones of fixed_solvers.hpp (flying N = 5), so that its interior point is the one compiled
@@ -164,6 +195,10 @@ TEST(FixedAutoSolver, RefusesWhatDoesNotFit) {
   settings.max_riccati_working_set = 94;  // (30 + 1) 3 = 93 is the capacity
   refused(fixed_double.setup(quadrotor::problem(5), settings), "settings.max_riccati_working_set");
   settings.max_riccati_working_set = 0;
+  settings.riccati_batch_rows = -1;
+  refused(fixed_double.setup(quadrotor::problem(5), settings), "settings");
+  EXPECT_STREQ(settings.first_invalid(), "riccati_batch_rows: must be >= 0");
+  settings.riccati_batch_rows = 8;
   settings.row_tolerance = -1;
   refused(fixed_double.setup(quadrotor::problem(5), settings), "settings");
   Problem wide = quadrotor::problem(5);

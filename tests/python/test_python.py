@@ -191,6 +191,11 @@ def test_auto_solver_takes_the_cheap_path_near_hover_and_agrees_with_the_interio
     bad.row_tolerance = -1.0
     with pytest.raises(ValueError, match="row_tolerance"):
         bad.validate()
+    bad = lbmpc.AutoSettings()
+    assert bad.riccati_batch_rows == 8
+    bad.riccati_batch_rows = -1
+    with pytest.raises(ValueError, match="riccati_batch_rows"):
+        bad.validate()
     # roll saturated: the active set on the Riccati factorisation
     left = lbmpc.quadrotor.hover_state(-1.0)
     left[4] = -1.0

@@ -105,27 +105,34 @@ TEST(AutoSolver, RiccatiActiveSetSolvesLongSaturations) {
   // enough changes allowed it must finish on its own and agree with both other solvers; with
   // too few it must hand over and still give the same answer. The terminal set is widened so
   // that only stage rows bind (binding terminal rows are left to the constrained solver, below).
+  // One row at a time (no batch start) the changes are exactly the adds and drops; with the batch
+  // start most rows join at once, and the answer is the same.
   Problem p = test::double_integrator();
   p.terminal.f_xTheta.array() += 100.0;
   for (double v : {1.5, 2.5, 2.9}) {
     const StepData step = test::double_integrator_step(p, -4, v, 4);
     SolverOptions generous = auto_options();
     generous.automatic.max_riccati_changes = 1000;
-    SolverOptions stingy = auto_options();
+    generous.automatic.riccati_batch_rows = 0;
+    SolverOptions stingy = generous;
     stingy.automatic.max_riccati_changes = 3;
-    AutoSolver riccati, handed_over;
+    SolverOptions batched = generous;
+    batched.automatic.riccati_batch_rows = SolverOptions{}.automatic.riccati_batch_rows;
+    AutoSolver riccati, handed_over, batch;
     ASSERT_TRUE(riccati.setup(p, generous).ok());
     ASSERT_TRUE(handed_over.setup(p, stingy).ok());
+    ASSERT_TRUE(batch.setup(p, batched).ok());
     SparseIpmSolver ipm;
     DenseActiveSetSolver dense;
     ASSERT_TRUE(ipm.setup(p).ok());
     ASSERT_TRUE(dense.setup(p).ok());
-    for (QpSolver* solver : std::initializer_list<QpSolver*>{&riccati, &handed_over, &ipm, &dense}) {
+    for (QpSolver* solver : std::initializer_list<QpSolver*>{&riccati, &handed_over, &batch, &ipm, &dense}) {
       ASSERT_TRUE(solver->update(step).ok());
       ASSERT_EQ(solver->solve(), SolveStatus::Solved) << v;
     }
     EXPECT_EQ(riccati.last_path(), AutoPath::RiccatiActiveSet) << v << " outcome " << static_cast<int>(riccati.riccati_outcome());
     EXPECT_GT(riccati.info().iterations, 10) << v;
+    EXPECT_EQ(riccati.riccati_stats().batch_rows, 0) << v;
     EXPECT_EQ(handed_over.last_path(), AutoPath::SparseIpm) << v;
     EXPECT_EQ(handed_over.riccati_outcome(), RiccatiOutcome::TooManyChanges) << v;
     // the rows active at the end are the rows added minus those dropped
@@ -134,7 +141,11 @@ TEST(AutoSolver, RiccatiActiveSetSolvesLongSaturations) {
       for (Eigen::Index r = 0; r < p.stages[i].fu.size(); ++r)
         active += (p.stages[i].Fu.row(r) * riccati.solution().u.col(i))(0) > p.stages[i].fu(r) - 1e-9;
     EXPECT_EQ(riccati.info().iterations, active + 2 * riccati.riccati_drops()) << v;  // changes = adds + drops
-    for (const QpSolver* solver : std::initializer_list<const QpSolver*>{&riccati, &handed_over}) {
+    EXPECT_EQ(batch.last_path(), AutoPath::RiccatiActiveSet) << v;
+    EXPECT_GT(batch.riccati_stats().batch_rows, active / 2) << v;
+    EXPECT_LT(batch.info().iterations, riccati.info().iterations / 2) << v;
+    EXPECT_EQ(batch.riccati_stats().active_rows, active) << v;
+    for (const QpSolver* solver : std::initializer_list<const QpSolver*>{&riccati, &handed_over, &batch}) {
       EXPECT_LT(test::relative_difference(solver->solution().c, dense.solution().c), 1e-7) << v;
       EXPECT_LT(test::relative_difference(solver->solution().c, ipm.solution().c), 1e-6) << v;
       EXPECT_LT(test::max_constraint_violation(p, step, solver->solution()), 1e-7) << v;
@@ -199,41 +210,35 @@ TEST(AutoSolver, AgreesWithTheSparseSolverAlongTheClosedLoops) {
   }
 }
 
-// The steps of a short disturbed loop (learning on, noise, three target jumps), recorded once.
-std::vector<StepData> disturbed_steps(int N, int steps, unsigned seed) {
-  std::vector<StepData> recorded;
-  ScenarioSettings settings;
-  settings.scenario = Scenario::Disturbed;
-  settings.N = N;
-  settings.steps = steps;
-  settings.seed = seed;
-  settings.on_step_data = [&](int, const StepData& step) { recorded.push_back(step); };
-  (void)run_scenario(settings);
-  return recorded;
-}
-
 TEST(AutoSolver, SolvesTheHardStepsOfTheDisturbedLoopOnTheRiccatiPaths) {
   // After each target jump many rows turn active at once. The hot-started Riccati active set must
   // answer every step itself (no hand-over), agree with the dense active set, and need fewer
-  // working-set changes than the same method started from an empty working set.
+  // working-set changes than the same method started from an empty working set; so must the batch
+  // start, which at the jumps lets the violated rows join at once: fewer changes again than the
+  // hot start with rows joining one at a time.
   const int N = 30;
-  const std::vector<StepData> steps = disturbed_steps(N, 130, 1);
+  const std::vector<StepData> steps = test::disturbed_steps(N, 130, 1);
   const Problem p = quadrotor::problem(N);
-  SolverOptions hot = auto_options(), cold = auto_options();
+  SolverOptions hot = auto_options(), cold = auto_options(), batch = auto_options();
+  hot.automatic.riccati_batch_rows = cold.automatic.riccati_batch_rows = 0;
   cold.automatic.riccati_hot_start = false;
-  AutoSolver with_hot_start, without;
+  AutoSolver with_hot_start, without, batched;
   DenseActiveSetSolver dense;
   ASSERT_TRUE(with_hot_start.setup(p, hot).ok());
   ASSERT_TRUE(without.setup(p, cold).ok());
+  ASSERT_TRUE(batched.setup(p, batch).ok());
   ASSERT_TRUE(dense.setup(p).ok());
-  long changes_hot = 0, changes_cold = 0, hot_rows = 0;
+  long changes_hot = 0, changes_cold = 0, changes_batched = 0, hot_rows = 0, batch_rows = 0;
   int most_active = 0;
   for (std::size_t k = 0; k < steps.size(); ++k) {
-    for (QpSolver* s : std::initializer_list<QpSolver*>{&with_hot_start, &without, &dense}) {
+    for (QpSolver* s : std::initializer_list<QpSolver*>{&with_hot_start, &without, &batched, &dense}) {
       ASSERT_TRUE(s->update(steps[k]).ok());
       ASSERT_EQ(s->solve(), SolveStatus::Solved) << k;
     }
-    for (const AutoSolver* s : {&with_hot_start, &without}) {
+    changes_batched += batched.riccati_stats().changes;
+    batch_rows += batched.riccati_stats().batch_rows;
+    EXPECT_EQ(with_hot_start.riccati_stats().batch_rows, 0);
+    for (const AutoSolver* s : {&with_hot_start, &without, &batched}) {
       EXPECT_EQ(s->riccati_outcome(), RiccatiOutcome::Solved) << k;
       const double scale = 1.0 + dense.solution().u.cwiseAbs().maxCoeff();
       EXPECT_LT((s->solution().u - dense.solution().u).cwiseAbs().maxCoeff(), 1e-7 * scale) << k;
@@ -248,6 +253,9 @@ TEST(AutoSolver, SolvesTheHardStepsOfTheDisturbedLoopOnTheRiccatiPaths) {
   EXPECT_GT(most_active, 20);  // the jumps are hard: many rows active at once
   EXPECT_GT(hot_rows, 0);
   EXPECT_LT(changes_hot, changes_cold / 3) << changes_hot << " vs " << changes_cold;
+  EXPECT_GT(batch_rows, 20);
+  EXPECT_LT(changes_batched, changes_hot / 2) << changes_batched << " vs " << changes_hot;
+  RecordProperty("changes_batch_start", static_cast<int>(changes_batched));
   RecordProperty("changes_hot_start", static_cast<int>(changes_hot));
   RecordProperty("changes_cold_start", static_cast<int>(changes_cold));
 }
@@ -256,7 +264,7 @@ TEST(AutoSolver, HandsOverWhenTheWorkingSetOverflows) {
   // A working set of 4 rows cannot hold a jump's active set: the step must go to the interior
   // point (never a write past the workspace) and still give the dense solver's answer.
   const int N = 30;
-  const std::vector<StepData> steps = disturbed_steps(N, 41, 2);
+  const std::vector<StepData> steps = test::disturbed_steps(N, 41, 2);
   const Problem p = quadrotor::problem(N);
   SolverOptions small = auto_options();
   small.automatic.max_riccati_working_set = 4;

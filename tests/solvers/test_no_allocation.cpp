@@ -162,6 +162,30 @@ TEST(NoAllocation, SinglePrecisionClosedLoop) {
   EXPECT_EQ(failures, 0);
 }
 
+// The disturbed loop's target jumps take the Riccati active set's batch start (many rows join at
+// once, then drops), and the band after them its hot start: neither allocates.
+TEST(NoAllocation, AutoSolverOnTheJumpsOfTheDisturbedLoop) {
+  const int N = 30;
+  const Problem p = quadrotor::problem(N);
+  const std::vector<StepData> steps = test::disturbed_steps(N, 130, 1);
+  SolverOptions options;
+  options.kind = SolverKind::Auto;
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, options).ok());
+  int failures = 0, batch_rows = 0, hot_start_rows = 0;
+  test::start_counting_allocations();
+  for (const StepData& step : steps) {
+    if (!solver.update(step).ok()) ++failures;
+    if (solver.solve() != SolveStatus::Solved) ++failures;
+    batch_rows += solver.riccati_stats().batch_rows;
+    hot_start_rows += solver.riccati_stats().hot_start_rows;
+  }
+  EXPECT_EQ(test::stop_counting_allocations(), 0u);
+  EXPECT_EQ(failures, 0);
+  EXPECT_GT(batch_rows, 20);
+  EXPECT_GT(hot_start_rows, 100);
+}
+
 // The compile-time-sized solver allocates nothing at all: construction (into static storage),
 // setup, 1000 updates and solves of a steps loop with a varying oracle, and destruction.
 template <class Solver, class Settings>

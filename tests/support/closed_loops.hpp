@@ -6,7 +6,9 @@
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include "lbmpc/scenario.hpp"
 #include "lbmpc/step_data.hpp"
 
 namespace lbmpc::test {
@@ -31,6 +33,20 @@ template <class A, class B>
 double largest_relative_difference(const A& a, const B& b) {
   const Eigen::MatrixXd da = a.template cast<double>(), db = b.template cast<double>();
   return ((da - db).cwiseAbs().array() / db.cwiseAbs().array().max(1.0)).maxCoeff();
+}
+
+/// The steps of a short disturbed loop (learning on, noise, a target jump every 40 steps), flown
+/// with the default solver and recorded once.
+inline std::vector<StepData> disturbed_steps(int N, int steps, unsigned seed) {
+  std::vector<StepData> recorded;
+  ScenarioSettings settings;
+  settings.scenario = Scenario::Disturbed;
+  settings.N = N;
+  settings.steps = steps;
+  settings.seed = seed;
+  settings.on_step_data = [&](int, const StepData& step) { recorded.push_back(step); };
+  (void)run_scenario(settings);
+  return recorded;
 }
 
 /// "%.3g" of x, for RecordProperty (std::to_string would print 1e-7 as 0.000000).

@@ -38,6 +38,9 @@ struct FixedAutoSettings {
   int max_riccati_working_set = 0;
   /// Start the active set from the last solve's working set shifted one stage. Default true.
   bool riccati_hot_start = true;
+  /// When at least this many rows are violated after the hot start, all of them join the
+  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 8, range >= 0.
+  int riccati_batch_rows = 8;
   /// A row of the Riccati paths' solution holds when F z - f <= row_tolerance (1 + |f|).
   /// Default 1e-9 (1e-5 in single_precision()), range [0, 1e-3].
   double row_tolerance = 1e-9;
@@ -49,6 +52,7 @@ struct FixedAutoSettings {
   [[nodiscard]] const char* first_invalid() const noexcept {
     if (max_riccati_changes < 0) return "max_riccati_changes: must be >= 0";
     if (max_riccati_working_set < 0) return "max_riccati_working_set: must be >= 0";
+    if (riccati_batch_rows < 0) return "riccati_batch_rows: must be >= 0";
     if (!(row_tolerance >= 0 && row_tolerance <= 1e-3)) return "row_tolerance: must be in [0, 1e-3]";
     return ipm.first_invalid();
   }
@@ -102,6 +106,7 @@ class FixedAutoSolver {
     limits.max_changes = settings.max_riccati_changes;
     limits.max_working_set = settings.max_riccati_working_set > 0 ? settings.max_riccati_working_set : MaxWorkingSet;
     limits.hot_start = settings.riccati_hot_start;
+    limits.batch_start_rows = settings.riccati_batch_rows;
     // float's 7 digits: the proximal rounds for theta stop where its rounding does
     if constexpr (std::is_same_v<Scalar, float>) limits.theta_tolerance = 1e-6;
     paths_.setup(problem, limits, &ipm_.core());  // the paths read the interior point's copy of the rows
@@ -198,6 +203,8 @@ class FixedAutoSolver {
   /// Working-set changes of the last solve's active set, and rows active at its end.
   [[nodiscard]] int riccati_changes() const noexcept { return paths_.changes(); }
   [[nodiscard]] int riccati_active_rows() const noexcept { return paths_.active_rows(); }
+  /// Rows that joined the last solve's working set at once in its batch start and stayed.
+  [[nodiscard]] int riccati_batch_rows() const noexcept { return paths_.batch_rows(); }
   /// Riccati factorisations since setup (one per change of the oracle).
   [[nodiscard]] long factorizations() const noexcept { return paths_.factorizations(); }
   /// Rows the active set can hold at once (max_riccati_working_set, MaxWorkingSet, N m + m).

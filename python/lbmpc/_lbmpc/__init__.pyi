@@ -95,6 +95,7 @@ class AutoSettings:
     max_dense_variables: int
     max_riccati_changes: int
     max_riccati_working_set: int
+    riccati_batch_rows: int
     riccati_hot_start: bool
     row_tolerance: float
     unconstrained_first: bool
@@ -345,6 +346,8 @@ class RiccatiStats:
     def active_rows(self) -> int: ...
     @property
     def active_terminal_rows(self) -> int: ...
+    @property
+    def batch_rows(self) -> int: ...
     @property
     def changes(self) -> int: ...
     @property

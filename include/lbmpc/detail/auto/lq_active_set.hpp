@@ -22,12 +22,20 @@
 // Active set: otherwise the dual method adds violated rows one at a time, keeping the rows of its
 // working set W active and their multipliers >= 0 (dropping a row whose multiplier would become
 // negative): v = v_unc - H^-1 A_W' lambda, with S = A_W H^-1 A_W' (|W| x |W|) kept as a Cholesky
-// factor updated per change in O(|W|^2). Each change costs one H^-1 solve and one simulation of
-// the rows, O(N (n^2 + rows n)). Stage rows come first; the terminal rows join only when no theta
-// satisfies them at the stage rows' solution (then they bind).
+// factor updated per change in O(|W|^2). The Riccati recursion is a factorisation H = U'D U, and
+// each working row keeps its half normal w = D^-1/2 U'^-1 a: one backward pass over the row's
+// stages, with S their Gram matrix (a'H^-1 b = w(a)'w(b)) and H^-1 of any combination of rows one
+// forward pass. Each change costs a backward pass, a forward pass and one simulation of the rows,
+// O(N (n^2 + rows n)). Stage rows come first; the terminal rows join only when no theta satisfies
+// them at the stage rows' solution (then they bind).
 // Hot start: the working set of the last solve, shifted one stage (the MPC shift), is factored
-// first; rows whose multipliers come out negative are dropped until all are >= 0 (a dual feasible
-// start), and the method goes on from there. Most steps then need no change at all.
+// first (a backward pass per row); rows whose multipliers come out negative are dropped until all
+// are >= 0 (a dual feasible start), and the method goes on from there. Most steps then need no
+// change at all.
+// Batch start: when a jump of the reference leaves far more rows violated than the hot start
+// holds, they join at once and are made dual feasible the same way, in rounds while the rounds
+// keep most of their rows; the changes left are few. Any dual feasible working set is a valid start
+// of the dual method, so neither start changes the answer, only the work to reach it.
 //
 // The factorisation depends only on the oracle and the weights; it is cached and redone only when
 // L, M or t change, and the linear terms only when the references change. Nothing allocates after
