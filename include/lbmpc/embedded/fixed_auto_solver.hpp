@@ -39,7 +39,8 @@ struct FixedAutoSettings {
   /// Start the active set from the last solve's working set shifted one stage. Default true.
   bool riccati_hot_start = true;
   /// When at least this many rows are violated after the hot start, all of them join the
-  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 8, range >= 0.
+  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 8 (0 in
+  /// single_precision()), range >= 0.
   int riccati_batch_rows = 8;
   /// A row of the Riccati paths' solution holds when F z - f <= row_tolerance (1 + |f|).
   /// Default 1e-9 (1e-5 in single_precision()), range [0, 1e-3].
@@ -56,10 +57,13 @@ struct FixedAutoSettings {
     if (!(row_tolerance >= 0 && row_tolerance <= 1e-3)) return "row_tolerance: must be in [0, 1e-3]";
     return ipm.first_invalid();
   }
-  /// For float arithmetic: row_tolerance 1e-5 and IpmSettings::single_precision().
+  /// For float arithmetic: row_tolerance 1e-5, no batch start and IpmSettings::single_precision().
+  /// In float the batch start's answer to the far reference at N = 30 (tests/data/ref_quad_far_N30)
+  /// was 1.9e-4 from CVXOPT's in u0, against the 1e-4 that rows joining one at a time meet.
   [[nodiscard]] static FixedAutoSettings single_precision() {
     FixedAutoSettings s;
     s.row_tolerance = 1e-5;
+    s.riccati_batch_rows = 0;
     s.ipm = IpmSettings::single_precision();
     return s;
   }
