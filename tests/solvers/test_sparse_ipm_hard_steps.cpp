@@ -148,15 +148,21 @@ TEST(SparseIpmHardSteps, PolishingRejectsAPointThatIsNotOptimal) {
   EXPECT_FALSE(ipm5.info().polished);
 }
 
+// A feasible step: from 2 m down to hover at 1 m, constant oracle.
+StepData descent_to_hover(const Problem& p) {
+  StepData hover = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(hover);
+  hover.x_hat = quadrotor::hover_state(-2.0);
+  hover.set_constant_reference(quadrotor::hover_state(-1.0));
+  return hover;
+}
+
 // Warm starts come from the last solve only: after an infeasible step the next solve starts cold
 // (the same iterations and answer as a cold solver), not from the solution before it.
 TEST(SparseIpmHardSteps, AWarmStartNeverComesFromBeforeAnUnsolvedStep) {
   const Problem p = quadrotor::problem(5);
   const StepData infeasible = read_step_file(data_file("disturbed_infeasible_step_N5.json"), p.dims);
-  StepData hover = StepData::zeros(p.dims);
-  quadrotor::set_constant_oracle(hover);
-  hover.x_hat = quadrotor::hover_state(-2.0);
-  hover.set_constant_reference(quadrotor::hover_state(-1.0));
+  const StepData hover = descent_to_hover(p);
   SparseIpmSolver cold;
   ASSERT_TRUE(cold.setup(p).ok());
   ASSERT_TRUE(cold.update(hover).ok());
@@ -189,10 +195,7 @@ TEST(SparseIpmHardSteps, AnInfeasibleStepWhoseIteratesStallIsProvedInfeasible) {
   ASSERT_TRUE(dense.setup(p).ok());
   ASSERT_TRUE(dense.update(infeasible).ok());
   ASSERT_EQ(dense.solve(), SolveStatus::PrimalInfeasible);
-  StepData hover = StepData::zeros(p.dims);
-  quadrotor::set_constant_oracle(hover);
-  hover.x_hat = quadrotor::hover_state(-2.0);
-  hover.set_constant_reference(quadrotor::hover_state(-1.0));
+  const StepData hover = descent_to_hover(p);
   for (const WarmStart warm_start : kWarmStarts) {
     IpmSettings settings;
     settings.warm_start = warm_start;
