@@ -57,4 +57,5 @@ set(LBMPC_TOOL_SOURCES
   ${_lbmpc_src}/design/terminal_set.cpp
   ${_lbmpc_src}/design/spec.cpp
   ${_lbmpc_src}/design/design.cpp
-  ${_lbmpc_src}/design/guarantee.cpp)
+  ${_lbmpc_src}/design/guarantee.cpp
+  ${_lbmpc_src}/design/soft_weights.cpp)

@@ -1,6 +1,7 @@
 #include "lbmpc/problem.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <string>
 
@@ -10,6 +11,55 @@ namespace lbmpc {
 using detail::check_matrix;
 using detail::check_spd;
 using detail::check_vector;
+
+namespace {
+
+// The soft rows of a block of `count` rows: indices in range and increasing, one pair of finite,
+// non-negative weights per row, not both zero; for the terminal set (`terminal_rows` given) no row
+// on theta alone.
+Error check_soft_rows(const std::string& field, const SoftRows& soft, int count,
+                      const Eigen::MatrixXd* terminal_rows = nullptr) {
+  const int rows = soft.size();
+  if (soft.l1.size() != rows)
+    return Error::dimensions(field + ".l1: expected " + std::to_string(rows) + " entries (one per soft row), got " +
+                             std::to_string(soft.l1.size()));
+  if (soft.l2.size() != rows)
+    return Error::dimensions(field + ".l2: expected " + std::to_string(rows) + " entries (one per soft row), got " +
+                             std::to_string(soft.l2.size()));
+  for (int k = 0; k < rows; ++k) {
+    const std::string at = "[" + std::to_string(k) + "]";
+    const int r = soft.rows[static_cast<std::size_t>(k)];
+    if (r < 0 || r >= count)
+      return Error::dimensions(field + ".rows" + at + ": row " + std::to_string(r) + " out of range 0.." +
+                               std::to_string(count - 1) + " (the block has " + std::to_string(count) + " rows)");
+    if (k > 0 && r <= soft.rows[static_cast<std::size_t>(k - 1)])
+      return Error::value(field + ".rows" + at + ": rows must be strictly increasing, got " + std::to_string(r) +
+                          " after " + std::to_string(soft.rows[static_cast<std::size_t>(k - 1)]));
+    const double l1 = soft.l1[k], l2 = soft.l2[k];
+    if (!std::isfinite(l1)) return Error::value(field + ".l1" + at + ": not a finite number");
+    if (!std::isfinite(l2)) return Error::value(field + ".l2" + at + ": not a finite number");
+    if (l1 < 0) return Error::value(field + ".l1" + at + ": must be >= 0, got " + std::to_string(l1));
+    if (l2 < 0) return Error::value(field + ".l2" + at + ": must be >= 0, got " + std::to_string(l2));
+    if (l1 == 0 && l2 == 0)
+      return Error::value(field + at + ": row " + std::to_string(r) +
+                          " has both weights 0 (a soft row needs l1 > 0 or l2 > 0; leave it out to keep it hard)");
+    if (terminal_rows && terminal_rows->row(r).cwiseAbs().maxCoeff() == 0)
+      return Error::value(field + ".rows" + at + ": terminal row " + std::to_string(r) +
+                          " acts on theta alone (its F_xTheta row is zero) and stays hard");
+  }
+  return Error::none();
+}
+
+}  // namespace
+
+SoftRows SoftRows::all(int count, double l1, double l2) {
+  SoftRows soft;
+  soft.rows.resize(static_cast<std::size_t>(std::max(count, 0)));
+  std::iota(soft.rows.begin(), soft.rows.end(), 0);
+  soft.l1 = Eigen::VectorXd::Constant(std::max(count, 0), l1);
+  soft.l2 = Eigen::VectorXd::Constant(std::max(count, 0), l2);
+  return soft;
+}
 
 Dimensions Dimensions::uniform(int n, int m, int N, int lx, int lu, int lt, int j) {
   Dimensions d;
@@ -103,7 +153,34 @@ Error Problem::validate(double tol) const {
   if (dims.lt < m || rank < m)
     return Error::value("terminal.F_theta: must have full column rank " + std::to_string(m) + " (rank " +
                         std::to_string(rank) + ")");
-  return Error::none();
+  for (int i = 0; i < dims.N; ++i)
+    LBMPC_RETURN_IF_ERROR(check_soft_rows("stages[" + std::to_string(i) + "].soft_x", stages[i].soft_x, dims.lx[i]));
+  return check_soft_rows("terminal.soft", terminal.soft, dims.lt, &terminal.F_xTheta);
+}
+
+int Problem::soft_row_count() const noexcept {
+  int count = terminal.soft.size();
+  for (const StageConstraints& st : stages) count += st.soft_x.size();
+  return count;
+}
+
+Problem Problem::softened(double l1, double l2) const {
+  Problem p = *this;
+  for (StageConstraints& st : p.stages) st.soft_x = SoftRows::all(static_cast<int>(st.Fx.rows()), l1, l2);
+  SoftRows& soft = p.terminal.soft;
+  soft = SoftRows{};
+  for (Eigen::Index r = 0; r < p.terminal.F_xTheta.rows(); ++r)
+    if (p.terminal.F_xTheta.row(r).cwiseAbs().maxCoeff() > 0) soft.rows.push_back(static_cast<int>(r));
+  soft.l1 = Eigen::VectorXd::Constant(soft.size(), l1);
+  soft.l2 = Eigen::VectorXd::Constant(soft.size(), l2);
+  return p;
+}
+
+Problem Problem::hardened() const {
+  Problem p = *this;
+  for (StageConstraints& st : p.stages) st.soft_x = SoftRows{};
+  p.terminal.soft = SoftRows{};
+  return p;
 }
 
 Problem Problem::with_horizon(int N) const {

@@ -21,6 +21,8 @@ Problem problem(int N) {
   return base.with_horizon(N);
 }
 
+Problem soft_problem(int N) { return problem(N).softened(kSoftL1, kSoftL2); }
+
 void set_constant_oracle(StepData& step, double factor) {
   step.L.setZero(kStates, kStates);
   step.M.setZero(kStates, kInputs);

@@ -10,6 +10,7 @@ namespace lbmpc {
 std::string_view to_string(ControlSource source) {
   switch (source) {
     case ControlSource::Solver: return "solver";
+    case ControlSource::Softened: return "softened";
     case ControlSource::ShiftedPlan: return "shifted_plan";
     case ControlSource::NominalFeedback: return "nominal_feedback";
   }
@@ -93,7 +94,7 @@ ControlSource SafeController::compute() noexcept {
     have_plan_ = true;
     steps_since_solution_ = 0;
     input_ = sol.u.col(0);
-    source_ = ControlSource::Solver;
+    source_ = solver_->info().softened ? ControlSource::Softened : ControlSource::Solver;
   } else {
     ++steps_since_solution_;
     const int N = static_cast<int>(plan_c_.cols());

@@ -81,8 +81,22 @@ SolverRuns start_runs(const Problem& problem, const std::vector<SolverOptions>& 
     r.iterations.reserve(steps);
     r.status.reserve(steps);
     r.source.reserve(steps);
+    r.slack.reserve(steps);
   }
   return runs;
+}
+
+// How far x violates the state rows of stage 0 beyond 1e-9 (1 + |fx|): the largest F_i x - f_i of
+// such a row, or 0 when every row holds.
+double state_excess(const Problem& problem, const Eigen::VectorXd& x) {
+  const Eigen::MatrixXd& Fx = problem.stages[0].Fx;
+  const Eigen::VectorXd& fx = problem.stages[0].fx;
+  double worst = 0;
+  for (Eigen::Index i = 0; i < Fx.rows(); ++i) {
+    const double excess = Fx.row(i).dot(x) - fx(i);
+    if (!(excess <= 1e-9 * (1.0 + std::abs(fx(i))))) worst = std::isnan(excess) ? std::numeric_limits<double>::infinity() : std::max(worst, excess);
+  }
+  return worst;
 }
 
 // One step: every controller solves `step` and its result records what happened. The closed loops
@@ -102,7 +116,18 @@ void solve_with_all(const Problem& problem, const StepData& step, SolverRuns& ru
     r.status.push_back(info.status);
     r.source.push_back(source);
     if (info.status != SolveStatus::Solved) ++r.failures;
-    if (source != ControlSource::Solver) ++r.fallbacks;
+    if (controller.fell_back()) ++r.fallbacks;
+    if (source == ControlSource::Softened) ++r.softened_steps;
+    const double slack = info.status == SolveStatus::Solved ? info.max_slack : 0.0;
+    r.slack.push_back(slack);
+    r.max_slack = std::max(r.max_slack, slack);
+    const double excess = state_excess(problem, step.x_hat);
+    if (excess > 0) {
+      ++r.state_violations;
+      r.max_state_violation = std::max(r.max_state_violation, excess);
+    }
+    const Eigen::VectorXd error = step.x_hat - step.xstar.col(0);
+    r.tracking_cost += error.dot(problem.Qt * error);  // a sum until finish_runs
     if (controller.projected()) ++r.projections;
     const Eigen::VectorXd& u = controller.input();
     if (!detail::rows_hold(Fu, fu, u, 1e-9)) ++r.input_violations;
@@ -133,6 +158,7 @@ void finish_runs(std::vector<ScenarioResult>& results, const Eigen::VectorXd& x_
     r.mean_iterations =
         std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(r.steps);
     r.max_iterations = *std::max_element(r.iterations.begin(), r.iterations.end());
+    r.tracking_cost /= static_cast<double>(r.steps);
     r.final_z = x_final.size() > 8 ? x_final(8) : 0.0;
   }
 }

@@ -48,6 +48,7 @@ struct RiccatiStats {
   int active_rows = 0;           ///< rows in the working set at the end (Solved only)
   int active_terminal_rows = 0;  ///< of those, terminal rows: theta was in the working set
   int theta_rounds = 0;          ///< proximal rounds for theta (0 when no terminal row bound)
+  int capped_rows = 0;           ///< soft rows at their L1 weight at the end (violated; Solved only)
 };
 
 /// Median times of the calibration solves at setup, microseconds (0 when not measured).

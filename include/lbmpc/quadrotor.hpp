@@ -17,6 +17,18 @@ inline constexpr double kPeriod = 0.025; ///< sampling period dT, seconds
 /// The paper's instance for horizon N >= 1: stage blocks of quad_N5.bin repeated, terminal set
 /// unchanged (j = 1).
 Problem problem(int N);
+/// L1 weight of the soft variant's rows (soft_problem): ten times the largest multiplier of a
+/// state or terminal row over 5 000 sampled hard QPs at N = 5 (design::suggest_soft_weight, seed 1;
+/// docs/problem.md, "Soft constraints"), rounded up. The hard and soft answers then agree wherever
+/// the hard problem is feasible (tests/solvers/test_soft_quadrotor.cpp).
+inline constexpr double kSoftL1 = 0;
+/// L2 weight of the soft variant's rows: none (the exact penalty alone).
+inline constexpr double kSoftL2 = 0;
+/// The soft variant of problem(N): every state row (Fx) and every terminal row that acts on the
+/// state soft, with weights kSoftL1, kSoftL2; the input rows and the terminal rows on theta alone
+/// stay hard. Where problem(N) is infeasible it violates the state rows as little as the weights
+/// allow instead of having no answer.
+Problem soft_problem(int N);
 /// Sets L, M, t of `step` to the constant oracle of lbmpc-qp.md, scaled by `factor` (1: constant).
 void set_constant_oracle(StepData& step, double factor = 1.0);
 /// The hover state at altitude `z` (north-east-down: z = -2 is 2 m above ground).

@@ -1,8 +1,10 @@
 #pragma once
 /// \file safe_controller.hpp
-/// A controller that always has a safe input, whatever the solver does. LBMPC's robust recursive
-/// feasibility makes the previous plan, shifted by one stage, feasible for the nominal model: when
-/// a solve fails (infeasible estimate, iteration cap, time limit, numerical failure) the controller
+/// A controller that always has a safe input, whatever the solver does. A solved answer is applied,
+/// also one that violates soft rows (docs/problem.md, "Soft constraints": reported as
+/// ControlSource::Softened). LBMPC's robust recursive feasibility makes the previous plan, shifted
+/// by one stage, feasible for the nominal model: when a solve fails (infeasible estimate, iteration
+/// cap, time limit, numerical failure) the controller
 /// applies u = K x_hat + c_k from the last solved plan (k steps after it), and once that plan is
 /// used up the nominal feedback u = K x_hat + c_{N-1}. Every input it returns satisfies the stage-0
 /// input rows Fu[0] u <= fu[0]: an input that violates them is projected onto them (a small QP).
@@ -25,11 +27,12 @@ enum class FallbackPolicy {
 /// Where the input of a step came from.
 enum class ControlSource {
   Solver,           ///< the solve succeeded: its u0
+  Softened,         ///< the solve succeeded with some soft row violated (SolveInfo::softened): its u0
   ShiftedPlan,      ///< fallback: K x_hat + c_k of the plan solved k steps ago
   NominalFeedback,  ///< fallback: K x_hat + c_{N-1} of the last plan (c = 0 before any solve)
 };
 
-/// "solver", "shifted_plan", "nominal_feedback".
+/// "solver", "softened", "shifted_plan", "nominal_feedback".
 std::string_view to_string(ControlSource source);
 /// "shifted-plan", "nominal-feedback".
 std::string_view to_string(FallbackPolicy policy);
@@ -69,6 +72,8 @@ class SafeController {
   [[nodiscard]] ControlSource source() const { return source_; }
   /// True when `input()` had to be projected onto the input rows.
   [[nodiscard]] bool projected() const { return projected_; }
+  /// True when the input came from the fallback (ShiftedPlan, NominalFeedback), not from a solve.
+  [[nodiscard]] bool fell_back() const { return source_ == ControlSource::ShiftedPlan || source_ == ControlSource::NominalFeedback; }
   /// Consecutive steps without a Solved solve (0 after a success).
   [[nodiscard]] int steps_since_solution() const { return steps_since_solution_; }
   /// The solver, for its status, info and full solution.

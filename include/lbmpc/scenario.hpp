@@ -82,6 +82,17 @@ struct ScenarioResult {
   int max_iterations = 0;          ///< largest iterations of one solve
   int failures = 0;                ///< solves whose status was not Solved
   int fallbacks = 0;               ///< steps whose input came from the fallback (= failures)
+  /// Solved steps whose answer violated a soft row (SolveInfo::softened; their input was applied,
+  /// ControlSource::Softened). 0 for a problem without soft rows.
+  int softened_steps = 0;
+  double max_slack = 0;            ///< largest soft-row slack of any step's answer (0 without soft rows)
+  /// Steps whose state (x_hat, the plant's state in these loops) violated the state rows of stage 0,
+  /// Fx[0] x <= fx[0] (for the quadrotor the box X of quadrotor.md), by more than 1e-9 (1 + |fx|)
+  int state_violations = 0;
+  double max_state_violation = 0;  ///< the largest such violation (0 when none)
+  /// Mean over the steps of (x - x*)' Qt (x - x*), x* the step's first reference (xstar column 0):
+  /// how well the loop tracked
+  double tracking_cost = 0;
   int projections = 0;             ///< steps whose input had to be projected onto Fu[0] u <= fu[0]
   /// Applied inputs violating Fu[0] u <= fu[0] by more than 1e-9 (1 + |fu|), checked
   /// independently of the controller: must be 0.
@@ -95,6 +106,7 @@ struct ScenarioResult {
   std::vector<Eigen::VectorXd> u0; ///< the solver's u0 of every step (last iterate on failure)
   std::vector<Eigen::VectorXd> applied; ///< the input applied (the controller's safe input)
   std::vector<ControlSource> source;    ///< where each applied input came from
+  std::vector<double> slack;       ///< the largest soft-row slack of every step's answer (0 without soft rows)
   std::vector<Eigen::VectorXd> x;  ///< state before every step
   /// auto only: the path that answered every step (empty for the other solvers)
   std::vector<AutoPath> paths;

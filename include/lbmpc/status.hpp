@@ -36,6 +36,24 @@ struct SolveInfo {
   double objective = 0;                      ///< cost of lbmpc-qp.md including its constant terms
   double solve_time_us = 0;                  ///< wall-clock time of solve(), microseconds
   bool polished = false;  ///< the interior point's answer was polished (IpmSettings::polish): exact active set
+  /// Largest slack of a soft row in the returned solution (its violation of the softened row, in
+  /// the row's units; Solution::slack has them all). 0 for a problem without soft rows.
+  double max_slack = 0;
+  /// Some soft row's slack exceeds softened_tolerance (1 + |f_r|) (1e-6 in double): the answer violates a softened
+  /// state or terminal row, because the hard problem has no solution or its multiplier there is
+  /// above the row's L1 weight. False for a problem without soft rows.
+  bool softened = false;
 };
+
+/// Relative slack above which a soft row counts as violated (SolveInfo::softened), in double:
+/// well above every solver's feasibility tolerance, so an exact soft answer to a feasible hard
+/// problem is never reported as softened.
+inline constexpr double kSoftenedTolerance = 1e-6;
+/// The same for a solver computing in `T`: kSoftenedTolerance in double, 1e-4 in float (whose
+/// feasibility tolerance is 1e-5, IpmSettings::single_precision()).
+template <class T>
+constexpr T softened_tolerance() noexcept {
+  return sizeof(T) < sizeof(double) ? T(1e-4) : T(kSoftenedTolerance);
+}
 
 }  // namespace lbmpc

@@ -107,6 +107,8 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
   solution_.theta.setZero(m);
   solution_.xt.setZero(n, N);
   solution_.xb.setZero(n, N);
+  solution_.slack.setZero(problem.soft_row_count());
+  solution_.multipliers.setZero(problem.dims.total_inequalities());
   solution_.objective = 0;
   info_ = SolveInfo{};
   set_up_ = true;
@@ -186,6 +188,8 @@ SolveStatus AutoSolver::solve() noexcept {
       info_.status = SolveStatus::Solved;
       info_.iterations = path_->changes();
       info_.primal_residual = std::max(0.0, path_->max_violation());
+      info_.max_slack = path_->max_slack();
+      info_.softened = path_->softened();
       info_.objective = objective;
       info_.solve_time_us = elapsed_us(start);
       return info_.status;
@@ -217,6 +221,8 @@ SolveStatus AutoSolver::solve() noexcept {
   solution_.theta = solver.solution().theta;
   solution_.xt = solver.solution().xt;
   solution_.xb = solver.solution().xb;
+  solution_.slack = solver.solution().slack;
+  solution_.multipliers = solver.solution().multipliers;
   solution_.objective = solver.solution().objective;
   info_ = solver.info();
   info_.solve_time_us = elapsed_us(start);
@@ -250,6 +256,7 @@ RiccatiStats AutoSolver::riccati_stats() const noexcept {
     stats.active_terminal_rows = path_->active_terminal_rows();
   }
   stats.theta_rounds = path_->theta_rounds();
+  if (riccati_outcome_ == RiccatiOutcome::Solved) stats.capped_rows = path_->capped_rows();
   return stats;
 }
 

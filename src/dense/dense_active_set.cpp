@@ -1,9 +1,14 @@
 // Dense active-set solver: condensing (condensed_qp.cpp) + Goldfarb-Idnani (goldfarb_idnani.cpp),
 // with proximal rounds on theta, whose Hessian block is zero (see ActiveSetSettings).
+// Soft rows (docs/dense.md): a row with an L1 weight only is a row whose multiplier is bounded by
+// it (GoldfarbIdnani's bounds); a row with an L2 weight gets its slack as a variable of the QP,
+// sigma >= 0 with the cost l1 sigma + 1/2 l2 sigma^2 (positive definite in sigma), appended
+// after (c, theta), with the bound sigma >= 0 as a row appended after the problem's rows.
 #include "lbmpc/dense_active_set.hpp"
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "detail/goldfarb_idnani.hpp"
 #include "lbmpc/condensed_qp.hpp"
@@ -22,9 +27,19 @@ class DenseActiveSetEngine {
   Condenser condenser;
   GoldfarbIdnani gi;
   Dimensions dims;
-  int nw = 0, nc = 0, m = 0;
+  // nw, nc: the condensed QP's variables and rows; ns2 of its rows soft with an L2 weight, each
+  // with a slack variable (after the nw) and a bound row (after the nc)
+  int nw = 0, nc = 0, m = 0, ns2 = 0;
   Eigen::MatrixXd Gt, H_reg;
-  Eigen::VectorXd row_norm, tolerance, g_reg, theta_ref, residual;
+  Eigen::VectorXd row_norm, tolerance, g_reg, theta_ref, residual, b_ext, w_primal;
+  // soft rows: each one's row in G, L1 and L2 weights; the slack variable of each L2 row
+  std::vector<int> soft_row;
+  Eigen::VectorXd soft_l1, soft_l2, soft_f;  // soft_f: the row's right-hand side f (the tolerance's scale)
+  std::vector<int> slack_variable;  // per soft row: index of its slack variable, or -1 (L1 only)
+  std::vector<char> is_soft_row;    // per row of G'
+  Eigen::VectorXd multiplier_bound;  // per row (with the slacks' bounds): l1 of an L1-only soft row, else +infinity
+  std::vector<int> previous_capped, warm_capped;
+  int num_previous_capped = 0, num_warm_capped = 0;
   StepData step;
   bool have_step = false, have_previous = false, factored = false;
   bool uniform_stages = false;  // same lu, lx at every stage: the shifted warm start applies
@@ -44,22 +59,70 @@ DenseActiveSetEngine::DenseActiveSetEngine(const Problem& problem, const ActiveS
   nw = condenser.num_variables();
   nc = condenser.num_constraints();
   m = dims.m;
-  gi.resize(nw, nc);
-  Gt = condenser.G().transpose();
-  row_norm.resize(nc);
-  for (int i = 0; i < nc; ++i) {
+  // the soft rows in the condenser's order (stage i's Fu rows, its Fx rows; the terminal rows last)
+  is_soft_row.assign(static_cast<std::size_t>(nc), 0);
+  {
+    int row = 0;
+    std::vector<double> l1, l2, f;
+    const auto add = [&](const SoftRows& soft, const Eigen::VectorXd& rhs, int first) {
+      for (int k = 0; k < soft.size(); ++k) {
+        const int r = soft.rows[static_cast<std::size_t>(k)];
+        soft_row.push_back(first + r);
+        l1.push_back(soft.l1[k]);
+        l2.push_back(soft.l2[k]);
+        f.push_back(rhs[r]);
+      }
+    };
+    for (int i = 0; i < dims.N; ++i) {
+      row += dims.lu[i];
+      add(problem.stages[i].soft_x, problem.stages[i].fx, row);
+      row += dims.lx[i];
+    }
+    add(problem.terminal.soft, problem.terminal.f_xTheta, row);
+    const auto vector = [](const std::vector<double>& x) {
+      return Eigen::VectorXd(Eigen::Map<const Eigen::VectorXd>(x.data(), static_cast<Eigen::Index>(x.size())));
+    };
+    soft_l1 = vector(l1);
+    soft_l2 = vector(l2);
+    soft_f = vector(f);
+  }
+  for (int r : soft_row) is_soft_row[static_cast<std::size_t>(r)] = 1;
+  for (std::size_t k = 0; k < soft_row.size(); ++k)
+    slack_variable.push_back(soft_l2[static_cast<Eigen::Index>(k)] > 0 ? nw + ns2++ : -1);
+  const int nv = nw + ns2, rows = nc + ns2;
+  gi.resize(nv, rows);
+  Gt.setZero(nv, rows);
+  Gt.topLeftCorner(nw, nc) = condenser.G().transpose();
+  for (std::size_t k = 0; k < soft_row.size(); ++k) {
+    const int v = slack_variable[k];
+    if (v < 0) continue;
+    Gt(v, soft_row[k]) = -1.0;      // G_r w - sigma <= b_r
+    Gt(v, nc + (v - nw)) = -1.0;    // -sigma <= 0
+  }
+  if (!soft_row.empty()) {
+    multiplier_bound.setConstant(rows, std::numeric_limits<double>::infinity());
+    for (std::size_t k = 0; k < soft_row.size(); ++k)
+      if (slack_variable[k] < 0) multiplier_bound(soft_row[k]) = soft_l1[static_cast<Eigen::Index>(k)];
+    gi.set_multiplier_bounds(multiplier_bound);
+  }
+  row_norm.resize(rows);
+  for (int i = 0; i < rows; ++i) {
     const double norm = Gt.col(i).norm();
     row_norm(i) = norm > 0 ? norm : 1.0;
   }
-  tolerance.setZero(nc);
+  tolerance.setZero(rows);
   residual.setZero(nc);
-  H_reg.setZero(nw, nw);
-  g_reg.setZero(nw);
+  b_ext.setZero(rows);
+  w_primal.setZero(nw);
+  H_reg.setZero(nv, nv);
+  g_reg.setZero(nv);
   theta_ref.setZero(m);
   theta_previous.setZero(m);
   step = StepData::zeros(dims);
-  previous_active.assign(nw, 0);
-  warm.assign(nw, 0);
+  previous_active.assign(nv, 0);
+  warm.assign(nv, 0);
+  previous_capped.assign(rows, 0);
+  warm_capped.assign(rows, 0);
   // Row bookkeeping for the shifted warm start (same order as the condenser's rows).
   stage_of_row.assign(nc, -1);
   offset_in_stage.assign(nc, 0);
@@ -85,6 +148,8 @@ DenseActiveSetEngine::DenseActiveSetEngine(const Problem& problem, const ActiveS
   solution.theta.setZero(m);
   solution.xt.setZero(dims.n, dims.N);
   solution.xb.setZero(dims.n, dims.N);
+  solution.slack.setZero(static_cast<Eigen::Index>(soft_row.size()));
+  solution.multipliers.setZero(nc);
 }
 
 Error DenseActiveSetEngine::update(const StepData& new_step) {
@@ -102,21 +167,23 @@ Error DenseActiveSetEngine::update(const StepData& new_step) {
 }
 
 void DenseActiveSetEngine::build_warm_set() {
-  num_warm = 0;
+  num_warm = num_warm_capped = 0;
   if (settings.warm_start == ActiveSetWarmStart::Cold || !have_previous) return;
   const bool shift = settings.warm_start == ActiveSetWarmStart::Shifted && uniform_stages;
-  for (int k = 0; k < num_previous; ++k) {
-    const int row = previous_active[k];
-    if (!shift || stage_of_row[row] < 0) {
-      warm[num_warm++] = row;
-      continue;
-    }
+  // a row of the last solve's set, moved one stage ahead when shifting (-1: its stage has passed);
+  // the slacks' bound rows (after nc) stay where they are
+  const auto moved = [&](int row) {
+    if (!shift || row >= nc || stage_of_row[row] < 0) return row;
     const int stage = stage_of_row[row];
-    if (stage == 0) continue;  // that stage has passed
+    if (stage == 0) return -1;  // that stage has passed
     const int offset = offset_in_stage[row];
-    warm[num_warm++] = offset < dims.lu[stage] ? first_row_u[stage - 1] + offset
-                                               : first_row_x[stage - 1] + offset - dims.lu[stage];
-  }
+    return offset < dims.lu[stage] ? first_row_u[stage - 1] + offset
+                                   : first_row_x[stage - 1] + offset - dims.lu[stage];
+  };
+  for (int k = 0; k < num_previous; ++k)
+    if (const int row = moved(previous_active[k]); row >= 0) warm[num_warm++] = row;
+  for (int k = 0; k < num_previous_capped; ++k)
+    if (const int row = moved(previous_capped[k]); row >= 0) warm_capped[num_warm_capped++] = row;
 }
 
 SolveStatus DenseActiveSetEngine::solve() noexcept {
@@ -129,26 +196,41 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
   const Eigen::MatrixXd& H = condenser.H();
   const int nu_all = nw - m;
   if (condenser.hessian_changed() || !factored || factored_regularization != settings.theta_regularization) {
-    H_reg = H;
+    if (ns2 == 0) {
+      H_reg = H;
+    } else {  // the slack variables' curvature l2
+      H_reg.topLeftCorner(nw, nw) = H;
+      for (std::size_t k = 0; k < soft_row.size(); ++k)
+        if (slack_variable[k] >= 0) H_reg(slack_variable[k], slack_variable[k]) = soft_l2[static_cast<Eigen::Index>(k)];
+    }
     rho = settings.theta_regularization * H.diagonal().head(nu_all).mean();
-    H_reg.diagonal().tail(m).setConstant(rho);
+    H_reg.diagonal().segment(nu_all, m).setConstant(rho);
     factored = gi.factor(H_reg);
     factored_regularization = settings.theta_regularization;
   }
   if (!factored) {
     status = SolveStatus::NumericalFailure;
   } else {
-    const Eigen::VectorXd& b = condenser.b();
-    for (int i = 0; i < nc; ++i) tolerance(i) = settings.eps_primal * (1.0 + std::abs(b(i)));
+    const Eigen::VectorXd& b_rows = condenser.b();
+    if (ns2 > 0) b_ext.head(nc) = b_rows;  // the bounds -sigma <= 0 have 0
+    const Eigen::VectorXd& b = ns2 > 0 ? b_ext : b_rows;
+    for (int i = 0; i < nc + ns2; ++i) tolerance(i) = settings.eps_primal * (1.0 + std::abs(b(i)));
     build_warm_set();
     if (have_previous && settings.warm_start != ActiveSetWarmStart::Cold)
       theta_ref = theta_previous;
     else
       theta_ref.setZero();
-    g_reg = condenser.g();
-    g_reg.tail(m) = -rho * theta_ref;
-    const double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
-    gi.start(g_reg, Gt, b, warm, num_warm);
+    if (ns2 == 0) {
+      g_reg = condenser.g();
+    } else {
+      g_reg.head(nw) = condenser.g();
+      for (std::size_t k = 0; k < soft_row.size(); ++k)
+        if (slack_variable[k] >= 0) g_reg(slack_variable[k]) = soft_l1[static_cast<Eigen::Index>(k)];
+    }
+    g_reg.segment(nu_all, m) = -rho * theta_ref;
+    double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
+    if (!soft_row.empty()) dual_scale = std::max(dual_scale, 1.0 + soft_l1.cwiseAbs().maxCoeff());
+    gi.start(g_reg, Gt, b, warm, num_warm, &warm_capped, num_warm_capped);
     const auto deadline =
         settings.time_limit_us > 0
             ? start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
@@ -157,7 +239,7 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
     for (int round = 0;; ++round) {
       status = gi.run(Gt, b, row_norm, tolerance, settings.max_iterations, deadline);
       if (status != SolveStatus::Solved) break;
-      dual_residual = rho * (gi.w().tail(m) - theta_ref).cwiseAbs().maxCoeff();
+      dual_residual = rho * (gi.w().segment(nu_all, m) - theta_ref).cwiseAbs().maxCoeff();
       if (dual_residual <= settings.eps_dual * dual_scale) break;
       if (round + 1 >= settings.max_theta_rounds) {
         status = SolveStatus::MaxIterations;
@@ -167,14 +249,50 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
         status = SolveStatus::TimeLimit;
         break;
       }
-      theta_ref = gi.w().tail(m);
-      g_reg.tail(m) = -rho * theta_ref;
+      theta_ref = gi.w().segment(nu_all, m);
+      g_reg.segment(nu_all, m) = -rho * theta_ref;
       gi.change_gradient(g_reg, b);
     }
-    condenser.expand(gi.w(), solution);
-    residual = b;
-    residual.noalias() -= Gt.transpose() * gi.w();
-    info.primal_residual = std::max(0.0, -residual.minCoeff());
+    if (ns2 == 0) {
+      condenser.expand(gi.w(), solution);
+      residual = b;
+      residual.noalias() -= Gt.transpose() * gi.w();
+    } else {
+      w_primal = gi.w().head(nw);
+      condenser.expand(w_primal, solution);
+      residual = b_rows;
+      residual.noalias() -= condenser.G() * w_primal;
+    }
+    if (soft_row.empty()) {
+      info.primal_residual = std::max(0.0, -residual.minCoeff());
+    } else {
+      // the hard rows' violation; each soft row's slack max(0, G_r w - b_r) and its penalty
+      double worst = 0, largest = 0, penalty = 0;
+      bool softened = false;
+      for (int i = 0; i < nc; ++i)
+        if (!is_soft_row[static_cast<std::size_t>(i)]) worst = std::max(worst, -residual(i));
+      for (std::size_t k = 0; k < soft_row.size(); ++k) {
+        const int r = soft_row[k];
+        const double slack = std::max(0.0, -residual(r));
+        const Eigen::Index e = static_cast<Eigen::Index>(k);
+        solution.slack(e) = slack;
+        penalty += (soft_l1(e) + 0.5 * soft_l2(e) * slack) * slack;
+        largest = std::max(largest, slack);
+        softened = softened || slack > kSoftenedTolerance * (1.0 + std::abs(soft_f(e)));
+      }
+      info.primal_residual = worst;
+      info.max_slack = largest;
+      info.softened = softened;
+      solution.objective += penalty;
+    }
+    // the rows' multipliers: the active rows', the capped rows' bounds (the slacks' bounds left out)
+    solution.multipliers.setZero();
+    for (int k = 0; k < gi.num_active(); ++k)
+      if (gi.active()[static_cast<std::size_t>(k)] < nc) solution.multipliers(gi.active()[static_cast<std::size_t>(k)]) = gi.multipliers()(k);
+    for (int k = 0; k < gi.num_capped(); ++k) {
+      const int row = gi.capped()[static_cast<std::size_t>(k)];
+      solution.multipliers(row) = multiplier_bound(row);
+    }
     if (!solution.u.allFinite()) status = SolveStatus::NumericalFailure;
   }
   info.status = status;
@@ -186,6 +304,8 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
   if (have_previous) {
     num_previous = gi.num_active();
     std::copy(gi.active().begin(), gi.active().begin() + num_previous, previous_active.begin());
+    num_previous_capped = gi.num_capped();
+    std::copy(gi.capped().begin(), gi.capped().begin() + num_previous_capped, previous_capped.begin());
     theta_previous = solution.theta;
   }
   info.solve_time_us =

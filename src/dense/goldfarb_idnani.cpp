@@ -32,6 +32,33 @@ void GoldfarbIdnani::resize(int num_variables, int num_constraints) {
   factors_reusable_ = false;
   q_ = 0;
   iterations_ = 0;
+  upper_.setConstant(nc_, kInfinity);
+  has_bounds_ = false;
+  capped_.assign(nc_, 0);
+  capped_count_ = 0;
+}
+
+void GoldfarbIdnani::set_multiplier_bounds(const Eigen::VectorXd& upper) {
+  upper_ = upper;
+  has_bounds_ = (upper_.array() < kInfinity).any();
+}
+
+// The capped row's multiplier stays at its bound: H w + g = N_A u + upper n_row, so the gradient
+// the active set sees gains -upper n_row = upper G_row'.
+void GoldfarbIdnani::cap_row(int row) {
+  in_active_[row] = kCapped;
+  capped_[capped_count_++] = row;
+  g_.noalias() += upper_(row) * Gt_->col(row);
+}
+
+void GoldfarbIdnani::uncap_row(int row) {
+  g_.noalias() -= upper_(row) * Gt_->col(row);
+  in_active_[row] = 0;
+  for (std::size_t i = 0; i < capped_count_; ++i)
+    if (capped_[i] == row) {
+      capped_[i] = capped_[--capped_count_];
+      break;
+    }
 }
 
 bool GoldfarbIdnani::factor(const Eigen::MatrixXd& H) {
@@ -43,10 +70,13 @@ bool GoldfarbIdnani::factor(const Eigen::MatrixXd& H) {
 }
 
 void GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b,
-                           const std::vector<int>& warm, int num_warm) {
+                           const std::vector<int>& warm, int num_warm, const std::vector<int>* warm_capped,
+                           int num_warm_capped) {
   Gt_ = &Gt;
   iterations_ = 0;
   g_ = g;
+  for (std::size_t i = 0; i < capped_count_; ++i) in_active_[capped_[i]] = 0;  // the last solve's caps
+  capped_count_ = 0;
   if (factors_reusable_ && reuse_streak_ < kRefreshAfter) {
     // Update the factors of the last working set into those of `warm`.
     ++reuse_streak_;
@@ -66,6 +96,10 @@ void GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::MatrixXd& Gt, 
     const int row = warm[i];
     if (row >= 0 && row < nc_ && !in_active_[row]) add_row(row);
   }
+  for (int i = 0; has_bounds_ && warm_capped && i < num_warm_capped; ++i) {
+    const int row = (*warm_capped)[static_cast<std::size_t>(i)];
+    if (row >= 0 && row < nc_ && !in_active_[row] && upper_(row) < kInfinity) cap_row(row);
+  }
   factors_reusable_ = true;
   solve_on_active_set(b);
   make_dual_feasible(b);
@@ -73,6 +107,7 @@ void GoldfarbIdnani::start(const Eigen::VectorXd& g, const Eigen::MatrixXd& Gt, 
 
 void GoldfarbIdnani::change_gradient(const Eigen::VectorXd& g, const Eigen::VectorXd& b) {
   g_ = g;
+  for (std::size_t i = 0; i < capped_count_; ++i) g_.noalias() += upper_(capped_[i]) * Gt_->col(capped_[i]);
   solve_on_active_set(b);
   make_dual_feasible(b);
 }
@@ -160,12 +195,30 @@ void GoldfarbIdnani::make_dual_feasible(const Eigen::VectorXd& b) {
         worst = i;
       }
     }
+    if (worst < 0 && has_bounds_) {
+      // a multiplier above its bound: capped (the largest excess first), the rest re-solved
+      double excess = 1e-14 * scale;
+      for (int i = 0; i < q_; ++i)
+        if (u_(i) - upper_(active_[i]) > excess) {
+          excess = u_(i) - upper_(active_[i]);
+          worst = i;
+        }
+      if (worst < 0) break;
+      const int row = active_[worst];
+      drop_row(worst);
+      cap_row(row);
+      ++iterations_;
+      solve_on_active_set(b);
+      continue;
+    }
     if (worst < 0) break;
     drop_row(worst);
     ++iterations_;
     solve_on_active_set(b);
   }
   for (int i = 0; i < q_; ++i) u_(i) = std::max(u_(i), 0.0);
+  if (has_bounds_)
+    for (int i = 0; i < q_; ++i) u_(i) = std::min(u_(i), upper_(active_[i]));
 }
 
 SolveStatus GoldfarbIdnani::run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd& b,
@@ -188,15 +241,29 @@ SolveStatus GoldfarbIdnani::run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd
         p = i;
       }
     }
+    // a capped row that the iterate satisfies strictly: its multiplier must come down from its bound
+    for (std::size_t c = 0; c < capped_count_; ++c) {
+      const int i = capped_[c];
+      if (slack_(i) <= tolerance(i)) continue;
+      const double scaled = -slack_(i) / row_norm(i);
+      if (scaled < worst) {
+        worst = scaled;
+        p = i;
+      }
+    }
     if (p < 0) return SolveStatus::Solved;
 
-    double slack_p = slack_(p);
-    double multiplier_p = 0;
+    // from a cap the row enters reversed (normal -n_p), its multiplier falling from its bound
+    const bool from_cap = in_active_[p] == kCapped;
+    if (from_cap) uncap_row(p);
+    const double upper_p = upper_(p);
+    double slack_p = from_cap ? -slack_(p) : slack_(p);
+    double multiplier_p = 0;  // how far the entering multiplier moved (from a cap: upper_p minus it)
     for (;;) {
       if (iterations_ >= iteration_budget) return SolveStatus::MaxIterations;
       if (timed && iterations_ > 0 && std::chrono::steady_clock::now() >= deadline) return SolveStatus::TimeLimit;
       d_.noalias() = J_.transpose() * Gt.col(p);
-      d_ *= -1.0;
+      if (!from_cap) d_ *= -1.0;
       const int free = nw_ - q_;
       // Primal direction z = J2 d2 and dual direction r = R^{-1} d1.
       const double d2_norm2 = free > 0 ? d_.tail(free).squaredNorm() : 0.0;
@@ -217,6 +284,27 @@ SolveStatus GoldfarbIdnani::run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd
           }
         }
       }
+      // bounded multipliers: an active one rising to its bound (capped), the entering one reaching
+      // its bound (capped) or, from a cap, zero (out)
+      bool caps_blocking = false, own_bound = false;
+      if (has_bounds_) {
+        for (int i = 0; i < q_; ++i) {
+          const double upper = upper_(active_[i]);
+          if (r_(i) < 0 && upper < kInfinity) {
+            const double t = (upper - u_(i)) / -r_(i);
+            if (t < t_dual) {
+              t_dual = t;
+              blocking = i;
+              caps_blocking = true;
+            }
+          }
+        }
+        if (upper_p < kInfinity && upper_p - multiplier_p < t_dual) {
+          t_dual = std::max(upper_p - multiplier_p, 0.0);
+          own_bound = true;
+          caps_blocking = false;
+        }
+      }
       const double t_primal = reachable ? -slack_p / d2_norm2 : kInfinity;  // makes row p hold
       if (t_primal == kInfinity && t_dual == kInfinity) return SolveStatus::PrimalInfeasible;
       const double t = std::min(t_primal, t_dual);
@@ -229,11 +317,17 @@ SolveStatus GoldfarbIdnani::run(const Eigen::MatrixXd& Gt, const Eigen::VectorXd
       ++iterations_;
       if (t_primal <= t_dual) {
         if (!add_row(p)) return SolveStatus::NumericalFailure;
-        u_(q_ - 1) = multiplier_p;
+        u_(q_ - 1) = from_cap ? upper_p - multiplier_p : multiplier_p;
         break;
       }
+      if (own_bound) {
+        if (!from_cap) cap_row(p);  // its multiplier stays at its bound (from a cap: out at zero)
+        break;
+      }
+      const int row = active_[blocking];
       u_(blocking) = 0.0;
       drop_row(blocking);
+      if (caps_blocking) cap_row(row);
     }
   }
 }

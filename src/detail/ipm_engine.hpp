@@ -49,6 +49,8 @@ class IpmEngine final : public IpmEngineBase {
     solution_.theta.setZero(m);
     solution_.xt.setZero(n, N);
     solution_.xb.setZero(n, N);
+    solution_.slack.setZero(problem.soft_row_count());
+    solution_.multipliers.setZero(problem.dims.total_inequalities());
   }
   void update(const StepData& step) override {
     core_.update(embedded::step_view(step));
@@ -63,6 +65,8 @@ class IpmEngine final : public IpmEngineBase {
     solution_.theta = r.theta.template cast<double>();
     solution_.xt = r.xt.template cast<double>();
     solution_.xb = r.xb.template cast<double>();
+    solution_.slack = r.slack.template cast<double>();
+    solution_.multipliers = core_.multipliers().template cast<double>();
     solution_.objective = r.objective;
     info_ = core_.info();
     return status;

@@ -37,6 +37,9 @@ class LqActiveSetBase {
   [[nodiscard]] virtual int changes() const noexcept = 0;
   [[nodiscard]] virtual int drops() const noexcept = 0;
   [[nodiscard]] virtual double max_violation() const noexcept = 0;
+  [[nodiscard]] virtual double max_slack() const noexcept = 0;
+  [[nodiscard]] virtual bool softened() const noexcept = 0;
+  [[nodiscard]] virtual int capped_rows() const noexcept = 0;
 };
 
 template <int NX, int NU>
@@ -60,6 +63,8 @@ class HostLqActiveSet final : public LqActiveSetBase {
     solution.theta = r.theta;
     solution.xt = r.xt;
     solution.xb = r.xb;
+    solution.slack = r.slack;
+    core_.row_multipliers(solution.multipliers);
     solution.objective = objective = r.objective;
     return outcome;
   }
@@ -77,6 +82,9 @@ class HostLqActiveSet final : public LqActiveSetBase {
   int changes() const noexcept override { return core_.changes(); }
   int drops() const noexcept override { return core_.drops(); }
   double max_violation() const noexcept override { return core_.max_violation(); }
+  double max_slack() const noexcept override { return core_.max_slack(); }
+  bool softened() const noexcept override { return core_.softened(); }
+  int capped_rows() const noexcept override { return core_.capped_rows(); }
 
  private:
   static bool expired(const void* deadline) {

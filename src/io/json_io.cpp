@@ -209,6 +209,39 @@ Eigen::MatrixXd read_matrix(const json& v, const std::string& path, Eigen::Index
   return x;
 }
 
+// One weight per soft row: a number for all of them, or an array of `count` numbers; absent: 0.
+Eigen::VectorXd read_soft_weights(const json& soft, const char* key, const std::string& path, int count) {
+  const json* v = optional(soft, key);
+  if (!v) return Eigen::VectorXd::Zero(count);
+  if (v->is_number()) return Eigen::VectorXd::Constant(count, read_number(*v, path + "." + key));
+  return read_vector(*v, path + "." + key, count);
+}
+
+// The soft rows of a block of `count` rows (docs/file-formats.md): {"rows": [indices] or "all",
+// "l1": number or array, "l2": number or array}. For the terminal set (`terminal` given) "all" is
+// every row that acts on the state (a row on theta alone stays hard). Problem::validate checks
+// the indices and weights.
+SoftRows read_soft(const json& v, const std::string& path, int count, const Eigen::MatrixXd* terminal = nullptr) {
+  require_object(v, path);
+  SoftRows soft;
+  const json& rows = require(v, "rows", path);
+  if (rows.is_string()) {
+    if (rows.get<std::string>() != "all") fail(path + ".rows: expected an array of row indices or \"all\", got " + rows.dump());
+    for (int r = 0; r < count; ++r)
+      if (!terminal || terminal->row(r).cwiseAbs().maxCoeff() > 0) soft.rows.push_back(r);
+  } else {
+    require_array(rows, path + ".rows", "an array of row indices or \"all\"");
+    if (static_cast<std::int64_t>(rows.size()) > count)
+      fail(path + ".rows: " + std::to_string(rows.size()) + " indices for a block of " + std::to_string(count) + " rows");
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      soft.rows.push_back(static_cast<int>(read_integer(rows[k], index_path(path + ".rows", k), 0, count > 0 ? count - 1 : 0)));
+  }
+  if (!optional(v, "l1") && !optional(v, "l2")) fail(path + ": missing key \"l1\" or \"l2\" (the soft rows' weights)");
+  soft.l1 = read_soft_weights(v, "l1", path, soft.size());
+  soft.l2 = read_soft_weights(v, "l2", path, soft.size());
+  return soft;
+}
+
 StageConstraints read_stage(const json& v, const std::string& path, int n, int m) {
   require_object(v, path);
   StageConstraints st;
@@ -216,6 +249,8 @@ StageConstraints read_stage(const json& v, const std::string& path, int n, int m
   st.fx = read_vector(require(v, "fx", path), path + ".fx", st.Fx.rows());
   st.Fu = read_matrix(require(v, "Fu", path), path + ".Fu", -1, m);
   st.fu = read_vector(require(v, "fu", path), path + ".fu", st.Fu.rows());
+  if (const json* soft = optional(v, "soft_x"))
+    st.soft_x = read_soft(*soft, path + ".soft_x", static_cast<int>(st.Fx.rows()));
   return st;
 }
 
@@ -321,6 +356,15 @@ ojson matrix_json(const Eigen::MatrixXd& x) {
   return a;
 }
 
+// Soft rows as written: the indices and one weight each (the canonical form of the reader's).
+ojson soft_json(const SoftRows& soft) {
+  ojson o;
+  o["rows"] = ojson(soft.rows);
+  o["l1"] = vector_json(soft.l1);
+  o["l2"] = vector_json(soft.l2);
+  return o;
+}
+
 // Columns as a list of vectors (one per stage).
 ojson columns_json(const Eigen::MatrixXd& x) {
   ojson a = ojson::array();
@@ -405,7 +449,7 @@ Problem problem_from_json(const std::string& text) {
     require_array(stages, root + ".stages", "an array of stages");
     if (stages.size() == 1) {
       const StageConstraints st = read_stage(stages[0], root + ".stages[0]", n, m);
-      const std::int64_t per_stage = st.Fx.size() + st.fx.size() + st.Fu.size() + st.fu.size();
+      const std::int64_t per_stage = st.Fx.size() + st.fx.size() + st.Fu.size() + st.fu.size() + 3 * st.soft_x.size();
       if (per_stage * N > kMaxExpandedEntries)
         fail(root + ".stages: expanding the single stage to N = " + std::to_string(N) + " stages needs " +
              std::to_string(per_stage * N) + " numbers, more than the limit " + std::to_string(kMaxExpandedEntries));
@@ -431,6 +475,8 @@ Problem problem_from_json(const std::string& text) {
     p.terminal.F_theta = read_matrix(require(term, "F_theta", tpath), tpath + ".F_theta", d.lt, m);
     p.terminal.f_xTheta = read_vector(require(term, "f_xTheta", tpath), tpath + ".f_xTheta", d.lt);
     d.j = static_cast<int>(read_integer(require(term, "j", tpath), tpath + ".j", 1, N));
+    if (const json* soft = optional(term, "soft"))
+      p.terminal.soft = read_soft(*soft, tpath + ".soft", d.lt, &p.terminal.F_xTheta);
 
     // Problem::validate names fields without the "problem." root; add it so every message from
     // this reader reads the same way.
@@ -464,6 +510,7 @@ std::string problem_to_json(const Problem& p, const std::string& metadata_json) 
     s["fx"] = vector_json(st.fx);
     s["Fu"] = matrix_json(st.Fu);
     s["fu"] = vector_json(st.fu);
+    if (!st.soft_x.empty()) s["soft_x"] = soft_json(st.soft_x);
     stages.push_back(std::move(s));
   }
   doc["stages"] = std::move(stages);
@@ -472,6 +519,7 @@ std::string problem_to_json(const Problem& p, const std::string& metadata_json) 
   term["F_theta"] = matrix_json(p.terminal.F_theta);
   term["f_xTheta"] = vector_json(p.terminal.f_xTheta);
   term["j"] = p.dims.j;
+  if (!p.terminal.soft.empty()) term["soft"] = soft_json(p.terminal.soft);
   doc["terminal"] = std::move(term);
   if (!metadata_json.empty()) {
     ojson meta = ojson::parse(metadata_json, nullptr, false);
@@ -518,6 +566,11 @@ std::string solution_to_json(const Solution& sol, const SolveInfo& info) {
   doc["dual_residual"] = number(info.dual_residual);
   doc["xt"] = columns_json(sol.xt);
   doc["xb"] = columns_json(sol.xb);
+  if (sol.slack.size() > 0) {  // a problem with soft rows: what the answer gave up
+    doc["softened"] = info.softened;
+    doc["max_slack"] = number(info.max_slack);
+    doc["slack"] = vector_json(sol.slack);
+  }
   return pretty(doc);
 }
 

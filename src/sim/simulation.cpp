@@ -1,6 +1,8 @@
 #include "lbmpc/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <ostream>
 
 #include "detail/checks.hpp"
@@ -21,16 +23,36 @@ namespace {
 
 // The solved plan against every row of the problem (nominal predictions, inputs, terminal set).
 bool plan_feasible(const Problem& problem, const Solution& plan, double tolerance) {
+  // a soft row may be violated (by its slack): only the hard ones are checked
+  const auto soft = [](const SoftRows& rows, Eigen::Index r) {
+    return std::binary_search(rows.rows.begin(), rows.rows.end(), static_cast<int>(r));
+  };
   for (int i = 0; i < problem.dims.N; ++i) {
     const StageConstraints& st = problem.stages[static_cast<std::size_t>(i)];
-    if (!detail::rows_hold(st.Fx, st.fx, plan.xb.col(i), tolerance)) return false;
+    if (st.soft_x.empty()) {
+      if (!detail::rows_hold(st.Fx, st.fx, plan.xb.col(i), tolerance)) return false;
+    } else {
+      for (Eigen::Index r = 0; r < st.Fx.rows(); ++r)
+        if (!soft(st.soft_x, r) && !detail::row_holds(st.Fx.row(r).dot(plan.xb.col(i)), st.fx(r), tolerance))
+          return false;
+    }
     if (!detail::rows_hold(st.Fu, st.fu, plan.u.col(i), tolerance)) return false;
   }
   const TerminalSet& ts = problem.terminal;
   const Eigen::VectorXd lhs = ts.F_xTheta * plan.xb.col(problem.dims.j - 1) + ts.F_theta * plan.theta;
   for (Eigen::Index i = 0; i < lhs.size(); ++i)
-    if (!detail::row_holds(lhs(i), ts.f_xTheta(i), tolerance)) return false;
+    if (!soft(ts.soft, i) && !detail::row_holds(lhs(i), ts.f_xTheta(i), tolerance)) return false;
   return true;
+}
+
+// The largest violation of the rows F x <= f beyond tol (1 + |f|), 0 when all hold.
+double largest_excess(const Eigen::MatrixXd& F, const Eigen::VectorXd& f, const Eigen::VectorXd& x, double tol) {
+  double worst = 0;
+  for (Eigen::Index i = 0; i < F.rows(); ++i) {
+    const double excess = F.row(i).dot(x) - f(i);
+    if (!(excess <= tol * (1.0 + std::abs(f(i))))) worst = std::isnan(excess) ? std::numeric_limits<double>::infinity() : std::max(worst, excess);
+  }
+  return worst;
 }
 
 }  // namespace
@@ -115,7 +137,13 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
     } else if (!plan_feasible(problem, controller.solver().solution(), tol)) {
       ++log.prediction_violations;
     }
-    if (source != ControlSource::Solver) ++log.fallbacks;
+    if (controller.fell_back()) ++log.fallbacks;
+    if (source == ControlSource::Softened) ++log.softened_steps;
+    if (info.status == SolveStatus::Solved) log.max_slack = std::max(log.max_slack, info.max_slack);
+    {
+      const Eigen::VectorXd error = plant.state() - step.xstar.col(0);
+      log.tracking_cost += error.dot(problem.Qt * error);
+    }
     if (const auto* automatic = dynamic_cast<const AutoSolver*>(&controller.solver())) {
       const AutoPath path = automatic->last_path();
       log.unconstrained_steps += path == AutoPath::Unconstrained;
@@ -125,13 +153,17 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
     if (!detail::rows_hold(first.Fu, first.fu, u, tol)) ++log.input_violations;
 
     plant.step(u);
-    if (!detail::rows_hold(first.Fx, first.fx, plant.state(), tol)) ++log.state_violations;
+    if (const double excess = largest_excess(first.Fx, first.fx, plant.state(), tol); excess > 0) {
+      ++log.state_violations;
+      log.max_state_violation = std::max(log.max_state_violation, excess);
+    }
     x_hat_prev = x_hat;
     u_prev = u;
     if (settings.on_step) settings.on_step(k + 1);
   }
   log.x_final = plant.state();
   log.timing = timing_stats(log.solve_us);
+  log.tracking_cost /= static_cast<double>(std::max(steps, 1));
   return log;
 }
 

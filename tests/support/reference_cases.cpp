@@ -17,11 +17,11 @@ Eigen::VectorXd to_vector(const nlohmann::json& j) {
 }
 }  // namespace
 
-std::vector<ReferenceCase> load_reference_cases(const std::string& prefix) {
+std::vector<ReferenceCase> load_cases(const std::string& file_prefix) {
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::directory_iterator(LBMPC_TEST_DATA_DIR)) {
     const std::string name = e.path().filename().string();
-    if (name.rfind("ref_" + prefix, 0) == 0 && e.path().extension() == ".json") files.push_back(e.path().string());
+    if (name.rfind(file_prefix, 0) == 0 && e.path().extension() == ".json") files.push_back(e.path().string());
   }
   std::sort(files.begin(), files.end());
   std::vector<ReferenceCase> cases;
@@ -40,11 +40,17 @@ std::vector<ReferenceCase> load_reference_cases(const std::string& prefix) {
       for (std::size_t k = 0; k < cj.size(); ++k) c.c.col(static_cast<Eigen::Index>(k)) = to_vector(cj[k]);
       c.objective = ex.at("objective").get<double>();
       c.terminal_active = ex.value("terminal_active", 0);
+      if (ex.contains("slack")) c.slack = to_vector(ex.at("slack"));
+      c.penalty = ex.value("penalty", 0.0);
+      c.hard_max_multiplier = ex.value("hard_max_multiplier", 0.0);
     }
     cases.push_back(std::move(c));
   }
   return cases;
 }
+
+std::vector<ReferenceCase> load_reference_cases(const std::string& prefix) { return load_cases("ref_" + prefix); }
+std::vector<ReferenceCase> load_soft_cases(const std::string& prefix) { return load_cases("soft_" + prefix); }
 
 double relative_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
   return (a - b).norm() / std::max(1.0, b.norm());
@@ -62,6 +68,40 @@ double max_constraint_violation(const Problem& p, const StepData& step, const So
   worst = std::max(worst, (p.terminal.F_xTheta * xbj + p.terminal.F_theta * sol.theta - p.terminal.f_xTheta).maxCoeff());
   (void)step;
   return worst;
+}
+
+namespace {
+bool listed(const SoftRows& soft, int row) {
+  return std::find(soft.rows.begin(), soft.rows.end(), row) != soft.rows.end();
+}
+}  // namespace
+
+double max_hard_violation(const Problem& p, const Solution& sol) {
+  double worst = -1e300;
+  for (int k = 0; k < p.dims.N; ++k) {
+    const auto& st = p.stages[k];
+    if (st.Fu.rows()) worst = std::max(worst, (st.Fu * sol.u.col(k) - st.fu).maxCoeff());
+    for (Eigen::Index r = 0; r < st.Fx.rows(); ++r)
+      if (!listed(st.soft_x, static_cast<int>(r))) worst = std::max(worst, st.Fx.row(r).dot(sol.xb.col(k)) - st.fx[r]);
+  }
+  const Eigen::VectorXd row = p.terminal.F_xTheta * sol.xb.col(p.dims.j - 1) + p.terminal.F_theta * sol.theta -
+                              p.terminal.f_xTheta;
+  for (Eigen::Index r = 0; r < row.size(); ++r)
+    if (!listed(p.terminal.soft, static_cast<int>(r))) worst = std::max(worst, row[r]);
+  return worst;
+}
+
+Eigen::VectorXd soft_slacks(const Problem& p, const Solution& sol) {
+  Eigen::VectorXd out(p.soft_row_count());
+  int k = 0;
+  for (int i = 0; i < p.dims.N; ++i) {
+    const auto& st = p.stages[i];
+    for (int r : st.soft_x.rows) out[k++] = std::max(0.0, st.Fx.row(r).dot(sol.xb.col(i)) - st.fx[r]);
+  }
+  const Eigen::VectorXd row = p.terminal.F_xTheta * sol.xb.col(p.dims.j - 1) + p.terminal.F_theta * sol.theta -
+                              p.terminal.f_xTheta;
+  for (int r : p.terminal.soft.rows) out[k++] = std::max(0.0, row[r]);
+  return out;
 }
 
 Eigen::MatrixXd unconstrained_inputs(const Problem& p, const StepData& step) {

@@ -21,16 +21,28 @@ struct ReferenceCase {
   Eigen::MatrixXd c;   // m x N
   double objective = 0;
   int terminal_active = 0;
+  // soft cases (tests/data/generate_soft_references.py): every soft row's slack, the penalty, and
+  // for the exact cases the largest multiplier of the hard problem
+  Eigen::VectorXd slack;
+  double penalty = 0;
+  double hard_max_multiplier = 0;
 };
 
 /// All tests/data/ref_<prefix>*.json files, sorted by name.
 std::vector<ReferenceCase> load_reference_cases(const std::string& prefix);
+/// All tests/data/soft_<prefix>*.json files (soft constraints), sorted by name.
+std::vector<ReferenceCase> load_soft_cases(const std::string& prefix);
 
 /// Relative difference ||a - b|| / max(1, ||b||).
 double relative_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b);
 
 /// Largest violation of any inequality row by a solution (positive = violated).
 double max_constraint_violation(const Problem& problem, const StepData& step, const Solution& sol);
+
+/// Largest violation of a hard row (soft rows left out; positive = violated).
+double max_hard_violation(const Problem& problem, const Solution& sol);
+/// max(0, F_r x - f_r) of every soft row of the solution's trajectories, in problem order.
+Eigen::VectorXd soft_slacks(const Problem& problem, const Solution& sol);
 
 /// Minimiser of the LBMPC cost with all inequalities dropped, by one dense solve of the problem
 /// condensed in u (the equality-only case). Returns u (m x N).

@@ -80,14 +80,18 @@ enum class FixedAutoPath {
 /// `Scalar` float or double; NX, NU the state and input sizes (exact); MaxN the largest horizon;
 /// MaxLX, MaxLU the largest Fx, Fu row counts of a stage; MaxLT the largest terminal row count;
 /// MaxWorkingSet the rows the active set can hold at once (default (MaxN + 1) NU, the most
-/// independent rows there can be; smaller saves (MaxN + 1) NU + MaxWorkingSet scalars a row).
-template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT, int MaxWorkingSet = (MaxN + 1) * NU>
+/// independent rows there can be; smaller saves (MaxN + 1) NU + MaxWorkingSet scalars a row);
+/// MaxSoft the most soft rows in all (default 0: hard problems only). Soft rows with an L2 weight
+/// can hold more rows active than (MaxN + 1) NU: size MaxWorkingSet for them.
+template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT, int MaxWorkingSet = (MaxN + 1) * NU,
+          int MaxSoft = 0>
 class FixedAutoSolver {
   static_assert(MaxWorkingSet >= 1, "FixedAutoSolver: MaxWorkingSet >= 1");
 
  public:
-  using Ipm = FixedIpmSolver<Scalar, NX, NU, MaxN, MaxLX, MaxLU, MaxLT>;
-  using Paths = detail::LqActiveSet<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT>, MaxWorkingSet>;
+  using Ipm = FixedIpmSolver<Scalar, NX, NU, MaxN, MaxLX, MaxLU, MaxLT, MaxSoft>;
+  using Paths =
+      detail::LqActiveSet<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT, MaxSoft>, MaxWorkingSet>;
   /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
   using Result = typename Ipm::Result;
   /// The largest horizon the solver holds (MaxN).
@@ -174,6 +178,8 @@ class FixedAutoSolver {
       info_.status = SolveStatus::Solved;
       info_.iterations = paths_.changes();
       info_.primal_residual = std::max(0.0, paths_.max_violation());
+      info_.max_slack = paths_.max_slack();
+      info_.softened = paths_.softened();
       info_.objective = paths_.result().objective;
       info_.solve_time_us = elapsed_us(start);
       return info_.status;
@@ -206,6 +212,8 @@ class FixedAutoSolver {
   [[nodiscard]] RiccatiOutcome riccati_outcome() const noexcept { return outcome_; }
   /// Working-set changes of the last solve's active set, and rows active at its end.
   [[nodiscard]] int riccati_changes() const noexcept { return paths_.changes(); }
+  /// Soft rows capped at their L1 weight at the end of the last solve's active set.
+  [[nodiscard]] int riccati_capped_rows() const noexcept { return paths_.capped_rows(); }
   [[nodiscard]] int riccati_active_rows() const noexcept { return paths_.active_rows(); }
   /// Rows that joined the last solve's working set at once in its batch start and stayed.
   [[nodiscard]] int riccati_batch_rows() const noexcept { return paths_.batch_rows(); }

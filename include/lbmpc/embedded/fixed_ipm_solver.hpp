@@ -37,11 +37,13 @@ struct Check {
 };
 
 /// `Scalar` float or double; NX, NU the state and input sizes (exact); MaxN the largest horizon;
-/// MaxLX, MaxLU the largest Fx, Fu row counts of a stage; MaxLT the largest terminal row count.
-template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT>
+/// MaxLX, MaxLU the largest Fx, Fu row counts of a stage; MaxLT the largest terminal row count;
+/// MaxSoft the most soft rows in all (docs/problem.md, "Soft constraints"; default 0: hard
+/// problems only, at no cost in memory).
+template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT, int MaxSoft = 0>
 class FixedIpmSolver {
  public:
-  using Core = detail::IpmCore<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT>>;
+  using Core = detail::IpmCore<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT, MaxSoft>>;
   /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
   using Result = typename Core::Result;
   /// The largest horizon the solver holds (MaxN).
@@ -152,13 +154,16 @@ class FixedIpmSolver {
     for (int k = 0; k < p.dims.N; ++k) {
       const StageConstraints& st = p.stages[k];
       bad = st.Fx.cols() != n ? "stages[k].Fx" : st.fx.size() != st.Fx.rows() ? "stages[k].fx"
-            : st.Fu.cols() != m ? "stages[k].Fu" : st.fu.size() != st.Fu.rows() ? "stages[k].fu" : nullptr;
+            : st.Fu.cols() != m ? "stages[k].Fu" : st.fu.size() != st.Fu.rows() ? "stages[k].fu"
+            : (st.soft_x.l1.size() != st.soft_x.size() || st.soft_x.l2.size() != st.soft_x.size()) ? "stages[k].soft_x"
+                                                                                                       : nullptr;
       if (bad) return {ErrorCode::InvalidDimensions, bad, "shape disagrees with n, m or its matrix's rows", k};
     }
     const TerminalSet& ts = p.terminal;
     const Eigen::Index lt = ts.F_xTheta.rows();
     bad = ts.F_xTheta.cols() != n ? "terminal.F_xTheta" : !is(ts.F_theta, lt, m) ? "terminal.F_theta"
-          : ts.f_xTheta.size() != lt ? "terminal.f_xTheta" : nullptr;
+          : ts.f_xTheta.size() != lt ? "terminal.f_xTheta"
+          : (ts.soft.l1.size() != ts.soft.size() || ts.soft.l2.size() != ts.soft.size()) ? "terminal.soft" : nullptr;
     if (bad) return {ErrorCode::InvalidDimensions, bad, "shape disagrees with n, m or the rows of F_xTheta"};
     return {};
   }
@@ -203,13 +208,44 @@ class FixedIpmSolver {
       if (st.lx > 0 && !finite(st.fx, st.lx)) return {Dim::InvalidValue, "stages[k].fx", "not a finite number", k};
       if (st.lu > 0 && !finite(st.Fu, st.lu * NU)) return {Dim::InvalidValue, "stages[k].Fu", "not a finite number", k};
       if (st.lu > 0 && !finite(st.fu, st.lu)) return {Dim::InvalidValue, "stages[k].fu", "not a finite number", k};
+      if (Check c = check_soft(st.soft_x, st.lx, static_cast<const T*>(nullptr), "stages[k].soft_x", k); !c.ok()) return c;
     }
+    if (Check c = check_soft(p.terminal_soft, p.lt, p.F_xTheta, "terminal.soft", -1); !c.ok()) return c;
+    int soft = p.terminal_soft.count;
+    for (int k = 0; k < p.N; ++k) soft += p.stages[k].soft_x.count;
+    if (soft > MaxSoft) return {Dim::InvalidDimensions, "soft rows", "more than the solver's MaxSoft"};
     // one check at a time, each with its double copy in its own frame: the stack holds one of
     // them at once (setup's stack is the solver's deepest on a board)
     if (Check c = spd<NX>("Qt", p.Qt); !c.ok()) return c;
     if (Check c = spd<NX>("Qtf", p.Qtf); !c.ok()) return c;
     if (Check c = spd<NU>("R", p.R); !c.ok()) return c;
     return full_column_rank(p.F_theta, p.lt);
+  }
+
+  // The checks of Problem::validate on a block's soft rows (rows of F_xTheta given: the terminal
+  // set, whose rows on theta alone stay hard).
+  template <class T>
+  static Check check_soft(const SoftView<T>& soft, int rows, const T* F_xTheta, const char* field, int stage) {
+    using Dim = ErrorCode;
+    if (soft.count < 0 || soft.count > rows) return {Dim::InvalidDimensions, field, "count must be in 0..rows", stage};
+    if (soft.count == 0) return {};
+    if (!soft.rows || !soft.l1 || !soft.l2) return {Dim::InvalidDimensions, field, "a data pointer is null", stage};
+    for (int k = 0; k < soft.count; ++k) {
+      const int r = soft.rows[k];
+      if (r < 0 || r >= rows) return {Dim::InvalidDimensions, field, "a row index is out of range", stage};
+      if (k > 0 && r <= soft.rows[k - 1]) return {Dim::InvalidValue, field, "rows must be strictly increasing", stage};
+      if (!std::isfinite(soft.l1[k]) || !std::isfinite(soft.l2[k]))
+        return {Dim::InvalidValue, field, "a weight is not a finite number", stage};
+      if (soft.l1[k] < 0 || soft.l2[k] < 0) return {Dim::InvalidValue, field, "a weight is negative", stage};
+      if (soft.l1[k] == 0 && soft.l2[k] == 0)
+        return {Dim::InvalidValue, field, "a soft row has both weights 0", stage};
+      if (F_xTheta) {
+        bool on_state = false;
+        for (int c = 0; c < NX; ++c) on_state = on_state || F_xTheta[r + c * rows] != T(0);
+        if (!on_state) return {Dim::InvalidValue, field, "a row on theta alone stays hard", stage};
+      }
+    }
+    return {};
   }
 
   template <class T>

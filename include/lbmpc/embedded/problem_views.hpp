@@ -8,6 +8,11 @@
 
 namespace lbmpc::embedded {
 
+/// View of soft rows (no copy).
+inline SoftView<double> soft_view(const SoftRows& soft) noexcept {
+  return {soft.size(), soft.rows.data(), soft.l1.data(), soft.l2.data()};
+}
+
 /// View of `problem`; `stage_storage` must hold `problem.dims.N` entries (filled here). Sizes are
 /// taken from the matrices, so a view of an unvalidated problem has the shapes it really has.
 inline ProblemView<double> problem_view(const Problem& problem, StageView<double>* stage_storage) noexcept {
@@ -27,12 +32,13 @@ inline ProblemView<double> problem_view(const Problem& problem, StageView<double
   for (int k = 0; k < v.N && k < static_cast<int>(problem.stages.size()); ++k) {
     const StageConstraints& st = problem.stages[k];
     stage_storage[k] = {static_cast<int>(st.Fx.rows()), static_cast<int>(st.Fu.rows()), st.Fx.data(),
-                        st.fx.data(), st.Fu.data(), st.fu.data()};
+                        st.fx.data(),  st.Fu.data(), st.fu.data(), soft_view(st.soft_x)};
   }
   v.stages = stage_storage;
   v.F_xTheta = problem.terminal.F_xTheta.data();
   v.F_theta = problem.terminal.F_theta.data();
   v.f_xTheta = problem.terminal.f_xTheta.data();
+  v.terminal_soft = soft_view(problem.terminal.soft);
   return v;
 }
 
@@ -68,11 +74,21 @@ Problem to_problem(const ProblemView<T>& v) {
   p.Qt = dense(v.Qt, v.n, v.n);
   p.Qtf = dense(v.Qtf, v.n, v.n);
   p.R = dense(v.R, v.m, v.m);
+  const auto soft = [&dense](const SoftView<T>& s) {
+    SoftRows rows;
+    if (s.count <= 0) return rows;
+    rows.rows.assign(s.rows, s.rows + s.count);
+    rows.l1 = dense(s.l1, s.count, 1);
+    rows.l2 = dense(s.l2, s.count, 1);
+    return rows;
+  };
   for (int k = 0; k < v.N; ++k) {
     const StageView<T>& st = v.stages[k];
-    p.stages[k] = {dense(st.Fx, st.lx, v.n), dense(st.fx, st.lx, 1), dense(st.Fu, st.lu, v.m), dense(st.fu, st.lu, 1)};
+    p.stages[k] = {dense(st.Fx, st.lx, v.n), dense(st.fx, st.lx, 1), dense(st.Fu, st.lu, v.m), dense(st.fu, st.lu, 1),
+                   soft(st.soft_x)};
   }
-  p.terminal = {dense(v.F_xTheta, v.lt, v.n), dense(v.F_theta, v.lt, v.m), dense(v.f_xTheta, v.lt, 1)};
+  p.terminal = {dense(v.F_xTheta, v.lt, v.n), dense(v.F_theta, v.lt, v.m), dense(v.f_xTheta, v.lt, 1),
+                soft(v.terminal_soft)};
   return p;
 }
 

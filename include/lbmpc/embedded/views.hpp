@@ -6,6 +6,16 @@
 /// `lbmpc export-header` writes a problem as a C++ header of such arrays (docs/embedded.md).
 namespace lbmpc::embedded {
 
+/// Softened rows of a block (the fields of `lbmpc::SoftRows`): row `rows[k]` of the block is
+/// `F x <= f + sigma`, sigma >= 0, at the cost `l1[k] sigma + 1/2 l2[k] sigma^2`.
+template <class T>
+struct SoftView {
+  int count = 0;             ///< soft rows (0: every row of the block hard)
+  const int* rows = nullptr; ///< count indices into the block, strictly increasing
+  const T* l1 = nullptr;     ///< count L1 weights, >= 0
+  const T* l2 = nullptr;     ///< count L2 weights, >= 0 (l1 + l2 > 0 row by row)
+};
+
 /// Constraints of one stage i: `Fx xb_{i+1} <= fx` (lx rows), `Fu u_i <= fu` (lu rows).
 template <class T>
 struct StageView {
@@ -15,6 +25,7 @@ struct StageView {
   const T* fx = nullptr;   ///< lx
   const T* Fu = nullptr;   ///< lu x m
   const T* fu = nullptr;   ///< lu
+  SoftView<T> soft_x;      ///< soft rows of Fx (default none)
 };
 
 /// The constant data of a QP-LBMPC problem (the fields of `lbmpc::Problem`, docs/problem.md).
@@ -36,6 +47,7 @@ struct ProblemView {
   const T* F_xTheta = nullptr;      ///< lt x n
   const T* F_theta = nullptr;       ///< lt x m
   const T* f_xTheta = nullptr;      ///< lt
+  SoftView<T> terminal_soft;        ///< soft terminal rows (default none)
 };
 
 /// The per-step data (the fields of `lbmpc::StepData`).

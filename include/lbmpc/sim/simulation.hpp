@@ -66,9 +66,18 @@ struct SimulationLog {
   int input_violations = 0;       ///< applied inputs violating Fu[0] u <= fu[0]
   /// Steps whose true state (after the step) violates the state rows Fx[0] of the problem.
   int state_violations = 0;
-  /// Solved steps whose nominal prediction xb_1..xb_N or inputs violate their stage rows or whose
-  /// xb_j, theta violate the terminal set: must be 0 (the solver's own feasibility).
+  /// The largest violation of such a row by the true state (0 when none), in the row's units.
+  double max_state_violation = 0;
+  /// Solved steps whose nominal prediction xb_1..xb_N or inputs violate their hard stage rows or
+  /// whose xb_j, theta violate the hard terminal rows: must be 0 (the solver's own feasibility;
+  /// soft rows may be violated, their slacks are counted below).
   int prediction_violations = 0;
+  /// Solved steps whose answer violated a soft row (ControlSource::Softened), and the largest
+  /// slack of any step's answer (0 without soft rows).
+  int softened_steps = 0;
+  double max_slack = 0;
+  /// Mean over the steps of (x - r)' Qt (x - r), x the true state and r the reference of the step.
+  double tracking_cost = 0;
   /// Auto only (else 0): steps answered by the unconstrained solution / the Riccati active set /
   /// a hand-over to the constrained solver.
   int unconstrained_steps = 0, riccati_active_set_steps = 0, handed_over_steps = 0;

@@ -37,6 +37,16 @@
 // keep most of their rows; the changes left are few. Any dual feasible working set is a valid start
 // of the dual method, so neither start changes the answer, only the work to reach it.
 //
+// Soft rows (docs/problem.md): a soft row r, F_r x <= f_r + sigma at the cost l1 sigma + 1/2 l2
+// sigma^2, is a row whose multiplier is bounded in the dual: with l2 = 0, 0 <= lambda <= l1; a row
+// whose multiplier reaches l1 leaves the working set "capped", its multiplier fixed at l1 (its
+// term l1 H^-1 a_r moves into the unconstrained point, v_unc), and it rejoins, its multiplier
+// going down from l1, once the point satisfies it strictly. With l2 > 0 a working row whose
+// multiplier passes l1 stays in the working set "beyond" its bound: its equation becomes
+// a'v - b = (lambda - l1) / l2, a diagonal 1/l2 on S (a rank-one change of its factor) and l1 / l2
+// on its right-hand side. These bounds are the only new steps of the dual method; the starts
+// (hot, batch) and the factorisation are the same, and a hard problem runs the same code.
+//
 // The factorisation depends only on the oracle and the weights; it is cached and redone only when
 // L, M or t change, and the linear terms only when the references change. Nothing allocates after
 // setup.
@@ -54,6 +64,7 @@
 #include "lbmpc/detail/ipm/storage.hpp"
 #include "lbmpc/embedded/views.hpp"
 #include "lbmpc/riccati_outcome.hpp"
+#include "lbmpc/status.hpp"
 
 namespace lbmpc::detail {
 
@@ -129,7 +140,7 @@ class LqActiveSet {
   using Expired = bool (*)(const void* context);
 
   // The optimum in the core's scalar: columns are stages (Solution's fields).
-  using Result = CoreResult<S, NX, NU, MaxN>;
+  using Result = CoreResult<S, NX, NU, MaxN, Cap::soft_storage>;
 
   // Copies the (validated) problem and sizes all workspace: the only allocation, none at all with
   // fixed capacities (whose bounds the caller has checked; the working set is capped at MaxQ).
@@ -172,8 +183,22 @@ class LqActiveSet {
   [[nodiscard]] int changes() const noexcept { return changes_; }
   // Of those, rows dropped again (their multiplier reached zero).
   [[nodiscard]] int drops() const noexcept { return drops_; }
-  // Largest row violation of the returned solution (<= 0 when Solved), relative to 1 + |b|.
+  // Largest violation of a hard row of the returned solution (<= 0 when Solved), relative to 1 + |b|.
   [[nodiscard]] double max_violation() const noexcept { return max_violation_; }
+  // Soft rows: how many, and of the last solve's answer the rows capped at their L1 weight, the
+  // largest slack (absolute) and whether some slack exceeds softened_tolerance (1 + |b|).
+  [[nodiscard]] int soft_count() const noexcept { return soft_count_; }
+  [[nodiscard]] int capped_rows() const noexcept { return static_cast<int>(capped_.size()); }
+  [[nodiscard]] double max_slack() const noexcept { return max_slack_; }
+  [[nodiscard]] bool softened() const noexcept { return softened_; }
+  // The rows' multipliers of the last Solved answer in row order (out: all rows), in the QP's
+  // scale (twice the dual method's): the working rows', the capped rows' L1 weight, 0 elsewhere.
+  template <class Out>
+  void row_multipliers(Out& out) const noexcept {
+    out.setZero();
+    for (int k = 0; k < static_cast<int>(working_.size()); ++k) out[working_[k]] = S(2) * multipliers_(k);
+    for (int row : capped_) out[row] = soft_l1_[soft_slot(row)];
+  }
   // Rows the working set can hold (min of the limit, MaxQ and N m + m).
   [[nodiscard]] int working_set_capacity() const noexcept { return static_cast<int>(half_normals_.cols()); }
 
@@ -239,8 +264,20 @@ class LqActiveSet {
   bool hot_start() noexcept;
   bool batch_start() noexcept;
   bool prepare_row(int row) noexcept;
-  bool append_row(int row, S multiplier, S unconstrained_residual) noexcept;
+  bool append_row(int row, S multiplier, S unconstrained_residual, S diagonal = 0) noexcept;
   void remove_row(int k) noexcept;
+  // soft rows (lq_active_set_dual.hpp)
+  bool shift_diagonal(int k, S delta) noexcept;
+  void set_beyond(int k, bool beyond) noexcept;
+  bool cap_working_row(int k) noexcept;
+  void cap_prepared_row(int row) noexcept;
+  void uncap_prepared_row(int row) noexcept;
+  void shift_unconstrained(const VecV& half, S weight) noexcept;
+  [[nodiscard]] int soft_slot(int row) const noexcept { return soft_count_ > 0 ? soft_slot_[row] : -1; }
+  // The dual method's multipliers are half the QP's (its cost is u'H u + 2 g'u, whose gradient is
+  // 2 (H u + g)): in them a soft row's multiplier bound is l1 / 2 and its L2 weight l2 / 2.
+  [[nodiscard]] S half_l1(int slot) const noexcept { return S(0.5) * soft_l1_[slot]; }
+  [[nodiscard]] S half_l2(int slot) const noexcept { return S(0.5) * soft_l2_[slot]; }
   bool equality_multipliers() noexcept;
   void inverse_hessian(const VecV& half, VecV& out) noexcept;
   S half_dot(int k) const noexcept;
@@ -252,12 +289,33 @@ class LqActiveSet {
   void half_normal(int row) noexcept;
 
   int n_ = 0, m_ = 0, N_ = 0, j_ = 1, lt_ = 0, total_rows_ = 0, all_rows_ = 0;
+  // row states in in_working_
+  static constexpr char kOut = 0, kWorking = 1, kCapped = 2;
   LqActiveSetLimits limits_;
   Expired expired_ = nullptr;
   const void* deadline_context_ = nullptr;
   long factorizations_ = 0;
   int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, batch_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0;
   double max_violation_ = 0;
+  double max_slack_ = 0;
+  bool softened_ = false;
+  // soft rows: their count, each row's slot (-1 hard; stored only when the problem can have soft
+  // rows) and the slots' weights (here or in the core given to setup)
+  static constexpr int kRowMap = (Cap::fixed && Cap::soft_rows == 0) ? 0 : Cap::rows;
+  using VecSoft = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::soft_storage, 1>;
+  struct NoStorageSoft {};
+  int soft_count_ = 0;
+  StageVector<int, kRowMap> soft_slot_;
+  StageVector<int, Cap::soft_rows> soft_row_of_slot_;
+  std::conditional_t<Cap::fixed, NoStorageSoft, VecSoft> owned_l1_, owned_l2_;
+  const S* soft_l1_ = nullptr;
+  const S* soft_l2_ = nullptr;
+  // rows capped at their L1 weight (kCapped), now and at the end of the last solve
+  StageVector<int, Cap::soft_rows> capped_, previous_capped_;
+  // the theta of the proximal term (theta_ref); v_unc_'s theta block is it minus the capped
+  // terminal rows' share
+  VecM theta_ref_;
+  bool theta_shifted_ = false;  // v_unc_'s theta differs from theta_ref_ (capped terminal rows)
   MatNN A_, Qt_, Qtf_, At_;
   bool diagonal_weights_ = false;  // Qt, Qtf, R diagonal: the cost by elementwise products
   VecN qt_diagonal_, qtf_diagonal_;
@@ -313,6 +371,7 @@ class LqActiveSet {
   MatVQ half_normals_;
   Eigen::Matrix<int, Eigen::Dynamic, 1, Eigen::ColMajor, MaxQ, 1> normal_blocks_;
   MatQQ schur_factor_;
+  StageVector<char, MaxQ> beyond_;  // working row past its L1 weight (soft, l2 > 0): diagonal 1/l2 in S
   VecQ multipliers_, unconstrained_residuals_, schur_rhs_, schur_step_, update_;
   VecV half_normal_;                // the prepared row's half normal, nonzero in half_blocks_ u blocks and theta
   int half_blocks_ = 0;

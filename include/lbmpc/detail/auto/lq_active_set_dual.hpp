@@ -103,7 +103,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::prepare_row(int row) noexcept {
 // False (nothing changed) when the row is nearly dependent on the working rows: its pivot is
 // below kDependentPivot of its curvature. The caller has checked the capacity.
 template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unconstrained_residual) noexcept {
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unconstrained_residual,
+                                                   S diagonal) noexcept {
   const int q = static_cast<int>(working_.size());
   auto l = schur_factor_.row(q).head(q);
   for (int c = 0; c < q; ++c) {
@@ -111,7 +112,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unco
     for (int k = 0; k < c; ++k) v -= schur_factor_(c, k) * l(k);
     l(c) = v / schur_factor_(c, c);
   }
-  const S pivot = curvature_ - l.squaredNorm();
+  const S pivot = diagonal > 0 ? curvature_ + diagonal - l.squaredNorm() : curvature_ - l.squaredNorm();
   if (!(pivot > kDependentPivot * curvature_)) return false;
   schur_factor_(q, q) = std::sqrt(pivot);
   half_normals_.col(q) = half_normal_;
@@ -119,7 +120,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unco
   multipliers_(q) = multiplier;
   unconstrained_residuals_(q) = unconstrained_residual;
   working_.push_back(row);
-  in_working_[row] = 1;
+  in_working_[row] = kWorking;
+  beyond_[q] = 0;
   return true;
 }
 
@@ -129,7 +131,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unco
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
   const int q = static_cast<int>(working_.size());
-  in_working_[working_[k]] = 0;
+  in_working_[working_[k]] = kOut;
   const int trailing = q - 1 - k;
   for (int b = 0; b < trailing; ++b) update_(b) = schur_factor_(k + 1 + b, k);
   for (int i = k + 1; i < q; ++i) {
@@ -154,8 +156,106 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
     multipliers_(i) = multipliers_(i + 1);
     unconstrained_residuals_(i) = unconstrained_residuals_(i + 1);
     schur_rhs_(i) = schur_rhs_(i + 1);
+    beyond_[i] = beyond_[i + 1];
   }
+  beyond_[q - 1] = 0;
   working_.pop_back();
+}
+
+// S + E <- S + E + delta e_k e_k' (a working row entering or leaving the state beyond its L1
+// weight): a rank-one change of the factor's trailing rows from k, an update (delta > 0, the
+// rotations of remove_row) or a downdate (delta < 0; false when it would lose definiteness, which
+// exact arithmetic rules out: S stays positive definite without the row's diagonal).
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_diagonal(int k, S delta) noexcept {
+  const int q = static_cast<int>(working_.size());
+  const S sign = delta > 0 ? S(1) : S(-1);
+  for (int i = 0; i < q - k; ++i) update_(i) = 0;
+  update_(0) = std::sqrt(std::abs(delta));
+  for (int a = 0; a < q - k; ++a) {
+    S& diagonal = schur_factor_(k + a, k + a);
+    const S square = diagonal * diagonal + sign * update_(a) * update_(a);
+    if (!(square > kDependentPivot * diagonal * diagonal)) return false;
+    const S r = std::sqrt(square);
+    const S cos = r / diagonal, sin = update_(a) / diagonal;
+    diagonal = r;
+    for (int b = a + 1; b < q - k; ++b) {
+      S& entry = schur_factor_(k + b, k + a);
+      entry = (entry + sign * sin * update_(b)) / cos;
+      update_(b) = cos * update_(b) - sin * entry;
+    }
+  }
+  return std::isfinite(schur_factor_(q - 1, q - 1));
+}
+
+// Working row k enters (beyond) or leaves the state past its L1 weight l1 (soft, l2 > 0): its
+// equation a'v - b = (lambda - l1) / l2 puts 1/l2 on S's diagonal and l1/l2 on its right-hand side.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::set_beyond(int k, bool beyond) noexcept {
+  const int slot = soft_slot(working_[k]);
+  const S l1 = half_l1(slot), l2 = half_l2(slot);
+  beyond_[k] = beyond ? 1 : 0;
+  unconstrained_residuals_(k) += (beyond ? S(1) : S(-1)) * (l1 / l2);
+  if (!shift_diagonal(k, beyond ? S(1) / l2 : S(-1) / l2)) unconstrained_residuals_(k) = std::numeric_limits<S>::quiet_NaN();
+}
+
+// v_unc -= weight H^-1 a for the row whose half normal is `half` (a capped row's share of the
+// unconstrained point; weight < 0 gives it back). half_step_ and direction_ are scratch here.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_unconstrained(const VecV& half, S weight) noexcept {
+  half_step_ = weight * half;
+  inverse_hessian(half_step_, direction_);
+  v_unc_ -= direction_;
+  theta_shifted_ = theta_shifted_ || theta_block(half).cwiseAbs().maxCoeff() > 0;
+}
+
+// Working row k, whose multiplier reached its L1 weight l1 (soft, l2 = 0), leaves the working set
+// capped: the other working rows' residuals at the unconstrained point lose l1 a_i'H^-1 a_k (a_k's
+// share moves into v_unc), the point and the other multipliers stay as they are.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_working_row(int k) noexcept {
+  const int row = working_[k], q = static_cast<int>(working_.size());
+  const S l1 = half_l1(soft_slot(row));
+  const auto column = half_normals_.col(k);
+  for (int i = 0; i < q; ++i) {
+    const Eigen::Index length = std::min(normal_blocks_(i), normal_blocks_(k)) * m_;
+    const auto other = half_normals_.col(i);
+    unconstrained_residuals_(i) -= l1 * (other.head(length).dot(column.head(length)) +
+                                         theta_block(other).dot(theta_block(column)));
+  }
+  half_step_ = column;  // scratch (not half_normal_: it holds the row entering in add_rows)
+  shift_unconstrained(half_step_, l1);
+  remove_row(k);
+  in_working_[row] = kCapped;
+  capped_.push_back(row);
+  return unconstrained_residuals_.head(q - 1).allFinite();
+}
+
+// The prepared row (not in the working set, schur_rhs_ its products with the working rows) is
+// capped at its L1 weight, or (uncap) its cap is given back before it rejoins from it.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_prepared_row(int row) noexcept {
+  const S l1 = half_l1(soft_slot(row));
+  const int q = static_cast<int>(working_.size());
+  unconstrained_residuals_.head(q) -= l1 * schur_rhs_.head(q);
+  shift_unconstrained(half_normal_, l1);
+  in_working_[row] = kCapped;
+  capped_.push_back(row);
+}
+
+template <class S, int NX, int NU, class Cap, int MaxQ>
+void LqActiveSet<S, NX, NU, Cap, MaxQ>::uncap_prepared_row(int row) noexcept {
+  const S l1 = half_l1(soft_slot(row));
+  const int q = static_cast<int>(working_.size());
+  unconstrained_residuals_.head(q) += l1 * schur_rhs_.head(q);
+  shift_unconstrained(half_normal_, -l1);
+  in_working_[row] = kOut;
+  for (int i = 0; i < static_cast<int>(capped_.size()); ++i)
+    if (capped_[i] == row) {
+      capped_[i] = capped_[capped_.size() - 1];
+      capped_.pop_back();
+      break;
+    }
 }
 
 // The multipliers of the working rows held as equalities: S lambda = A_W v_unc - b_W.
@@ -182,6 +282,10 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::move_to_multipliers() noexcept {
 
 // Drops working rows with negative multipliers (the most negative first, re-solving each time)
 // until the equality solution is dual feasible; false on non-finite multipliers.
+// With soft rows, then: a held soft row whose multiplier exceeds its L1 weight is capped (l2 = 0)
+// or goes beyond it (l2 > 0), the largest excess first; a row beyond it whose multiplier fell below
+// it is dropped (it rejoins when violated). Every change removes a row or moves one beyond, which
+// it does not leave here: the loop ends.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
   while (true) {
@@ -189,9 +293,32 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
     const int q = static_cast<int>(working_.size());
     if (q == 0) return true;
     Eigen::Index worst = 0;
-    if (multipliers_.head(q).minCoeff(&worst) >= 0) return true;
-    remove_row(static_cast<int>(worst));
-    ++drops_;
+    if (multipliers_.head(q).minCoeff(&worst) < 0) {
+      remove_row(static_cast<int>(worst));
+      ++drops_;
+      continue;
+    }
+    if (soft_count_ == 0) return true;
+    int fix = -1;
+    S excess = 0;
+    for (int k = 0; k < q; ++k) {
+      const int slot = soft_slot(working_[k]);
+      if (slot < 0) continue;
+      const S over = beyond_[k] ? half_l1(slot) - multipliers_(k) : multipliers_(k) - half_l1(slot);
+      if (over > excess) {
+        excess = over;
+        fix = k;
+      }
+    }
+    if (fix < 0) return true;
+    if (beyond_[fix]) {
+      remove_row(fix);
+      ++drops_;
+    } else if (half_l2(soft_slot(working_[fix])) > 0) {
+      set_beyond(fix, true);
+    } else if (!cap_working_row(fix)) {
+      return false;
+    }
   }
 }
 
@@ -202,6 +329,33 @@ template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
   const int capacity = static_cast<int>(half_normals_.cols());
   const int per_stage = N_ > 0 ? stages_[0].lu + stages_[0].lx : 0;
+  if (!previous_capped_.empty()) {
+    // the last solve's capped rows, shifted, capped again: their shares l1 H^-1 a leave the
+    // unconstrained point, one backward pass each and one forward pass for all; the rows are
+    // then evaluated there, where the working rows below are factored
+    half_step_.setZero();
+    for (int previous : previous_capped_) {
+      int row = previous;
+      if (!is_terminal(previous)) {
+        if (!uniform_stages_ || row_stage_[previous] == 0) continue;
+        row = previous - per_stage;
+      }
+      const int slot = soft_slot(row);
+      if (slot < 0 || half_l2(slot) > 0) continue;
+      half_normal(row);
+      half_step_ += half_l1(slot) * half_normal_;
+      in_working_[row] = kCapped;
+      capped_.push_back(row);
+      if (is_terminal(row)) terminal_active_ = true;
+    }
+    if (!capped_.empty()) {
+      inverse_hessian(half_step_, direction_);
+      v_unc_ -= direction_;
+      theta_shifted_ = theta_shifted_ || theta_block(half_step_).cwiseAbs().maxCoeff() > 0;
+      v_ = v_unc_;
+      evaluate_rows();
+    }
+  }
   for (int previous : previous_working_) {
     if (static_cast<int>(working_.size()) >= capacity) break;
     int row = previous;
@@ -265,7 +419,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::theta_stationary() const noexcept {
   for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
       term = std::max(term, std::abs(multipliers_(k)) * F_theta().row(working_[k] - total_rows_).cwiseAbs().maxCoeff());
-  const S error = rho_ * (theta_block(v_) - theta_block(v_unc_)).cwiseAbs().maxCoeff();
+  const S error = rho_ * (theta_block(v_) - theta_ref_).cwiseAbs().maxCoeff();
   return error <= S(limits_.theta_tolerance) * (S(1) + term);
 }
 
@@ -273,8 +427,12 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::theta_stationary() const noexcept {
 // only the terminal rows' residuals at the unconstrained point), made dual feasible again.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
-  theta_step_.head(m_) = theta_block(v_) - theta_block(v_unc_);
-  theta_block(v_unc_) = theta_block(v_);
+  theta_step_.head(m_) = theta_block(v_) - theta_ref_;
+  theta_ref_ = theta_block(v_);
+  if (theta_shifted_)  // capped terminal rows hold a share of v_unc's theta: move it along
+    theta_block(v_unc_) += theta_step_.head(m_);
+  else
+    theta_block(v_unc_) = theta_block(v_);
   for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
       unconstrained_residuals_(k) += F_theta().row(working_[k] - total_rows_).dot(theta_step_.head(m_));
@@ -285,14 +443,36 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
 
 // Goldfarb-Idnani from the current dual feasible point: adds violated rows (the most violated
 // first), dropping rows whose multiplier reaches zero, until no row is violated.
+// Soft rows add the bounds of their multipliers (lq_active_set.hpp): a step also ends where a
+// working row's multiplier reaches its L1 weight (capped, or beyond it) or falls back to it from
+// beyond, and where the entering row's own multiplier reaches its weight (capped, or on beyond it
+// with the target a'v - b = (lambda - l1) / l2). A capped row the point satisfies strictly enters
+// from its cap: the same steps with its normal reversed, its multiplier falling from l1 (out at 0).
 template <class S, int NX, int NU, class Cap, int MaxQ>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcept {
   constexpr S kInfinity = std::numeric_limits<S>::infinity();
   const int capacity = static_cast<int>(half_normals_.cols());
+  // what ends a step of the soft method at a working row
+  enum class Event { Drop, BackToWeight, ReachesWeight };
   int p = violated;
   while (p >= 0) {
-    if (!prepare_row(p)) return RiccatiOutcome::NotFinite;
-    S violation = residual_rows_(p), added = 0;
+    const int slot = soft_slot(p);
+    if (!prepare_row(p)) {
+      // a soft row that no input moves (its normal is zero: a state one step ahead, say) keeps
+      // its violation whatever the method does; it pays its penalty, its multiplier moves nothing
+      if (slot < 0 || curvature_ != 0 || in_working_[p] != kOut) return RiccatiOutcome::NotFinite;
+      in_working_[p] = kCapped;
+      capped_.push_back(p);
+      p = worst_row();
+      continue;
+    }
+    const bool from_cap = slot >= 0 && in_working_[p] == kCapped;
+    if (from_cap) uncap_prepared_row(p);
+    const S l1 = slot >= 0 ? half_l1(slot) : kInfinity, l2 = slot >= 0 ? half_l2(slot) : S(0);
+    bool beyond = slot >= 0 && l2 > 0 && !(l1 > 0);  // an L2-only row is past its (zero) L1 weight at once
+    // what the step must bring to zero: the row's residual (from a cap: minus it; beyond its
+    // weight: minus (lambda - l1) / l2 as well)
+    S violation = from_cap ? -residual_rows_(p) : residual_rows_(p), added = 0;
     while (true) {
       if (changes_ >= limits_.max_changes) return RiccatiOutcome::TooManyChanges;
       if (changes_ > 0 && expired_ && expired_(deadline_context_)) return RiccatiOutcome::TimeLimit;
@@ -303,36 +483,92 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
       schur_factor_.topLeftCorner(q, q).template triangularView<Eigen::Lower>().solveInPlace(r);
       schur_factor_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Upper>().solveInPlace(r);
       const S slope = curvature_ - schur_rhs_.head(q).dot(r);  // a_p' z, z = H^-1 a_p - D r
-      const S full = slope > kFlatSlope * curvature_ ? violation / slope : kInfinity;
+      const S reach = beyond ? slope + S(1) / l2 : slope;       // how fast the target residual falls
+      const S full = reach > kFlatSlope * curvature_ ? violation / reach : kInfinity;
       S partial = kInfinity;
       int blocking = -1;
-      for (int k = 0; k < q; ++k)
-        if (r(k) > 0 && multipliers_(k) / r(k) < partial) {
-          partial = multipliers_(k) / r(k);
-          blocking = k;
+      Event event = Event::Drop;
+      bool own_bound = false;  // the step ends at the entering row's own multiplier bound
+      if (soft_count_ == 0) {
+        for (int k = 0; k < q; ++k)
+          if (r(k) > 0 && multipliers_(k) / r(k) < partial) {
+            partial = multipliers_(k) / r(k);
+            blocking = k;
+          }
+      } else {
+        for (int k = 0; k < q; ++k) {
+          const S rate = from_cap ? -r(k) : r(k);  // working multiplier k falls at this rate
+          const int ks = soft_slot(working_[k]);
+          if (rate > 0) {
+            const bool back = ks >= 0 && beyond_[k] && half_l1(ks) > 0;
+            const S t = (multipliers_(k) - (back ? half_l1(ks) : S(0))) / rate;
+            if (t < partial) {
+              partial = t;
+              blocking = k;
+              event = back ? Event::BackToWeight : Event::Drop;
+            }
+          } else if (rate < 0 && ks >= 0 && !beyond_[k]) {
+            const S t = (half_l1(ks) - multipliers_(k)) / -rate;
+            if (t < partial) {
+              partial = t;
+              blocking = k;
+              event = Event::ReachesWeight;
+            }
+          }
         }
+        if (slot >= 0 && !beyond && l1 - added < partial) {
+          partial = std::max(l1 - added, S(0));
+          own_bound = true;
+        }
+      }
       if (full == kInfinity && partial == kInfinity) return RiccatiOutcome::Infeasible;
       const S t = std::min(full, partial);
       // z = H^-1 (a_p - A_W' r), by its half normal
       half_step_ = half_normal_;
       if (q > 0) half_step_.noalias() -= half_normals_.leftCols(q) * r;
       inverse_hessian(half_step_, direction_);
-      v_ -= t * direction_;
-      multipliers_.head(q) -= t * r;
+      if (from_cap) {
+        v_ += t * direction_;
+        multipliers_.head(q) += t * r;
+      } else {
+        v_ -= t * direction_;
+        multipliers_.head(q) -= t * r;
+      }
       added += t;
-      violation -= t * slope;
+      violation -= t * reach;
       ++changes_;
       if (full <= partial) {  // p becomes active: append it to the working set
         if (q >= capacity) return RiccatiOutcome::WorkingSetFull;
-        // its residual at the unconstrained point, from v = v_unc - H^-1 A_W' lambda_W - H^-1 a_p added:
-        // a_p'v - b_p + a_p' H^-1 A_W' lambda_W + a_p' H^-1 a_p added
-        const S unconstrained = violation + schur_rhs_.head(q).dot(multipliers_.head(q)) + curvature_ * added;
-        if (!append_row(p, added, unconstrained)) return RiccatiOutcome::NotFinite;
+        // its residual at the unconstrained point, from v = v_unc - H^-1 A_W' lambda_W - H^-1 a_p lambda_p:
+        // a_p'v - b_p + a_p' H^-1 A_W' lambda_W + a_p' H^-1 a_p lambda_p (beyond: + l1 / l2, its equation's)
+        const S lambda = from_cap ? l1 - added : added;
+        const S residual = from_cap ? -violation : beyond ? violation + (lambda - l1) / l2 : violation;
+        S unconstrained = residual + schur_rhs_.head(q).dot(multipliers_.head(q)) + curvature_ * lambda;
+        if (beyond) unconstrained += l1 / l2;
+        if (!append_row(p, lambda, unconstrained, beyond ? S(1) / l2 : S(0))) return RiccatiOutcome::NotFinite;
+        beyond_[q] = beyond ? 1 : 0;
         break;
       }
-      // the blocking row's multiplier reached zero: drop it, and take the next step for p
-      remove_row(blocking);
-      ++drops_;
+      if (own_bound) {
+        if (from_cap) break;  // its multiplier fell to zero: out, and satisfied
+        if (l2 > 0) {         // on past its weight, with the target of its L2 penalty
+          beyond = true;
+          continue;
+        }
+        cap_prepared_row(p);  // its multiplier stays at its L1 weight
+        break;
+      }
+      if (event == Event::Drop) {  // the blocking row's multiplier reached zero: drop it
+        remove_row(blocking);
+        ++drops_;
+      } else if (event == Event::BackToWeight) {
+        set_beyond(blocking, false);
+      } else if (half_l2(soft_slot(working_[blocking])) > 0) {
+        set_beyond(blocking, true);
+      } else if (!cap_working_row(blocking)) {
+        return RiccatiOutcome::NotFinite;
+      }
+      if (!unconstrained_residuals_.head(static_cast<int>(working_.size())).allFinite()) return RiccatiOutcome::NotFinite;
     }
     p = evaluate_rows();
   }
@@ -347,8 +583,14 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
 // solver decides.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
-  for (int row : working_) {
-    const S residual = residual_rows_(row), threshold = row_threshold_(row);
+  for (int k = 0; k < static_cast<int>(working_.size()); ++k) {
+    const int row = working_[k];
+    S residual = residual_rows_(row);
+    const S threshold = row_threshold_(row);
+    if (beyond_[k]) {  // a'v - b = (lambda - l1) / l2
+      const int slot = soft_slot(row);
+      residual -= (multipliers_(k) - half_l1(slot)) / half_l2(slot);
+    }
     if (!(residual <= threshold && residual >= S(-1e3) * threshold - S(1e-12))) return RiccatiOutcome::NotFinite;
   }
   return RiccatiOutcome::Solved;

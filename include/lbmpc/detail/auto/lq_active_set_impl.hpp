@@ -115,6 +115,43 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
     terminal_rhs_ = rows->terminal_rhs();
   }
   row_inverse_scale_.tail(lt_) = S(1) + f_xTheta().cwiseAbs().array();
+  // soft rows in row order (each stage's state rows, then the terminal rows), their weights
+  // copied or read in the core
+  soft_count_ = problem.terminal_soft.count;
+  for (int i = 0; i < N_; ++i) soft_count_ += problem.stages[i].soft_x.count;
+  soft_row_of_slot_.resize(soft_count_);
+  if constexpr (own_rows) {
+    owned_l1_.resize(soft_count_);
+    owned_l2_.resize(soft_count_);
+    int slot = 0;
+    const auto add = [&](const embedded::SoftView<T>& soft, int first) {
+      for (int r = 0; r < soft.count; ++r, ++slot) {
+        soft_row_of_slot_[slot] = first + soft.rows[r];
+        owned_l1_[slot] = static_cast<S>(soft.l1[r]);
+        owned_l2_[slot] = static_cast<S>(soft.l2[r]);
+      }
+    };
+    for (int i = 0; i < N_; ++i) add(problem.stages[i].soft_x, stages_[i].first_row + stages_[i].lu);
+    add(problem.terminal_soft, total_rows_);
+    soft_l1_ = owned_l1_.data();
+    soft_l2_ = owned_l2_.data();
+  } else {
+    for (int k = 0; k < soft_count_; ++k) soft_row_of_slot_[k] = rows->soft_rows()[k];
+    soft_l1_ = rows->soft_l1();
+    soft_l2_ = rows->soft_l2();
+  }
+  if constexpr (kRowMap != 0) {
+    soft_slot_.assign(soft_count_ > 0 ? all_rows_ : 0, -1);
+    for (int k = 0; k < soft_count_; ++k) soft_slot_[soft_row_of_slot_[k]] = k;
+  }
+  capped_.clear();
+  previous_capped_.clear();
+  capped_.reserve(soft_count_);
+  previous_capped_.reserve(soft_count_);
+  theta_ref_.setZero(m);
+  theta_shifted_ = false;
+  max_slack_ = 0;
+  softened_ = false;
   row_threshold_ = S(limits_.row_tolerance) * row_inverse_scale_;
   row_inverse_scale_ = row_inverse_scale_.cwiseInverse();
   // v = (u, theta); at most that many linearly independent rows can be active at once
@@ -126,8 +163,12 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   result_.theta.setZero(m);
   result_.xt.setZero(n, N_);
   result_.xb.setZero(n, N_);
+  result_.slack.setZero(soft_count_);
   result_.objective = 0;
-  int q = std::min(std::max(limits_.max_working_set, 0), nv);
+  // soft rows beyond their L1 weight (l2 > 0) add a diagonal to S: those can be active beyond nv
+  int beyond_rows = 0;
+  for (int k = 0; k < soft_count_; ++k) beyond_rows += soft_l2_[k] > 0;
+  int q = std::min(std::max(limits_.max_working_set, 0), nv + beyond_rows);
   if constexpr (MaxQ != Eigen::Dynamic) q = std::min(q, MaxQ);
   working_.clear();
   previous_working_.clear();
@@ -137,6 +178,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   half_normals_.setZero(nv, q);
   normal_blocks_.setZero(q);
   schur_factor_.setZero(q, q);
+  beyond_.assign(q, 0);
   multipliers_.setZero(q);
   unconstrained_residuals_.setZero(q);
   schur_rhs_.setZero(q);
@@ -347,20 +389,26 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::solve(const VecM* theta) noexc
   else
     theta_block(v_).setZero();
   v_unc_ = v_;
+  theta_ref_ = theta_block(v_);
+  theta_shifted_ = false;
   terminal_rows();
   changes_ = drops_ = hot_start_rows_ = batch_rows_ = theta_rounds_ = 0;
-  for (int row : working_) in_working_[row] = 0;  // the last solve's working set
+  for (int row : working_) in_working_[row] = kOut;  // the last solve's working set
+  for (int row : capped_) in_working_[row] = kOut;   // and its capped rows
   working_.clear();
+  capped_.clear();
   terminal_active_ = false;
   RiccatiOutcome outcome = RiccatiOutcome::Solved;
-  if (limits_.hot_start && limits_.max_changes > 0 && !previous_working_.empty()) {
+  if (limits_.hot_start && limits_.max_changes > 0 && (!previous_working_.empty() || !previous_capped_.empty())) {
     if (!hot_start()) outcome = RiccatiOutcome::NotFinite;
-    if (hot_start_rows_ > 0) evaluate_rows();
+    if (hot_start_rows_ > 0 || !capped_.empty()) evaluate_rows();
   }
   if (outcome == RiccatiOutcome::Solved) outcome = active_set();
   previous_working_.clear();
+  previous_capped_.clear();
   if (outcome != RiccatiOutcome::Solved) return outcome;
   previous_working_ = working_;  // capacity reserved at setup: no allocation
+  previous_capped_ = capped_;
   active_rows_ = static_cast<int>(working_.size());
   active_terminal_rows_ = 0;
   for (int row : working_) active_terminal_rows_ += is_terminal(row);
@@ -445,6 +493,17 @@ int LqActiveSet<S, NX, NU, Cap, MaxQ>::worst_row() const {
       }
     }
   }
+  // a capped row (its multiplier at its L1 weight) that the point satisfies strictly: its
+  // multiplier must come down (add_rows enters it from its cap)
+  for (int r : capped_) {
+    if (!(-residual_rows_(r) <= row_threshold_(r))) {
+      const S value = -residual_rows_(r) * row_inverse_scale_(r);
+      if (worst < 0 || !(value <= worst_value)) {
+        worst = r;
+        worst_value = std::isnan(value) ? std::numeric_limits<S>::infinity() : value;
+      }
+    }
+  }
   return worst;
 }
 
@@ -476,8 +535,29 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::finish() noexcept {
     }
   }
   if (!std::isfinite(cost) || !out.c.allFinite() || !out.theta.allFinite()) return RiccatiOutcome::NotFinite;
-  max_violation_ =
-      all_rows_ ? static_cast<double>((residual_rows_.array() * row_inverse_scale_.array()).maxCoeff()) : -1.0;
+  if (soft_count_ == 0) {
+    max_violation_ =
+        all_rows_ ? static_cast<double>((residual_rows_.array() * row_inverse_scale_.array()).maxCoeff()) : -1.0;
+  } else {
+    // the soft rows' slacks and penalty; the violation is the hard rows'
+    S worst = all_rows_ > soft_count_ ? -std::numeric_limits<S>::infinity() : S(-1), largest = 0, penalty = 0;
+    bool softened = false;
+    for (int r = 0; r < all_rows_; ++r)
+      if (soft_slot_[r] < 0) worst = std::max(worst, residual_rows_(r) * row_inverse_scale_(r));
+    for (int k = 0; k < soft_count_; ++k) {
+      const int r = soft_row_of_slot_[k];
+      const S slack = std::max(residual_rows_(r), S(0));
+      out.slack(k) = slack;
+      penalty += (soft_l1_[k] + S(0.5) * soft_l2_[k] * slack) * slack;
+      largest = std::max(largest, slack);
+      softened = softened || slack * row_inverse_scale_(r) > softened_tolerance<S>();
+    }
+    if (!std::isfinite(penalty)) return RiccatiOutcome::NotFinite;
+    cost += penalty;
+    max_violation_ = static_cast<double>(worst);
+    max_slack_ = static_cast<double>(largest);
+    softened_ = softened;
+  }
   out.objective = static_cast<double>(cost);
   return RiccatiOutcome::Solved;
 }

@@ -70,13 +70,16 @@ class IpmCore {
   using TrajZ = Eigen::Matrix<S, NZ, Eigen::Dynamic, Eigen::ColMajor, NZ, MaxN1>;
   using TrajU = Eigen::Matrix<S, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN>;
   using TrajN = Eigen::Matrix<S, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN>;
-  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::rows, 1>;
+  // One entry per inequality row and per bound sigma >= 0 of a soft row's slack (the extended
+  // rows: the pairs of slack and multiplier of the iteration), and one per soft row.
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::extended_rows, 1>;
+  using VecS = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::soft_storage, 1>;
   using TermX = Eigen::Matrix<S, Eigen::Dynamic, NX, Eigen::ColMajor, Cap::terminal_rows, NX>;
   using TermU = Eigen::Matrix<S, Eigen::Dynamic, NU, Eigen::ColMajor, Cap::terminal_rows, NU>;
   using VecT = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::terminal_rows, 1>;
 
   // The optimiser in the core's scalar: columns are stages (Solution's fields).
-  using Result = CoreResult<S, NX, NU, MaxN>;
+  using Result = CoreResult<S, NX, NU, MaxN, Cap::soft_storage>;
 
   // One search direction of the Newton system.
   struct Direction {
@@ -108,6 +111,14 @@ class IpmCore {
   [[nodiscard]] const TermX& terminal_state_rows() const { return F_xTheta_; }
   [[nodiscard]] const TermU& terminal_theta_rows() const { return F_theta_; }
   [[nodiscard]] const S* terminal_rhs() const { return h_.data() + off_t_; }
+  // The soft rows (docs/problem.md): their count, their indices in the order of all rows (stage
+  // k's input rows, then its state rows, k = 0..N-1, then the terminal rows) and their weights.
+  [[nodiscard]] int soft_count() const { return ns_; }
+  [[nodiscard]] const int* soft_rows() const { return soft_row_.data(); }
+  [[nodiscard]] const S* soft_l1() const { return soft_l1_.data(); }
+  [[nodiscard]] const S* soft_l2() const { return soft_l2_.data(); }
+  // The rows' multipliers of the last iterate (the solution's when Solved), in row order.
+  [[nodiscard]] auto multipliers() const { return lam_.head(nc_); }
 
   IpmSettings settings;
   bool have_previous = false;  // the last solve was Solved and its solution is stored for warm starts
@@ -149,7 +160,12 @@ class IpmCore {
   static constexpr S kPolishNear = S(1e3);
 
   // --- setup-time constants ---
+  // nc_ inequality rows; ns_ of them soft, each with a slack sigma >= 0 whose bound is the extended
+  // row nc_ + k (k the soft row's slot): its slack is sigma itself, its multiplier nu. nt_ = nc_ + ns_.
   int n_, m_, N_, n2_, nc_, j_;
+  int ns_ = 0, nt_ = 0;
+  int stage_soft_ = 0, soft_per_stage_ = 0;  // soft slots of the stages (then the terminal's), stage 0's
+  bool uniform_soft_ = true;  // every stage softens the same state rows (the warm start's shift maps them)
   MatNN A_;
   // A and B by their nonzeros, for the factorisation's products with them
   SparseProduct<S, NX, NX> nominal_A_;
@@ -167,7 +183,9 @@ class IpmCore {
   int lt_;
   StageVector<int, MaxN> off_u_, off_x_;  // row offsets of the stage blocks in s / lambda
   int off_t_ = 0;                   // row offset of the terminal rows
-  Vec h_;                           // right-hand sides of all inequality rows
+  Vec h_;                           // right-hand sides of all inequality rows (0 for the sigma bounds)
+  StageVector<int, Cap::soft_rows> soft_row_;  // row of each soft slot, increasing
+  VecS soft_l1_, soft_l2_;          // their weights
   S primal_scale_ = 1;
   S cost_curvature_ = 1;  // largest diagonal entry of 2R and 2Qt: the scale of barrier weights
 
@@ -194,6 +212,7 @@ class IpmCore {
   TrajZ prev_pi_;
   VecU prev_theta_;
   Vec prev_lam_;
+  VecS prev_sigma_;
   // best iterate of the current solve (smallest scaled KKT error), returned on MaxIterations/TimeLimit
   TrajU best_u_;
   TrajZ best_pi_;
@@ -203,12 +222,20 @@ class IpmCore {
   int best_iteration_ = -1;
   bool best_acceptable_ = false;  // the remembered iterate meets the acceptable tolerances
   Vec polish_lam_;                // multipliers of the held rows while polishing (0 elsewhere)
+  // each row while polishing: kFree, kHeld (an equality; a soft row's slack 0) or kPenalised (a
+  // violated soft row: its penalty l1 r + 1/2 l2 r^2 of the residual r, exact in one Newton step)
+  StageVector<char, Cap::rows> polish_kind_;
+  static constexpr char kFree = 0, kHeld = 1, kPenalised = 2;
 
   // --- residuals ---
   TrajU ru_;
   TrajZ rz_;
   VecU rtheta_;
   Vec rin_, rc_, v_, d_;
+  // soft rows: the stationarity residual of sigma (l1 + l2 sigma - lambda - nu), and per Newton
+  // system the row's own barrier weight lambda / s, T = l2 + lambda/s + nu/sigma (sigma's
+  // curvature, which the elimination divides by) and the row's v before elimination
+  VecS rsig_, soft_d_, soft_T_, soft_v_;
   S farkas_dual_norm_ = 0;  // ||G' lambda + E' pi||_inf of the current iterate
   S farkas_value_ = 0;      // h' lambda + b' pi of the current iterate
   S quad_value_ = 0;        // 0.5 w'Hw + g'w of the current iterate
@@ -251,11 +278,19 @@ class IpmCore {
   void warm_point();
   void compute_residuals();
   void apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const;
+  // The slacks' columns of the extended rows: out_r -= sigma at each soft row r, and the bound's
+  // row nc_ + k gets -sigma_k, with sigma_k = sigma_source[nc_ + k] (s_ for the iterate, ds for a
+  // direction: a bound's slack is sigma itself).
+  void apply_sigma(const Vec& sigma_source, Vec& out) const;
+  S dual_residual_norm() const;
   void apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const;
   bool factor();
   S first_regularization() const;
-  void solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const Vec* rin, const Vec* rc,
-                    Direction& dir, bool with_multipliers);
+  void solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const VecS* rsig, const Vec* rin,
+                    const Vec* rc, Direction& dir, bool with_multipliers, bool eliminate_sigma = true);
+  void soften_weights();
+  void initial_sigma();
+  S soft_penalty(const Vec& row_values) const;
   S newton_residual(const Direction& dir);
   static void add_direction(Direction& dir, const Direction& delta, S sign);
   S max_step(const Direction& dir) const;

@@ -24,10 +24,26 @@ void IpmCore<S, NX, NU, Cap>::simulate_states() {
   }
 }
 
+// Slacks of the rows at the current primal point, at least `floor`: s = max(h - G w, floor), with
+// a soft row's own slack sigma (held in its bound's slack, s_[nc_ + k]) added to its h.
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::slacks_from_primal(S floor) {
   apply_G(u_, z_, theta_, tmp_c_);
+  apply_sigma(s_, tmp_c_);
   s_ = (h_ - tmp_c_).cwiseMax(floor);
+}
+
+// A soft row's slack before a cold start: its violation at the starting point plus one, so that
+// the row starts strictly inside (s_r = h_r - G_r w + sigma >= 1) and sigma keeps the margin of the
+// hard rows' slacks.
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::initial_sigma() {
+  if (ns_ == 0) return;
+  apply_G(u_, z_, theta_, tmp_c_);
+  for (int k = 0; k < ns_; ++k) {
+    const int r = soft_row_[k];
+    s_[nc_ + k] = std::max(tmp_c_[r] - h_[r], S(0)) + S(1);
+  }
 }
 
 // Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1), unit
@@ -42,15 +58,17 @@ bool IpmCore<S, NX, NU, Cap>::initial_point() {
   pi_.setZero();
   lam_.setOnes();
   if (settings.cold_start == ColdStart::Centred) {
+    initial_sigma();
     slacks_from_primal(S(1));
     return true;
   }
   s_.setOnes();
   compute_residuals();
   d_ = lam_.cwiseQuotient(s_);
+  soften_weights();
   if (!factor()) return false;
   rc_ = s_.cwiseProduct(lam_);
-  solve_newton(ru_, rz_, rtheta_, &rin_, &rc_, aff_, true);
+  solve_newton(ru_, rz_, rtheta_, &rsig_, &rin_, &rc_, aff_, true);
   u_ += aff_.du;
   simulate_states();
   theta_ += aff_.dtheta;
@@ -94,6 +112,23 @@ void IpmCore<S, NX, NU, Cap>::warm_point() {
   }
   theta_ = prev_theta_;
   simulate_states();
+  if (ns_ > 0) {
+    // the soft rows' slacks and their bounds' multipliers: shifted with their rows when every
+    // stage softens the same rows (restarted at 1 otherwise, as rows are); the terminal rows' kept
+    s_.tail(ns_) = prev_sigma_;
+    lam_.tail(ns_) = prev_lam_.tail(ns_);
+    if (settings.warm_start == WarmStart::Shifted && N_ > 1 && stage_soft_ > 0) {
+      const int moved = stage_soft_ - soft_per_stage_;
+      if (uniform_soft_) {
+        s_.segment(nc_, moved) = prev_sigma_.segment(soft_per_stage_, moved);
+        lam_.segment(nc_, moved) = prev_lam_.segment(nc_ + soft_per_stage_, moved);
+      } else {
+        s_.segment(nc_, stage_soft_).setOnes();
+        lam_.segment(nc_, stage_soft_).setOnes();
+      }
+    }
+    s_.tail(ns_) = s_.tail(ns_).cwiseMax(margin);
+  }
   slacks_from_primal(margin);
   lam_ = lam_.cwiseMax(margin);
 }
@@ -113,6 +148,16 @@ void IpmCore<S, NX, NU, Cap>::compute_residuals() {
   apply_Gt(lam_, ru_, rz_, rtheta_);
   rz_.col(0).setZero();
   farkas_dual_norm_ = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+  // a soft row's slack sigma: its column of G' lambda is -(lambda_r + nu), its gradient
+  // l1 + l2 sigma; its cost joins the quadratic value
+  S soft_value = 0, soft_hessian_term = 0;
+  for (int k = 0; k < ns_; ++k) {
+    const S sigma = s_[nc_ + k], column = lam_[soft_row_[k]] + lam_[nc_ + k];
+    farkas_dual_norm_ = std::max(farkas_dual_norm_, column);
+    rsig_[k] = soft_l1_[k] + soft_l2_[k] * sigma - column;
+    soft_value += (soft_l1_[k] + S(0.5) * soft_l2_[k] * sigma) * sigma;
+    soft_hessian_term = std::max(soft_hessian_term, soft_l2_[k] * sigma);
+  }
 
   quad_value_ = 0;
   hessian_term_norm_ = 0;
@@ -127,9 +172,14 @@ void IpmCore<S, NX, NU, Cap>::compute_residuals() {
     quad_value_ += xt(z_.col(k + 1)).dot(S(0.5) * hx + xt(gz_.col(k + 1)));
     xt(rz_.col(k + 1)) += hx + xt(gz_.col(k + 1));
   }
+  if (ns_ > 0) {
+    quad_value_ += soft_value;
+    hessian_term_norm_ = std::max(hessian_term_norm_, soft_hessian_term);
+  }
 
   // The dynamics residual is zero by construction: states are always simulated from the inputs.
   apply_G(u_, z_, theta_, rin_);
+  apply_sigma(s_, rin_);
   rin_ += s_ - h_;
 
   // h' lambda + b' pi, b the right-hand side of the dynamics (bbar, plus Abar z_0 at stage 0)
@@ -140,6 +190,15 @@ void IpmCore<S, NX, NU, Cap>::compute_residuals() {
   farkas_value_ += pi_.col(1).dot(tmp_z_);
 }
 
+// Max-norm of the stationarity residual of the last compute_residuals(): inputs, states, theta,
+// and the soft rows' slacks.
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::dual_residual_norm() const {
+  using ipm_detail::inf_norm;
+  const S norm = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+  return ns_ > 0 ? std::max(norm, inf_norm(rsig_)) : norm;
+}
+
 // Farkas: lambda >= 0 and pi with G'lambda + E'pi = 0 and h'lambda + b'pi < 0 prove that no w
 // satisfies G w <= h, E w = b. For the approximate certificate of an iterate, any feasible w must
 // have ||w||_1 >= |h'lambda + b'pi| / ||G'lambda + E'pi||_inf; infeasibility is declared when that
@@ -148,7 +207,8 @@ void IpmCore<S, NX, NU, Cap>::compute_residuals() {
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::certificate_of_infeasibility(S eps) const {
   if (!(farkas_value_ < 0)) return false;
-  const S w_norm = u_.cwiseAbs().sum() + z_.rightCols(N_).cwiseAbs().sum() + theta_.cwiseAbs().sum();
+  S w_norm = u_.cwiseAbs().sum() + z_.rightCols(N_).cwiseAbs().sum() + theta_.cwiseAbs().sum();
+  if (ns_ > 0) w_norm += s_.tail(ns_).cwiseAbs().sum();  // the soft rows' slacks are variables too
   return farkas_dual_norm_ * (S(1) + w_norm) <= eps * (-farkas_value_);
 }
 
@@ -159,7 +219,7 @@ template <class S, int NX, int NU, class Cap>
 S IpmCore<S, NX, NU, Cap>::step_length(const Direction& dir, S tau, S product_floor) const {
   const S step_fraction = static_cast<S>(settings.step_fraction);
   S alpha = tau;
-  for (int i = 0; i < nc_; ++i) {
+  for (int i = 0; i < nt_; ++i) {
     if (dir.ds[i] < 0) {
       if (product_floor > 0) {
         const S room = std::min(tau * s_[i], std::max(step_fraction * s_[i], s_[i] - product_floor / lam_[i]));
@@ -184,7 +244,7 @@ template <class S, int NX, int NU, class Cap>
 S IpmCore<S, NX, NU, Cap>::correct_centrality(S alpha, S target, S tau, S product_floor) {
   for (int k = 0; k < kMaxCorrectors && alpha < kCorrectAlpha; ++k) {
     const S trial = std::min(S(1), alpha + S(0.2));
-    for (int i = 0; i < nc_; ++i) {
+    for (int i = 0; i < nt_; ++i) {
       const S product = (s_[i] + trial * cor_.ds[i]) * (lam_[i] + trial * cor_.dlam[i]);
       const S wanted = std::clamp(product, S(0.1) * target, S(10) * target);
       rc_[i] = -std::max(wanted - product, S(-10) * target);  // S dlam + Lambda ds = -rc
@@ -192,7 +252,7 @@ S IpmCore<S, NX, NU, Cap>::correct_centrality(S alpha, S target, S tau, S produc
     eu_.setZero();
     ez_.setZero();
     etheta_.setZero();
-    solve_newton(eu_, ez_, etheta_, nullptr, &rc_, aff_, true);
+    solve_newton(eu_, ez_, etheta_, nullptr, nullptr, &rc_, aff_, true);
     add_direction(cor_, aff_, S(1));
     const S longer = step_length(cor_, tau, product_floor);
     if (!(longer >= alpha + S(0.02))) {
@@ -207,7 +267,7 @@ S IpmCore<S, NX, NU, Cap>::correct_centrality(S alpha, S target, S tau, S produc
 template <class S, int NX, int NU, class Cap>
 S IpmCore<S, NX, NU, Cap>::max_step(const Direction& dir) const {
   S alpha = 1;
-  for (int i = 0; i < nc_; ++i) {
+  for (int i = 0; i < nt_; ++i) {
     if (dir.ds[i] < 0) alpha = std::min(alpha, -s_[i] / dir.ds[i]);
     if (dir.dlam[i] < 0) alpha = std::min(alpha, -lam_[i] / dir.dlam[i]);
   }
@@ -244,6 +304,23 @@ void IpmCore<S, NX, NU, Cap>::fill_solution() {
     result_.c.col(k).noalias() -= K_ * xb(z_.col(k));
   }
   result_.objective = objective();
+  if (ns_ > 0) {
+    // the soft rows' slacks at the returned point and their penalty (the cost's part for them)
+    apply_G(u_, z_, theta_, tmp_c_);
+    S penalty = 0, worst = 0;
+    bool softened = false;
+    for (int k = 0; k < ns_; ++k) {
+      const int r = soft_row_[k];
+      const S slack = std::max(tmp_c_[r] - h_[r], S(0));
+      result_.slack[k] = slack;
+      penalty += (soft_l1_[k] + S(0.5) * soft_l2_[k] * slack) * slack;
+      worst = std::max(worst, slack);
+      softened = softened || slack > softened_tolerance<S>() * (S(1) + std::abs(h_[r]));
+    }
+    result_.objective += static_cast<double>(penalty);
+    info_.max_slack = static_cast<double>(worst);
+    info_.softened = softened;
+  }
   info_.objective = result_.objective;
 }
 
@@ -278,8 +355,8 @@ void IpmCore<S, NX, NU, Cap>::restore_best() {
   simulate_states();
   compute_residuals();
   info_.primal_residual = ipm_detail::inf_norm(rin_);
-  info_.dual_residual = std::max({ipm_detail::inf_norm(ru_), ipm_detail::inf_norm(rz_), ipm_detail::inf_norm(rtheta_)});
-  info_.complementarity = s_.dot(lam_) / S(nc_);
+  info_.dual_residual = dual_residual_norm();
+  info_.complementarity = s_.dot(lam_) / S(nt_);
 }
 
 template <class S, int NX, int NU, class Cap>
@@ -311,9 +388,9 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   }
   for (; status != SolveStatus::NumericalFailure; ++it) {
     compute_residuals();
-    const S mu = s_.dot(lam_) / S(nc_);
+    const S mu = s_.dot(lam_) / S(nt_);
     const S primal_residual = inf_norm(rin_);
-    const S dual_residual = std::max({inf_norm(ru_), inf_norm(rz_), inf_norm(rtheta_)});
+    const S dual_residual = dual_residual_norm();
     info_.primal_residual = primal_residual;
     info_.dual_residual = dual_residual;
     info_.complementarity = mu;
@@ -325,7 +402,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     // multipliers of strongly active rows do not demand accuracy beyond rounding.
     const S dual_scale = std::max(dual_scale_, S(1) + std::max(hessian_term_norm_, farkas_dual_norm_));
     const S gap_scale = S(1) + std::abs(quad_value_ + objective_constant_);
-    const bool gap_small = mu * S(nc_) <= eps_mu * gap_scale;
+    const bool gap_small = mu * S(nt_) <= eps_mu * gap_scale;
     if (primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale && gap_small) {
       status = SolveStatus::Solved;
       break;
@@ -335,8 +412,8 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     const bool residuals_met =
         primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale;
     remember_if_best(std::max({primal_residual / (eps_primal * primal_scale_), dual_residual / (eps_dual * dual_scale),
-                               mu * S(nc_) / (eps_mu * gap_scale)}),
-                     residuals_met && mu * S(nc_) <= eps_mu_acceptable * gap_scale, it);
+                               mu * S(nt_) / (eps_mu * gap_scale)}),
+                     residuals_met && mu * S(nt_) <= eps_mu_acceptable * gap_scale, it);
     // Iterations that do not improve on an acceptable iterate are rounding at work: the end
     // game's barrier weights outgrow what the factorisation resolves, and the dual residual stalls
     // above its tolerance while the gap collapses (tests/data/ref_random_00: acceptable at
@@ -379,20 +456,21 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     }
 
     d_ = lam_.cwiseQuotient(s_);
+    soften_weights();
     if (!factor()) {
       status = SolveStatus::NumericalFailure;
       break;
     }
     // predictor (affine scaling)
     rc_ = s_.cwiseProduct(lam_);
-    solve_newton(ru_, rz_, rtheta_, &rin_, &rc_, aff_, false);
+    solve_newton(ru_, rz_, rtheta_, &rsig_, &rin_, &rc_, aff_, false);
     const S alpha_aff = max_step(aff_);
-    const S mu_aff = (s_ + alpha_aff * aff_.ds).dot(lam_ + alpha_aff * aff_.dlam) / S(nc_);
+    const S mu_aff = (s_ + alpha_aff * aff_.ds).dot(lam_ + alpha_aff * aff_.dlam) / S(nt_);
     const S sigma = std::clamp(std::pow(mu_aff / mu, S(3)), S(0), S(1));
     // corrector with centring
     rc_ = s_.cwiseProduct(lam_) + aff_.ds.cwiseProduct(aff_.dlam);
     rc_.array() -= sigma * mu;
-    solve_newton(ru_, rz_, rtheta_, &rin_, &rc_, cor_, true);
+    solve_newton(ru_, rz_, rtheta_, &rsig_, &rin_, &rc_, cor_, true);
     // Fraction to the boundary: step_fraction, tending to 1 as mu -> 0 once the primal and dual
     // residuals meet their tolerances and only the gap does not, so the last iterations are not
     // held back from the boundary they converge to (1-2 fewer iterations on the quadrotor).
@@ -405,7 +483,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     const bool nearly_feasible = primal_residual <= eps_primal * primal_scale_ && dual_residual <= eps_dual * dual_scale;
     const bool end_game = nearly_feasible && !gap_small;
     const S tau = end_game ? std::max(step_fraction, S(1) - mu) : step_fraction;
-    const S product_floor = end_game ? S(0.1) * eps_mu * gap_scale / S(nc_) : S(0);
+    const S product_floor = end_game ? S(0.1) * eps_mu * gap_scale / S(nt_) : S(0);
     S alpha = step_length(cor_, tau, product_floor);
     if (alpha < kCorrectAlpha) alpha = correct_centrality(alpha, sigma * mu, tau, product_floor);
     // Iterative refinement against the unregularised linearised KKT system, with the same
@@ -417,11 +495,11 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     // kRefineWeight); infeasible steps need it too, for the certificate to sharpen.
     const S refine_above = S(0.1) * eps_dual * dual_scale;
     const bool check_newton = dual_residual <= kRefineWithin * eps_dual * dual_scale ||
-                              !(d_.maxCoeff() < kRefineWeight * cost_curvature_);
+                              !(d_.head(nc_).maxCoeff() < kRefineWeight * cost_curvature_);
     S newton_error = check_newton ? newton_residual(cor_) : S(0);
     bool refined_any = false;
     for (int round = 0; round < kMaxRefinements && newton_error > refine_above; ++round) {
-      solve_newton(eu_, ez_, etheta_, nullptr, nullptr, aff_, true);
+      solve_newton(eu_, ez_, etheta_, nullptr, nullptr, nullptr, aff_, true);
       add_direction(cor_, aff_, S(1));
       const S refined = newton_residual(cor_);
       if (!(refined < newton_error)) {
@@ -486,6 +564,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     prev_pi_ = pi_;
     prev_theta_ = theta_;
     prev_lam_ = lam_;
+    if (ns_ > 0) prev_sigma_ = s_.tail(ns_);
   }
   info_.solve_time_us =
       std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();

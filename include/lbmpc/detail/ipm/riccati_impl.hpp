@@ -21,6 +21,31 @@ void IpmCore<S, NX, NU, Cap>::apply_G(const TrajU& u, const TrajZ& z, const VecU
 }
 
 template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::apply_sigma(const Vec& sigma_source, Vec& out) const {
+  for (int k = 0; k < ns_; ++k) {
+    const S sigma = sigma_source[nc_ + k];
+    out[soft_row_[k]] -= sigma;
+    out[nc_ + k] = -sigma;
+  }
+}
+
+// Barrier weights of the soft rows with their slack sigma eliminated (solve_newton): sigma's
+// curvature is T = l2 + d_r + d_b (d_r = lambda / s of the row, d_b = nu / sigma of its bound), and
+// the row's weight in the Riccati recursion becomes d_r (l2 + d_b) / T, between 0 (a violated row
+// of L1 weight only: its multiplier is fixed at l1) and d_r (sigma pinned at 0 by its bound). Its
+// own d_r is kept for the multipliers. The form avoids the cancellation of d_r - d_r^2 / T.
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::soften_weights() {
+  for (int k = 0; k < ns_; ++k) {
+    const int r = soft_row_[k];
+    const S bound = soft_l2_[k] + d_[nc_ + k];
+    soft_d_[k] = d_[r];
+    soft_T_[k] = bound + d_[r];
+    d_[r] = d_[r] * (bound / soft_T_[k]);
+  }
+}
+
+template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::apply_Gt(const Vec& y, TrajU& out_u, TrajZ& out_z, VecU& out_theta) const {
   for (int k = 0; k < N_; ++k) {
     Fu_[k].add_transpose(y.segment(off_u_[k], lu_[k]), out_u.col(k));
@@ -169,11 +194,16 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
 }
 
 // Solves the Newton system with the last factorisation for the stationarity residual
-// (ru, rz, rtheta), the inequality residual rin and the complementarity right-hand side rc (a null
-// pointer stands for zero: refinement and centrality corrections have no inequality residual).
+// (ru, rz, rtheta, and rsig of the soft rows' slacks), the inequality residual rin and the
+// complementarity right-hand side rc (a null pointer stands for zero: refinement and centrality
+// corrections have no inequality residual). The soft rows' slacks are eliminated row by row
+// (soften_weights): the Riccati recursion sees each soft row as a row with the weight d_ holds
+// and, below, the right-hand side v_eff; the slack's step comes back from its own row. Without
+// `eliminate_sigma` (polishing, which has no slacks) the rows are taken as they are.
 template <class S, int NX, int NU, class Cap>
-void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const Vec* rin,
-                                           const Vec* rc, Direction& dir, bool with_multipliers) {
+void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const VecS* rsig,
+                                           const Vec* rin, const Vec* rc, Direction& dir, bool with_multipliers,
+                                           bool eliminate_sigma) {
   // v = (lambda o r_in - rc) / s; modified gradients r~ = r + G' v
   if (rin != nullptr && rc != nullptr)
     v_ = (lam_.cwiseProduct(*rin) - *rc).cwiseQuotient(s_);
@@ -183,6 +213,15 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     v_ = -rc->cwiseQuotient(s_);
   else
     v_.setZero();
+  const bool soft = eliminate_sigma && ns_ > 0;
+  // with T sigma's curvature and d_b its bound's weight, the soft row's right-hand side becomes
+  // v_eff = (v_r (l2 + d_b) + d_r (r_sig - v_b)) / T
+  for (int k = 0; soft && k < ns_; ++k) {
+    const int r = soft_row_[k], b = nc_ + k;
+    const S residual = rsig != nullptr ? (*rsig)[k] : S(0);
+    soft_v_[k] = v_[r];
+    v_[r] = (v_[r] * (soft_l2_[k] + d_[b]) + soft_d_[k] * (residual - v_[b])) / soft_T_[k];
+  }
   rut_ = ru;
   rzt_ = rz;
   rthetat_ = rtheta;
@@ -248,13 +287,28 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     }
   }
 
-  // slacks and inequality multipliers: ds = -r_in - G dw, dlam = D G dw + v
+  // slacks and inequality multipliers: ds = -r_in - G dw, dlam = D G dw + v (for the extended
+  // rows, G dw includes -dsigma, dsigma = (d_r G_r dw - r_sig + v_r + v_b) / T from sigma's row)
   apply_G(dir.du, dir.dz, dir.dtheta, tmp_c_);
+  for (int k = 0; soft && k < ns_; ++k) {
+    const int r = soft_row_[k], b = nc_ + k;
+    const S residual = rsig != nullptr ? (*rsig)[k] : S(0);
+    const S dsigma = (soft_d_[k] * tmp_c_[r] - residual + soft_v_[k] + v_[b]) / soft_T_[k];
+    v_[r] = soft_v_[k];
+    tmp_c_[r] -= dsigma;
+    tmp_c_[b] = -dsigma;
+  }
+  if (!soft && ns_ > 0) tmp_c_.tail(ns_).setZero();
   if (rin != nullptr)
     dir.ds = -*rin - tmp_c_;
   else
     dir.ds = -tmp_c_;
   dir.dlam = d_.cwiseProduct(tmp_c_) + v_;
+  // d_ holds the eliminated weight at a soft row: its multiplier takes the row's own
+  for (int k = 0; soft && k < ns_; ++k) {
+    const int r = soft_row_[k];
+    dir.dlam[r] = soft_d_[k] * tmp_c_[r] + v_[r];
+  }
 }
 
 // Residual of a direction in the stationarity rows of the linearised, unregularised KKT system,

@@ -54,7 +54,10 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   Fx_.resize(N_);
   off_u_.resize(N_);
   off_x_.resize(N_);
-  h_.resize(nc_);
+  ns_ = p.terminal_soft.count;
+  for (int k = 0; k < N_; ++k) ns_ += p.stages[k].soft_x.count;
+  nt_ = nc_ + ns_;
+  h_.resize(nt_);
   int off = 0;
   for (int k = 0; k < N_; ++k) {
     const embedded::StageView<T>& st = p.stages[k];
@@ -71,6 +74,33 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   F_xTheta_ = view(p.F_xTheta, lt_, n_).template cast<S>();
   F_theta_ = view(p.F_theta, lt_, m_).template cast<S>();
   h_.segment(off_t_, lt_) = view(p.f_xTheta, lt_, 1).template cast<S>();
+  // soft rows in row order: each stage's state rows, then the terminal rows (validated: in range,
+  // increasing, weights >= 0 and not both 0)
+  soft_row_.resize(ns_);
+  soft_l1_.resize(ns_);
+  soft_l2_.resize(ns_);
+  uniform_soft_ = true;
+  int slot = 0;
+  const auto add_soft = [&](const embedded::SoftView<T>& soft, int first_row) {
+    for (int r = 0; r < soft.count; ++r, ++slot) {
+      soft_row_[slot] = first_row + soft.rows[r];
+      soft_l1_[slot] = static_cast<S>(soft.l1[r]);
+      soft_l2_[slot] = static_cast<S>(soft.l2[r]);
+    }
+  };
+  for (int k = 0; k < N_; ++k) {
+    const embedded::SoftView<T>& soft = p.stages[k].soft_x;
+    add_soft(soft, off_x_[k]);
+    const embedded::SoftView<T>& first = p.stages[0].soft_x;
+    bool same = soft.count == first.count && lx_[k] == lx_[0];
+    for (int r = 0; same && r < soft.count; ++r)
+      same = soft.rows[r] == first.rows[r] && soft.l1[r] == first.l1[r] && soft.l2[r] == first.l2[r];
+    uniform_soft_ = uniform_soft_ && same;
+  }
+  stage_soft_ = slot;
+  soft_per_stage_ = N_ > 0 ? p.stages[0].soft_x.count : 0;
+  add_soft(p.terminal_soft, off_t_);
+  h_.tail(ns_).setZero();
 
   At_.setZero(n_, n_);
   Bt_.setZero(n_, m_);
@@ -87,26 +117,32 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   z_.setZero(n2_, N_ + 1);
   pi_.setZero(n2_, N_ + 1);
   theta_.setZero(m_);
-  s_.setZero(nc_);
-  lam_.setZero(nc_);
+  s_.setZero(nt_);
+  lam_.setZero(nt_);
   prev_u_.setZero(m_, N_);
   prev_pi_.setZero(n2_, N_ + 1);
   prev_theta_.setZero(m_);
-  prev_lam_.setZero(nc_);
+  prev_lam_.setZero(nt_);
+  prev_sigma_.setZero(ns_);
   best_u_.setZero(m_, N_);
   best_pi_.setZero(n2_, N_ + 1);
   best_theta_.setZero(m_);
-  best_s_.setZero(nc_);
-  best_lam_.setZero(nc_);
-  polish_lam_.setZero(nc_);
+  best_s_.setZero(nt_);
+  best_lam_.setZero(nt_);
+  polish_lam_.setZero(nt_);
+  polish_kind_.assign(nc_, 0);
 
   ru_.setZero(m_, N_);
   rz_.setZero(n2_, N_ + 1);
   rtheta_.setZero(m_);
-  rin_.setZero(nc_);
-  rc_.setZero(nc_);
-  v_.setZero(nc_);
-  d_.setZero(nc_);
+  rin_.setZero(nt_);
+  rc_.setZero(nt_);
+  v_.setZero(nt_);
+  d_.setZero(nt_);
+  rsig_.setZero(ns_);
+  soft_d_.setZero(ns_);
+  soft_T_.setZero(ns_);
+  soft_v_.setZero(ns_);
 
   // (resize + setZero rather than assign(count, Zero(..)): the latter builds a temporary of the
   // element type on the stack, too large at fixed sizes for small stacks.)
@@ -145,7 +181,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   p_.setZero(n2_);
   p_prev_.setZero(n2_);
   tmp_z_.setZero(n2_);
-  tmp_c_.setZero(nc_);
+  tmp_c_.setZero(nt_);
   resize_direction(aff_);
   resize_direction(cor_);
 
@@ -154,6 +190,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   result_.theta.setZero(m_);
   result_.xt.setZero(n_, N_);
   result_.xb.setZero(n_, N_);
+  result_.slack.setZero(ns_);
   result_.objective = 0;
   info_ = SolveInfo{};
 }
@@ -164,8 +201,8 @@ void IpmCore<S, NX, NU, Cap>::resize_direction(Direction& dir) const {
   dir.dz.setZero(n2_, N_ + 1);
   dir.dpi.setZero(n2_, N_ + 1);
   dir.dtheta.setZero(m_);
-  dir.ds.setZero(nc_);
-  dir.dlam.setZero(nc_);
+  dir.ds.setZero(nt_);
+  dir.dlam.setZero(nt_);
 }
 
 template <class S, int NX, int NU, class Cap>
@@ -198,6 +235,7 @@ void IpmCore<S, NX, NU, Cap>::update(const embedded::StepView<T>& step) {
   primal_scale_ = S(1) + std::max({h_.size() ? h_.cwiseAbs().maxCoeff() : S(0), bbar_.cwiseAbs().maxCoeff(),
                                    z_.col(0).cwiseAbs().maxCoeff()});
   dual_scale_ = S(1) + std::max(gu_.cwiseAbs().maxCoeff(), gz_.cwiseAbs().maxCoeff());
+  if (ns_ > 0) dual_scale_ = std::max(dual_scale_, S(1) + soft_l1_.cwiseAbs().maxCoeff());  // sigma's gradient
   have_step_ = true;
   info_ = SolveInfo{};
 }

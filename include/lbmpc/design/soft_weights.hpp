@@ -1,0 +1,49 @@
+#pragma once
+/// \file soft_weights.hpp
+/// An L1 weight for soft rows (docs/design.md, "Soft rows"): a soft row's penalty is exact, the soft
+/// optimum the hard one whenever the hard problem is feasible, when its L1 weight exceeds the row's
+/// multiplier in the hard problem. The multipliers depend on the state, the reference and the
+/// learned model, and are not bounded over the whole feasible set (they grow without bound towards
+/// its edge), so the weight is taken from a sample of the QPs a loop meets, with a margin.
+#include "lbmpc/error.hpp"
+#include "lbmpc/problem.hpp"
+
+namespace lbmpc::design {
+
+/// How `suggest_soft_weight` samples the hard problem's multipliers.
+struct SoftWeightSettings {
+  /// QPs sampled, >= 1. Default 200.
+  int samples = 200;
+  /// The suggested L1 weight is this times the largest multiplier seen, >= 1. Default 10.
+  double margin = 10;
+  /// Seed of the samples. Default 1.
+  unsigned seed = 1;
+  /// Checks ranges; the message names the field.
+  [[nodiscard]] Error validate() const;
+};
+
+/// What the sample gave.
+struct SoftWeightSuggestion {
+  /// The largest multiplier of a row that the soft variant softens (every stage state row and
+  /// every terminal row on the state), over the samples the hard problem solved.
+  double largest_multiplier = 0;
+  /// The 99th percentile of the samples' largest multipliers (nearest rank): how much the largest
+  /// one owes to a few samples near the edge of the feasible set.
+  double p99_multiplier = 0;
+  /// margin x largest_multiplier, and at least 1e-6 (a row never active in the sample still needs a
+  /// positive weight).
+  double l1 = 0;
+  double margin = 0;   ///< the margin used
+  int samples = 0;     ///< QPs sampled
+  int solved = 0;      ///< of them, those the hard problem solved (the others are infeasible)
+};
+
+/// Samples `settings.samples` QPs of `problem` with its rows hard: x_hat and one constant reference
+/// drawn uniformly in the stage-0 state set {x : Fx[0] x <= fx[0]} (rejection inside its bounding
+/// box, found by LP; an unbounded coordinate is sampled in [-1, 1] x 1e3), no learned correction
+/// (L, M, t = 0). Each is solved by the sparse interior point; the multipliers of the rows the soft
+/// variant softens make the statistics. Throws InputError when the problem is invalid, the state set
+/// is empty or no sample is feasible.
+SoftWeightSuggestion suggest_soft_weight(const Problem& problem, const SoftWeightSettings& settings = {});
+
+}  // namespace lbmpc::design

@@ -1,0 +1,110 @@
+// Soft state and terminal rows (docs/problem.md, "Soft constraints") in every solver, against the
+// independent references of tests/data/generate_soft_references.py (cvxopt with the slacks as
+// explicit variables): hard-infeasible problems softened, random problems whose L1 weights are
+// below their multipliers, and the exact penalty (L1 above every multiplier: the hard answer).
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "lbmpc/solver.hpp"
+#include "support/reference_cases.hpp"
+
+namespace lbmpc {
+namespace {
+
+using test::ReferenceCase;
+
+std::unique_ptr<QpSolver> solver_for(const Problem& problem, SolverKind kind) {
+  SolverOptions options;
+  options.kind = kind;
+  std::unique_ptr<QpSolver> solver;
+  const Error e = make_solver(problem, options, solver);
+  EXPECT_TRUE(e.ok()) << e.message;
+  return solver;
+}
+
+// The solver's answer against the reference: u0, c and the objective (penalty included) to 1e-6
+// relative, every slack to 1e-6 of the largest, the hard rows satisfied, and the reported slacks
+// those of the returned trajectories.
+void expect_matches(const ReferenceCase& ref, SolverKind kind) {
+  const std::string what = ref.name + " (" + std::string(to_string(kind)) + ")";
+  auto solver = solver_for(ref.problem, kind);
+  ASSERT_TRUE(solver);
+  ASSERT_TRUE(solver->update(ref.step).ok());
+  const SolveStatus status = solver->solve();
+  if (ref.status == "primal_infeasible") {
+    EXPECT_EQ(status, SolveStatus::PrimalInfeasible) << what;
+    return;
+  }
+  ASSERT_EQ(status, SolveStatus::Solved) << what;
+  const Solution& sol = solver->solution();
+  EXPECT_LT(test::relative_difference(sol.u0(), ref.u0), 1e-6) << what;
+  EXPECT_LT(test::relative_difference(sol.c, ref.c), 1e-6) << what;
+  EXPECT_NEAR(sol.objective, ref.objective, 1e-6 * std::max(1.0, std::abs(ref.objective))) << what;
+  ASSERT_EQ(sol.slack.size(), ref.slack.size()) << what;
+  const double scale = std::max(1.0, ref.slack.cwiseAbs().maxCoeff());
+  EXPECT_LT((sol.slack - ref.slack).cwiseAbs().maxCoeff(), 1e-6 * scale) << what;
+  EXPECT_LT((sol.slack - test::soft_slacks(ref.problem, sol)).cwiseAbs().maxCoeff(), 1e-9 * scale) << what;
+  EXPECT_LT(test::max_hard_violation(ref.problem, sol), 1e-7) << what;
+  EXPECT_NEAR(solver->info().max_slack, ref.slack.size() ? ref.slack.maxCoeff() : 0.0, 1e-6 * scale) << what;
+  EXPECT_EQ(solver->info().softened, ref.slack.size() && ref.slack.maxCoeff() > 1e-5) << what;
+}
+
+class SoftCases : public ::testing::TestWithParam<SolverKind> {};
+
+TEST_P(SoftCases, HardInfeasibleProblemsSoftenedAgreeWithCvxopt) {
+  int cases = 0, still_infeasible = 0;
+  for (const char* prefix : {"infeasible", "quad"}) {
+    for (const ReferenceCase& ref : test::load_soft_cases(prefix)) {
+      expect_matches(ref, GetParam());
+      ++cases;
+      still_infeasible += ref.status == "primal_infeasible";
+    }
+  }
+  EXPECT_GE(cases, 16);
+  EXPECT_EQ(still_infeasible, 3);  // the conflict of ref_infeasible_01 is in the input rows: hard
+}
+
+TEST_P(SoftCases, WeightsBelowTheMultipliersAgreeWithCvxopt) {
+  const auto cases = test::load_soft_cases("random");
+  ASSERT_GE(cases.size(), 12u);
+  for (const ReferenceCase& ref : cases) {
+    ASSERT_EQ(ref.status, "solved") << ref.name;
+    ASSERT_GT(ref.slack.maxCoeff(), 1e-6) << ref.name;  // the case gives something up
+    expect_matches(ref, GetParam());
+  }
+}
+
+// The exact penalty: with the L1 weight above every multiplier of the hard problem the soft
+// answer is the hard one, to 1e-8.
+TEST_P(SoftCases, AnL1WeightAboveTheMultipliersGivesTheHardAnswer) {
+  const auto cases = test::load_soft_cases("exact");
+  ASSERT_GE(cases.size(), 6u);
+  for (const ReferenceCase& ref : cases) {
+    const std::string what = ref.name + " (" + std::string(to_string(GetParam())) + ")";
+    auto soft = solver_for(ref.problem, GetParam());
+    auto hard = solver_for(ref.problem.hardened(), GetParam());
+    ASSERT_TRUE(soft && hard);
+    ASSERT_TRUE(soft->update(ref.step).ok());
+    ASSERT_TRUE(hard->update(ref.step).ok());
+    ASSERT_EQ(soft->solve(), SolveStatus::Solved) << what;
+    ASSERT_EQ(hard->solve(), SolveStatus::Solved) << what;
+    EXPECT_LT(test::relative_difference(soft->solution().u0(), hard->solution().u0()), 1e-8) << what;
+    EXPECT_LT(test::relative_difference(soft->solution().c, hard->solution().c), 1e-8) << what;
+    EXPECT_NEAR(soft->solution().objective, hard->solution().objective,
+                1e-8 * std::max(1.0, std::abs(hard->solution().objective))) << what;
+    EXPECT_FALSE(soft->info().softened) << what;
+    EXPECT_LT(soft->info().max_slack, 1e-8) << what;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Solvers, SoftCases,
+                         ::testing::Values(SolverKind::SparseIpm, SolverKind::DenseActiveSet, SolverKind::Auto),
+                         [](const auto& info) {
+                           std::string name(to_string(info.param));
+                           for (char& ch : name) if (ch == '-') ch = '_';
+                           return name;
+                         });
+
+}  // namespace
+}  // namespace lbmpc
