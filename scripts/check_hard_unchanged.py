@@ -10,7 +10,7 @@ then `cmake -S /tmp/old -B /tmp/old/build -DCMAKE_BUILD_TYPE=Release && cmake --
 It flies the closed loops of `lbmpc scenario` with every solver (the recorded step data of a closed
 loop depend on every input applied before them, so equal records mean equal answers, bit for bit:
 the records hold the shortest decimal that reads back to the same double), the learning flights of
-`lbmpc simulate` (their CSV logs), and `lbmpc solve` on every reference problem of tests/data (its
+`lbmpc simulate` (their CSV logs without the solve times), and `lbmpc solve` on every reference problem of tests/data (its
 JSON without the solve time). Prints one line per comparison and exits 1 on any difference.
 """
 import argparse
@@ -37,6 +37,13 @@ SOLVERS = [["--solver", "auto"], ["--solver", "sparse-ipm"], ["--solver", "dense
            ["--solver", "dense-active-set", "--warm-start", "shifted"], ["--solver", "auto", "--no-batch-start"]]
 FLIGHTS = [["--scenario", "steps", "--oracle", "rls"], ["--scenario", "steps", "--oracle", "ekf", "--disturbance", "10",
             "--thrust-efficiency", "0.82", "--seed", "3"], ["--scenario", "hover", "--oracle", "constant"]]
+
+
+def csv_without_times(path):
+    """The rows of a simulate log without its solve_us column (wall-clock times always differ)."""
+    rows = [line.rstrip("\n").split(",") for line in open(path)]
+    drop = rows[0].index("solve_us") if rows and "solve_us" in rows[0] else None
+    return [[v for i, v in enumerate(r) if i != drop] for r in rows]
 
 
 def run(binary, args, **kw):
@@ -77,8 +84,8 @@ def main():
                 run(binary, ["simulate"] + flight + solver + ["--out", d, "--no-plot"])
                 logs.append(d)
             csvs = sorted(os.path.basename(p) for p in glob.glob(os.path.join(logs[0], "*.csv")))
-            same = bool(csvs) and all(filecmp.cmp(os.path.join(logs[0], c), os.path.join(logs[1], c), shallow=False)
-                                     for c in csvs)
+            same = bool(csvs) and all(csv_without_times(os.path.join(logs[0], c)) ==
+                                      csv_without_times(os.path.join(logs[1], c)) for c in csvs)
             report(f"simulate {' '.join(flight + solver)} ({len(csvs)} CSV logs)", same)
     for path in sorted(glob.glob(os.path.join(DATA, "ref_*.json"))):
         case = json.load(open(path))

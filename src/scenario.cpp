@@ -203,7 +203,8 @@ void check_disturbance(double fraction, int hold_steps) {
 
 std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
                                               const std::vector<SolverOptions>& solvers) {
-  const Problem problem = settings.problem ? *settings.problem : quadrotor::problem(settings.N);
+  Problem problem = settings.problem ? *settings.problem : quadrotor::problem(settings.N);
+  if (settings.soft && !problem.has_soft_rows()) problem = problem.softened(quadrotor::kSoftL1, quadrotor::kSoftL2);
   if (problem.dims.n != quadrotor::kStates || problem.dims.m != quadrotor::kInputs)
     throw InputError("problem: the scenarios fly the quadrotor and need n = 10, m = 3 (got n = " +
                      std::to_string(problem.dims.n) + ", m = " + std::to_string(problem.dims.m) + ")");
@@ -259,7 +260,7 @@ std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepDa
 
 ScenarioResult run_soak(const SoakSettings& settings) {
   check_disturbance(settings.disturbance_fraction, settings.hold_steps);
-  const Problem problem = quadrotor::problem(settings.N);
+  const Problem problem = settings.soft ? quadrotor::soft_problem(settings.N) : quadrotor::problem(settings.N);
   StepData step = StepData::zeros(problem.dims);
   std::mt19937 rng(settings.seed);
   std::uniform_real_distribution<double> unit(-1.0, 1.0);

@@ -27,7 +27,7 @@ struct BenchOptions {
   unsigned seed = 1;
   double disturbance = 0.5;
   double skip_above_us = 50000, deadline_us = 25000;
-  bool no_plot = false, quiet = false;
+  bool no_plot = false, quiet = false, soft = false;
   SolverFlags flags;
 };
 
@@ -61,7 +61,9 @@ void print_summary_line(const ScenarioResult& r) {
             << std::fixed << std::setprecision(1) << " median " << std::setw(9) << r.median_us << " us, p99 "
             << std::setw(9) << r.p99_us << " us, mean it. " << std::setprecision(2) << r.mean_iterations
             << ", failures " << r.failures << ", max |du0| " << std::scientific << std::setprecision(1)
-            << r.max_u0_difference << std::fixed << "\n";
+            << r.max_u0_difference << std::fixed;
+  if (r.softened_steps > 0) std::cout << ", softened " << r.softened_steps;
+  std::cout << "\n";
 }
 
 // results.json, solves.csv, table.md, the u0 agreement line and the plots: the same for a scenario
@@ -115,6 +117,7 @@ int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kin
     s.seed = o.seed;
     s.hold_steps = o.hold;
     s.disturbance_fraction = o.disturbance;
+    s.soft = o.soft;
     std::ostringstream label;
     label << "N = " << std::setw(4) << N << " (" << h + 1 << "/" << horizons.size() << ")";
     s.on_step = progress_bar(o, label.str(), o.steps);
@@ -149,7 +152,8 @@ Problem replay_problem(const BenchOptions& o) {
                        " of --problem " + o.problem);
     return p;
   }
-  return quadrotor::problem(o.N > 0 ? o.N : recorded_horizon(o.replay));
+  const int N = o.N > 0 ? o.N : recorded_horizon(o.replay);
+  return o.soft ? quadrotor::soft_problem(N) : quadrotor::problem(N);
 }
 
 // The recorded step of each solver's slowest solve: where to look first when a step was slow.
@@ -207,6 +211,9 @@ Action add_bench(CLI::App& app) {
       ->check(kFinite)->check(CLI::PositiveNumber);
   app.add_option("--deadline-us", o->deadline_us, "deadline drawn in the plots (the paper's 25 ms)")
       ->check(kFinite)->check(CLI::PositiveNumber);
+  app.add_flag("--soft", o->soft,
+               "the quadrotor's soft variant (soft state and terminal rows, docs/problem.md); with --replay and "
+               "--problem the file's own rows count");
   app.add_flag("--no-plot", o->no_plot, "skip the PNG plots");
   app.add_flag("--quiet", o->quiet, "no progress bar");
   add_disturbed_flags(app, o->seed, o->hold, o->disturbance);

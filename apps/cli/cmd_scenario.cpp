@@ -20,7 +20,7 @@ Action add_scenario(CLI::App& app) {
     int N = 30, steps = 1000, hold = 40;
     unsigned seed = 1;
     double disturbance = 0.5;
-    bool json = false;
+    bool json = false, soft = false;
   };
   auto o = std::make_shared<Options>();
   app.add_option("SCENARIO", o->scenario,
@@ -31,6 +31,9 @@ Action add_scenario(CLI::App& app) {
                  "fly this problem file (n = 10, m = 3, e.g. from lbmpc design) instead of the built-in one; "
                  "--N then re-sizes its horizon");
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
+  app.add_flag("--soft", o->soft,
+               "soft state and terminal rows (the quadrotor's soft variant; a --problem without soft rows is "
+               "softened with its weights; docs/problem.md)");
   app.add_option("--oracle", o->oracle, "constant or varying (each entry x (1 + 0.2 sin(2 pi k/100)))")
       ->check(CLI::IsMember({"constant", "varying"}));
   app.add_option("--solver", o->solver, solver_names() + " (default auto)");
@@ -48,6 +51,7 @@ Action add_scenario(CLI::App& app) {
       s.problem = horizon->count() > 0 ? p.with_horizon(o->N) : std::move(p);
     }
     s.steps = o->steps;
+    s.soft = o->soft;
     s.seed = o->seed;
     s.hold_steps = o->hold;
     s.disturbance_fraction = o->disturbance;
@@ -72,6 +76,7 @@ Action add_scenario(CLI::App& app) {
               << ", max " << r.max_us << "\n"
               << std::setprecision(2) << "mean iterations " << r.mean_iterations << ", failures " << r.failures
               << std::setprecision(4) << ", final altitude z = " << r.final_z << " m\n";
+    std::cout << soft_text(r);
     if (r.solver == SolverKind::Auto)
       std::cout << auto_paths_text(r.unconstrained_steps, r.riccati_active_set_steps, r.handed_over_steps, r.steps);
     return kExitOk;

@@ -58,6 +58,11 @@ nlohmann::ordered_json result_json(const ScenarioResult& r) {
   j["max_iterations"] = r.max_iterations;
   j["failures"] = r.failures;
   j["fallbacks"] = r.fallbacks;
+  j["softened_steps"] = r.softened_steps;
+  j["max_slack"] = r.max_slack;
+  j["state_violations"] = r.state_violations;
+  j["max_state_violation"] = r.max_state_violation;
+  j["tracking_cost"] = r.tracking_cost;
   j["input_violations"] = r.input_violations;
   j["max_u0_difference"] = r.max_u0_difference;
   if (r.solver == SolverKind::Auto)
@@ -71,6 +76,14 @@ std::string auto_paths_text(int unconstrained, int riccati_active_set, int hande
   return "auto paths: unconstrained " + std::to_string(unconstrained) + ", Riccati active set " +
          std::to_string(riccati_active_set) + ", handed over " + std::to_string(handed_over) + " (of " +
          std::to_string(steps) + " steps)\n";
+}
+
+std::string soft_text(const ScenarioResult& r) {
+  std::ostringstream out;
+  out << "fallbacks " << r.fallbacks << ", softened " << r.softened_steps << " (largest slack " << std::setprecision(3)
+      << r.max_slack << "), state violations " << r.state_violations << " (worst " << r.max_state_violation
+      << "), tracking cost " << std::setprecision(4) << r.tracking_cost << "\n";
+  return out.str();
 }
 
 namespace {

@@ -33,6 +33,9 @@ nlohmann::ordered_json result_json(const ScenarioResult& r);
 /// "auto paths: unconstrained U, Riccati active set A, handed over H (of S steps)\n" for the
 /// text reports of a loop flown by auto.
 std::string auto_paths_text(int unconstrained, int riccati_active_set, int handed_over, int steps);
+/// "fallbacks F, softened S (largest slack X), state violations V (worst W), tracking cost T": what
+/// the controller applied and what the loop gave up (soft rows: docs/problem.md).
+std::string soft_text(const ScenarioResult& result);
 
 void write_results_json(const std::string& path, const BenchMeta& meta, const std::vector<ScenarioResult>& results,
                         const std::vector<Skipped>& skipped);

@@ -54,6 +54,10 @@ struct ScenarioSettings {
   /// The problem to fly instead of the built-in quadrotor::problem(N), e.g. one from
   /// `lbmpc design`; it must have the quadrotor's n = 10 and m = 3. Default: the built-in one.
   std::optional<Problem> problem;
+  /// Fly the soft variant (docs/problem.md, "Soft constraints"): quadrotor::soft_problem(N), or
+  /// `problem` with its state and terminal rows softened by quadrotor::kSoftL1, kSoftL2 unless it
+  /// has soft rows of its own. Default false (a problem with soft rows is flown soft anyway).
+  bool soft = false;
   SolverOptions solver;                  ///< solver driving the loop (and its settings)
   SafeControllerSettings safety;         ///< fallback policy when a solve fails
   /// Disturbed only: seed of the targets and the noise. Default 1.
@@ -147,6 +151,7 @@ std::vector<ScenarioResult> run_closed_loop(const Problem& problem, const StepDa
 /// model-mismatch box W of quadrotor.md, the disturbance the constraints are robustified for.
 struct SoakSettings {
   int N = 30;                       ///< horizon, >= 1
+  bool soft = false;                ///< fly quadrotor::soft_problem(N) instead of the hard problem
   int steps = 100000;               ///< closed-loop steps, >= 1
   SolverOptions solver;             ///< solver and its settings
   SafeControllerSettings safety;    ///< fallback policy

@@ -89,7 +89,9 @@ SoftWeightSuggestion suggest_soft_weight(const Problem& problem, const SoftWeigh
   out.largest_multiplier = largest.back();
   const std::size_t rank = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(largest.size())));
   out.p99_multiplier = largest[std::max<std::size_t>(rank, 1) - 1];
-  out.l1 = std::max(settings.margin * out.largest_multiplier, 1e-6);
+  out.l1 = std::max(settings.margin * out.p99_multiplier, 1e-6);
+  const auto exact = std::upper_bound(largest.begin(), largest.end(), out.l1) - largest.begin();
+  out.exact_fraction = static_cast<double>(exact) / static_cast<double>(largest.size());
   return out;
 }
 

@@ -14,7 +14,8 @@ namespace lbmpc::design {
 struct SoftWeightSettings {
   /// QPs sampled, >= 1. Default 200.
   int samples = 200;
-  /// The suggested L1 weight is this times the largest multiplier seen, >= 1. Default 10.
+  /// The suggested L1 weight is this times the 99th percentile of the multipliers seen, >= 1.
+  /// Default 10.
   double margin = 10;
   /// Seed of the samples. Default 1.
   unsigned seed = 1;
@@ -25,14 +26,18 @@ struct SoftWeightSettings {
 /// What the sample gave.
 struct SoftWeightSuggestion {
   /// The largest multiplier of a row that the soft variant softens (every stage state row and
-  /// every terminal row on the state), over the samples the hard problem solved.
+  /// every terminal row on the state), over the samples the hard problem solved. It grows with the
+  /// sample (the multipliers are unbounded towards the edge of the feasible set), so the weight is
+  /// taken from the percentile below.
   double largest_multiplier = 0;
-  /// The 99th percentile of the samples' largest multipliers (nearest rank): how much the largest
-  /// one owes to a few samples near the edge of the feasible set.
+  /// The 99th percentile (nearest rank) of the samples' largest multipliers.
   double p99_multiplier = 0;
-  /// margin x largest_multiplier, and at least 1e-6 (a row never active in the sample still needs a
-  /// positive weight).
+  /// margin x p99_multiplier, and at least 1e-6 (a row never active in the sample still needs a
+  /// positive weight): the suggested L1 weight.
   double l1 = 0;
+  /// The fraction of the solved samples whose largest multiplier is at most l1: those whose soft
+  /// answer is the hard one (on the others it violates a row by a little to save more cost).
+  double exact_fraction = 0;
   double margin = 0;   ///< the margin used
   int samples = 0;     ///< QPs sampled
   int solved = 0;      ///< of them, those the hard problem solved (the others are infeasible)

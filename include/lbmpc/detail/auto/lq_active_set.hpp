@@ -285,6 +285,7 @@ class LqActiveSet {
   void move_to_multipliers() noexcept;
   bool theta_stationary() const noexcept;
   RiccatiOutcome verified() const noexcept;
+  RiccatiOutcome verified_or_resolved() noexcept;
   bool proximal_round() noexcept;
   void half_normal(int row) noexcept;
 
@@ -310,6 +311,7 @@ class LqActiveSet {
   std::conditional_t<Cap::fixed, NoStorageSoft, VecSoft> owned_l1_, owned_l2_;
   const S* soft_l1_ = nullptr;
   const S* soft_l2_ = nullptr;
+  S terminal_soft_l1_ = 0;  // the largest L1 weight of a soft terminal row (the proximal weight's floor)
   // rows capped at their L1 weight (kCapped), now and at the end of the last solve
   StageVector<int, Cap::soft_rows> capped_, previous_capped_;
   // the theta of the proximal term (theta_ref); v_unc_'s theta block is it minus the capped

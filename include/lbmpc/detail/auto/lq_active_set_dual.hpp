@@ -596,6 +596,38 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
   return RiccatiOutcome::Solved;
 }
 
+// verified(), and when it fails with soft rows capped, once more after the equality solution of
+// the final working set is computed afresh: the capped rows' terms l1 H^-1 a, large beside the
+// rest when l1 is (1e4 on the soft quadrotor), leave the point's incremental updates and the
+// working rows' right-hand sides a few digits short (working rows off by 1e-7 against a tolerance
+// of 4e-9 on the disturbed loop at N = 5). From v_unc (which holds the caps) the rows are
+// evaluated, the multipliers solved for and the point moved to them; the answer must then hold
+// its bounds and pass verified() again, else the step is handed over.
+template <class S, int NX, int NU, class Cap, int MaxQ>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified_or_resolved() noexcept {
+  const RiccatiOutcome first = verified();
+  if (first == RiccatiOutcome::Solved || capped_.empty()) return first;
+  theta_step_.head(m_) = theta_block(v_);  // the theta search's, when the terminal rows are not in it
+  v_ = v_unc_;
+  evaluate_rows();
+  const int q = static_cast<int>(working_.size());
+  for (int k = 0; k < q; ++k) {
+    const int row = working_[k], slot = soft_slot(row);
+    unconstrained_residuals_(k) = residual_rows_(row) + (beyond_[k] ? half_l1(slot) / half_l2(slot) : S(0));
+  }
+  if (!equality_multipliers()) return RiccatiOutcome::NotFinite;
+  for (int k = 0; k < q; ++k) {
+    const int slot = soft_slot(working_[k]);
+    const bool within = multipliers_(k) >= S(0) &&
+                        (slot < 0 || (beyond_[k] ? multipliers_(k) >= half_l1(slot) : multipliers_(k) <= half_l1(slot)));
+    if (!within) return RiccatiOutcome::NotFinite;
+  }
+  move_to_multipliers();
+  if (!terminal_active_) theta_block(v_) = theta_step_.head(m_);
+  if (evaluate_rows() >= 0) return RiccatiOutcome::NotFinite;
+  return verified();
+}
+
 // The whole method from the current point (unconstrained, or hot started): stage rows first; then
 // a theta for the terminal rows if one exists with their multipliers zero (the previous one, or a
 // barrier search), else the terminal rows join and the proximal rounds run until theta is
@@ -611,11 +643,11 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::active_set() noexcept {
       if (outcome != RiccatiOutcome::Solved) return outcome;
     }
     if (!terminal_active_) {
-      if (terminal_rows_hold() || find_theta()) return verified();
+      if (terminal_rows_hold() || find_theta()) return verified_or_resolved();
       terminal_active_ = true;  // no theta without them: they bind
       terminal_rows();
     } else {
-      if (theta_stationary()) return verified();
+      if (theta_stationary()) return verified_or_resolved();
       if (++round > limits_.max_theta_rounds) return RiccatiOutcome::NoTheta;
       ++theta_rounds_;
       if (!proximal_round()) return RiccatiOutcome::NotFinite;

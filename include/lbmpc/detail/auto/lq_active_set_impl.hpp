@@ -144,6 +144,9 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
     soft_slot_.assign(soft_count_ > 0 ? all_rows_ : 0, -1);
     for (int k = 0; k < soft_count_; ++k) soft_slot_[soft_row_of_slot_[k]] = k;
   }
+  terminal_soft_l1_ = 0;
+  for (int k = 0; k < soft_count_; ++k)
+    if (is_terminal(soft_row_of_slot_[k])) terminal_soft_l1_ = std::max(terminal_soft_l1_, soft_l1_[k]);
   capped_.clear();
   previous_capped_.clear();
   capped_.reserve(soft_count_);
@@ -273,6 +276,12 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
   }
   // the proximal weight of theta, relative to the curvature of the inputs
   rho_ = S(limits_.theta_regularization) * std::max(curvature / S(N_ * m_), std::numeric_limits<S>::min());
+  // A soft terminal row capped at its L1 weight pushes theta by l1 / (2 rho) in v_unc, against the
+  // rows on theta alone that hold it: with l1 far above the inputs' curvature those terms cancel
+  // to a few digits (1e10 against 1e-9 on the soft quadrotor). rho at least theta_regularization
+  // times that weight keeps them at the inputs' scale; the proximal rounds then make theta
+  // stationary as before.
+  if (terminal_soft_l1_ > 0) rho_ = std::max(rho_, S(limits_.theta_regularization) * terminal_soft_l1_);
   theta_scale_ = S(1) / std::sqrt(rho_);
   ++factorizations_;
   return true;

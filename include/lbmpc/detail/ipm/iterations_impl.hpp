@@ -35,14 +35,19 @@ void IpmCore<S, NX, NU, Cap>::slacks_from_primal(S floor) {
 
 // A soft row's slack before a cold start: its violation at the starting point plus one, so that
 // the row starts strictly inside (s_r = h_r - G_r w + sigma >= 1) and sigma keeps the margin of the
-// hard rows' slacks.
+// hard rows' slacks; its bound's multiplier nu = l1 + l2 sigma - lambda_r (at least 1), which
+// makes sigma stationary from the start. With nu = 1 instead, an L1 weight far above the other
+// multipliers (1e4 on the soft quadrotor) is a dual residual of that size, and the first steps
+// diverged (complementarity 1e17 within 7 iterations on the disturbed loop at N = 5).
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::initial_sigma() {
   if (ns_ == 0) return;
   apply_G(u_, z_, theta_, tmp_c_);
   for (int k = 0; k < ns_; ++k) {
     const int r = soft_row_[k];
-    s_[nc_ + k] = std::max(tmp_c_[r] - h_[r], S(0)) + S(1);
+    const S sigma = std::max(tmp_c_[r] - h_[r], S(0)) + S(1);
+    s_[nc_ + k] = sigma;
+    lam_[nc_ + k] = std::max(soft_l1_[k] + soft_l2_[k] * sigma - lam_[r], S(1));
   }
 }
 
@@ -63,6 +68,8 @@ bool IpmCore<S, NX, NU, Cap>::initial_point() {
     return true;
   }
   s_.setOnes();
+  for (int k = 0; k < ns_; ++k)  // sigma stationary, as in initial_sigma()
+    lam_[nc_ + k] = std::max(soft_l1_[k] + soft_l2_[k] - lam_[soft_row_[k]], S(1));
   compute_residuals();
   d_ = lam_.cwiseQuotient(s_);
   soften_weights();
