@@ -11,7 +11,7 @@ It flies the closed loops of `lbmpc scenario` with every solver (the recorded st
 loop depend on every input applied before them, so equal records mean equal answers, bit for bit:
 the records hold the shortest decimal that reads back to the same double), the learning flights of
 `lbmpc simulate` (their CSV logs without the solve times), and `lbmpc solve` on every reference problem of tests/data (its
-JSON without the solve time). Prints one line per comparison and exits 1 on any difference.
+JSON without the solve time; keys the old binary does not write are left out). Prints one line per comparison and exits 1 on any difference.
 """
 import argparse
 import filecmp
@@ -99,7 +99,9 @@ def main():
                 doc = json.loads(r.stdout) if r.stdout.strip() else {"exit": r.returncode, "stderr": r.stderr}
                 doc.pop("solve_time_us", None)
                 answers.append(doc)
-            report(f"solve {os.path.basename(path)} --solver {solver}", answers[0] == answers[1])
+            # the keys the old output has (a newer one may add keys, e.g. "multipliers")
+            same = all(answers[1].get(key) == value for key, value in answers[0].items())
+            report(f"solve {os.path.basename(path)} --solver {solver}", same)
     print(f"{comparisons} comparisons, {differences} different; outputs in {out}")
     return 1 if differences else 0
 

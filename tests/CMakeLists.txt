@@ -30,7 +30,7 @@ lbmpc_add_test(test_sparse_ipm solvers/test_sparse_ipm.cpp)
 lbmpc_add_test(test_sparse_ipm_references solvers/test_sparse_ipm_references.cpp)
 lbmpc_add_test(test_sparse_ipm_hard_steps solvers/test_sparse_ipm_hard_steps.cpp)
 # Soft state and terminal rows in every solver (issue 35).
-lbmpc_add_test(test_soft_constraints solvers/test_soft_constraints.cpp)
+lbmpc_add_test(test_soft_constraints solvers/test_soft_constraints.cpp solvers/test_soft_quadrotor.cpp)
 lbmpc_add_test(test_sparse_product solvers/test_sparse_product.cpp)
 lbmpc_add_test(test_dense_active_set solvers/test_dense_active_set.cpp)
 lbmpc_add_test(test_auto_solver solvers/test_auto_solver.cpp)

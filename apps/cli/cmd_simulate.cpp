@@ -34,8 +34,10 @@ void print_flight(const SimulationLog& log, const FlightMetrics& m, bool steps_s
             << ", N = " << log.N << ", " << log.steps << " steps\n"
             << "  solve time (us): median " << log.timing.median << ", p99 " << log.timing.p99 << ", max "
             << log.timing.max << "\n"
-            << "  failures " << log.failures << ", fallbacks " << log.fallbacks << ", violations: input "
-            << log.input_violations << ", state (true plant) " << log.state_violations << ", prediction "
+            << "  failures " << log.failures << ", fallbacks " << log.fallbacks << ", softened " << log.softened_steps
+            << " (largest slack " << std::setprecision(3) << log.max_slack << ")" << std::setprecision(1)
+            << ", violations: input " << log.input_violations << ", state (true plant) " << log.state_violations
+            << " (worst " << std::setprecision(3) << log.max_state_violation << std::setprecision(1) << "), prediction "
             << log.prediction_violations << "\n"
             << std::setprecision(4) << "  steady-state altitude error " << m.steady_state_altitude_error
             << " m, tracking cost " << m.tracking_cost << "\n"
@@ -69,6 +71,7 @@ Action add_simulate(CLI::App& app) {
     double ekf_initial = EkfSettings{}.initial_std_fraction, ekf_walk = EkfSettings{}.random_walk_fraction;
     double ekf_noise = EkfSettings{}.measurement_std_default;
     bool nominal_plant = false, no_ground_effect = false, no_noise = false, no_plot = false, json = false;
+    bool soft = false;
   };
   auto o = std::make_shared<Options>();
   app.add_option("--scenario", o->scenario,
@@ -100,6 +103,9 @@ Action add_simulate(CLI::App& app) {
   app.add_option("--ekf-random-walk", o->ekf_walk, "EKF random walk std per step, fraction of the half range")->check(kFinite);
   app.add_option("--ekf-noise", o->ekf_noise, "EKF one-step residual noise std per state")->check(kFinite);
   app.add_flag("--nominal-plant", o->nominal_plant, "fly the nominal model without noise (the reference scenarios' plant)");
+  app.add_flag("--soft", o->soft,
+               "fly the quadrotor's soft variant: soft state and terminal rows, answered with slack where the hard "
+               "problem has no solution (docs/problem.md)");
   app.add_flag("--no-ground-effect", o->no_ground_effect, "turn the ground effect off");
   app.add_flag("--no-noise", o->no_noise, "no process or measurement noise");
   app.add_option("--out", o->out, "output directory (log_<solver>.csv, summary.json, PNGs)")->required();
@@ -115,6 +121,7 @@ Action add_simulate(CLI::App& app) {
     s.N = o->N;
     s.steps = o->steps;
     s.nominal_plant = o->nominal_plant;
+    s.soft = o->soft;
     s.plant.seed = o->seed;
     s.reference_seed = o->reference_seed;
     s.plant.thrust_efficiency = o->thrust_efficiency;

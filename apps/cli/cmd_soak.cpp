@@ -18,7 +18,7 @@ Action add_soak(CLI::App& app) {
     int N = 30, steps = 100000, hold = 80;
     unsigned seed = 1;
     double disturbance = 0.5;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, soft = false;
     SolverFlags flags;
   };
   auto o = std::make_shared<Options>();
@@ -31,6 +31,7 @@ Action add_soak(CLI::App& app) {
       ->check(kFinite)->check(CLI::Range(0.0, 1.0));
   app.add_option("--hold", o->hold, "steps between random reference jumps")->check(CLI::Range(1, 100000000));
   app.add_option("--seed", o->seed, "seed of references and noise");
+  app.add_flag("--soft", o->soft, "fly the quadrotor's soft variant (soft state and terminal rows, docs/problem.md)");
   app.add_flag("--json", o->json, "print the figures as one JSON object");
   app.add_flag("--quiet", o->quiet, "no progress on stderr");
   add_solver_flags(app, o->flags);
@@ -38,6 +39,7 @@ Action add_soak(CLI::App& app) {
   return [o]() {
     SoakSettings s;
     s.N = o->N;
+    s.soft = o->soft;
     s.steps = o->steps;
     s.solver = solver_options(parse_solver(o->solver), o->flags);
     s.safety.policy = *fallback_policy_from_string(o->fallback);
@@ -60,6 +62,7 @@ Action add_soak(CLI::App& app) {
     if (o->json) {
       nlohmann::ordered_json j = result_json(r);
       j["fallback"] = o->fallback;
+      j["soft"] = o->soft;
       j["disturbance"] = o->disturbance;
       j["seed"] = o->seed;
       j["projections"] = r.projections;
@@ -73,6 +76,7 @@ Action add_soak(CLI::App& app) {
               << ", N = " << r.N << ", fallback " << o->fallback << ", disturbance " << o->disturbance << " W\n"
               << "failed solves " << r.failures << ", fallback inputs " << r.fallbacks << ", projected inputs "
               << r.projections << ", input-constraint violations " << r.input_violations << "\n"
+              << soft_text(r)
               << "solve time (us): median " << r.median_us << ", p99 " << r.p99_us << " (" << std::setprecision(2)
               << r.p99_us / r.median_us << "x median), max " << std::setprecision(1) << r.max_us << " ("
               << std::setprecision(2) << r.max_us / r.median_us << "x median)\n";

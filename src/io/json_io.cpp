@@ -566,6 +566,7 @@ std::string solution_to_json(const Solution& sol, const SolveInfo& info) {
   doc["dual_residual"] = number(info.dual_residual);
   doc["xt"] = columns_json(sol.xt);
   doc["xb"] = columns_json(sol.xb);
+  if (sol.multipliers.size() > 0) doc["multipliers"] = vector_json(sol.multipliers);
   if (sol.slack.size() > 0) {  // a problem with soft rows: what the answer gave up
     doc["softened"] = info.softened;
     doc["max_slack"] = number(info.max_slack);

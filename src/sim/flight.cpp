@@ -85,7 +85,7 @@ double learned_hover_thrust(const Problem& problem, const SimulationLog& log) {
 
 FlightResult fly(const FlightSettings& settings) {
   throw_if_error(settings.validate());
-  const Problem problem = quadrotor::problem(settings.N);
+  const Problem problem = settings.soft ? quadrotor::soft_problem(settings.N) : quadrotor::problem(settings.N);
   const bool hover = settings.scenario == FlightScenario::Hover;
   FlightResult result;
   result.total_steps = settings.steps > 0 ? settings.steps : hover ? 1000 : kHoldSteps + 2 * kSegmentSteps * kCycles;

@@ -52,7 +52,7 @@ const std::vector<std::string>& flight_keys() {
       "scenario", "N", "steps", "seed", "reference_seed", "oracle", "estimator", "solver", "warm_start",
       "max_iterations", "eps", "time_limit_us", "precision", "auto_constrained", "unconstrained_first", "hot_start",
       "batch_start",
-      "nominal_plant", "noise", "disturbance", "measurement_noise", "mass", "thrust_efficiency",
+      "soft", "nominal_plant", "noise", "disturbance", "measurement_noise", "mass", "thrust_efficiency",
       "ground_effect_radius", "drag", "rls_forgetting", "rls_prior_weight", "ekf_initial_std", "ekf_random_walk",
       "ekf_noise", "deadline_us"};
   return keys;
@@ -129,6 +129,7 @@ FlightSettings flight_settings_from_json(const std::string& input, double* deadl
     fail(path(e.what()));
   }
 
+  if (const json* v = get("soft")) s.soft = boolean(*v, "soft");
   // The plant.
   if (const json* v = get("nominal_plant")) s.nominal_plant = boolean(*v, "nominal_plant");
   if (const json* v = get("noise")) s.plant.noise = boolean(*v, "noise");
@@ -171,6 +172,9 @@ std::string flight_figures_to_json(const SimulationLog& log, const FlightMetrics
   j["steps"] = log.steps;
   j["failures"] = log.failures;
   j["fallbacks"] = log.fallbacks;
+  j["softened_steps"] = log.softened_steps;
+  j["max_slack"] = log.max_slack;
+  j["max_state_violation"] = log.max_state_violation;
   j["input_violations"] = log.input_violations;
   j["state_violations"] = log.state_violations;
   j["prediction_violations"] = log.prediction_violations;

@@ -140,10 +140,6 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
     if (controller.fell_back()) ++log.fallbacks;
     if (source == ControlSource::Softened) ++log.softened_steps;
     if (info.status == SolveStatus::Solved) log.max_slack = std::max(log.max_slack, info.max_slack);
-    {
-      const Eigen::VectorXd error = plant.state() - step.xstar.col(0);
-      log.tracking_cost += error.dot(problem.Qt * error);
-    }
     if (const auto* automatic = dynamic_cast<const AutoSolver*>(&controller.solver())) {
       const AutoPath path = automatic->last_path();
       log.unconstrained_steps += path == AutoPath::Unconstrained;
@@ -163,7 +159,6 @@ SimulationLog simulate(const Problem& problem, Plant& plant, Oracle& oracle, con
   }
   log.x_final = plant.state();
   log.timing = timing_stats(log.solve_us);
-  log.tracking_cost /= static_cast<double>(std::max(steps, 1));
   return log;
 }
 

@@ -102,5 +102,42 @@ TEST(StepData, ValidationNamesTheField) {
   EXPECT_NE(e.message.find("step.ustar[1][2]"), std::string::npos) << e.message;
 }
 
+// Soft rows (docs/problem.md): the weights and indices are checked, naming the field.
+TEST(Problem, SoftRowsAreValidatedNamingTheField) {
+  const Problem soft = quadrotor::soft_problem(5);
+  EXPECT_TRUE(soft.validate().ok()) << soft.validate().message;
+  EXPECT_TRUE(soft.has_soft_rows());
+  EXPECT_FALSE(soft.hardened().has_soft_rows());
+  EXPECT_EQ(soft.with_horizon(8).soft_row_count(), 8 * 20 + 30);
+  Problem p = soft;
+  p.stages[2].soft_x.l1[4] = -0.5;
+  expect_error(p, ErrorCode::InvalidValue, "stages[2].soft_x.l1[4]");
+  p = soft;
+  p.stages[2].soft_x.l2[1] = std::numeric_limits<double>::quiet_NaN();
+  expect_error(p, ErrorCode::InvalidValue, "stages[2].soft_x.l2[1]");
+  p = soft;
+  p.stages[0].soft_x.l1[3] = 0;  // and its l2 is 0 too
+  expect_error(p, ErrorCode::InvalidValue, "stages[0].soft_x[3]");
+  p = soft;
+  p.stages[1].soft_x.rows[5] = 25;
+  expect_error(p, ErrorCode::InvalidDimensions, "stages[1].soft_x.rows[5]");
+  p = soft;
+  std::swap(p.stages[1].soft_x.rows[2], p.stages[1].soft_x.rows[3]);
+  expect_error(p, ErrorCode::InvalidValue, "stages[1].soft_x.rows[3]");
+  p = soft;
+  p.stages[4].soft_x.l2.resize(3);
+  expect_error(p, ErrorCode::InvalidDimensions, "stages[4].soft_x.l2");
+  p = soft;
+  p.terminal.soft.rows[14] = 14;  // terminal rows 14..19 act on theta alone
+  expect_error(p, ErrorCode::InvalidValue, "terminal.soft.rows[14]");
+  p = quadrotor::problem(5);
+  p.stages[3].soft_x = SoftRows::all(20, 1.0, 0.0);
+  p.stages[3].soft_x.rows.push_back(20);
+  p.stages[3].soft_x.l1.conservativeResize(21);
+  p.stages[3].soft_x.l2.conservativeResize(21);
+  p.stages[3].soft_x.l1[20] = p.stages[3].soft_x.l2[20] = 1.0;
+  expect_error(p, ErrorCode::InvalidDimensions, "stages[3].soft_x.rows[20]");
+}
+
 }  // namespace
 }  // namespace lbmpc

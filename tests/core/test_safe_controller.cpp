@@ -2,6 +2,8 @@
 // projection onto the input rows, and the randomised soak loop.
 #include <gtest/gtest.h>
 
+#include "lbmpc/io.hpp"
+#include "lbmpc/quadrotor.hpp"
 #include "lbmpc/safe_controller.hpp"
 #include "lbmpc/scenario.hpp"
 #include "lbmpc/sparse_ipm.hpp"
@@ -59,6 +61,32 @@ TEST(SafeController, FallsBackToTheShiftedPlanThenToTheNominalFeedback) {
   make_solves_fail(c, false);
   ASSERT_EQ(c.compute(), ControlSource::Solver);
   EXPECT_EQ(c.steps_since_solution(), 0);
+}
+
+// Soft rows (docs/problem.md): a step the hard problem cannot solve is answered with slack, and
+// that answer is applied, reported as Softened; only a true failure falls back.
+TEST(SafeController, AppliesASoftenedAnswerAndFallsBackOnlyOnAFailure) {
+  const Problem p = quadrotor::soft_problem(5);
+  const StepData infeasible =
+      read_step_file(std::string(LBMPC_TEST_DATA_DIR) + "/disturbed_infeasible_N5_k1827.json", p.dims);
+  for (SolverKind kind : kAllSolverKinds) {
+    SCOPED_TRACE(std::string(to_string(kind)));
+    SafeController hard, soft;
+    SolverOptions options;
+    options.kind = kind;
+    ASSERT_TRUE(hard.setup(p.hardened(), options).ok());
+    ASSERT_TRUE(soft.setup(p, options).ok());
+    ASSERT_TRUE(hard.update(infeasible).ok());
+    ASSERT_TRUE(soft.update(infeasible).ok());
+    EXPECT_EQ(hard.compute(), ControlSource::NominalFeedback);  // no plan yet: the fallback
+    EXPECT_TRUE(hard.fell_back());
+    EXPECT_EQ(soft.compute(), ControlSource::Softened);
+    EXPECT_FALSE(soft.fell_back());
+    EXPECT_EQ(soft.steps_since_solution(), 0);
+    EXPECT_EQ(soft.input(), soft.solver().solution().u.col(0));
+    EXPECT_GT(soft.solver().info().max_slack, 0.01);
+    EXPECT_EQ(to_string(ControlSource::Softened), "softened");
+  }
 }
 
 TEST(SafeController, NominalFeedbackPolicyAndProjection) {

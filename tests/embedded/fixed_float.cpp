@@ -3,3 +3,5 @@
 
 template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::test::Capacity>;
 template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::test::Capacity, 93>;
+template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::test::SoftCapacity>;
+template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::test::SoftCapacity, 128>;

@@ -13,7 +13,9 @@
 #include "fixed_solvers.hpp"
 #include "lbmpc/auto_solver.hpp"
 #include "lbmpc/quadrotor.hpp"
+#include "lbmpc/sparse_ipm.hpp"
 #include "support/closed_loops.hpp"
+#include "support/reference_cases.hpp"
 
 namespace lbmpc {
 namespace {
@@ -21,6 +23,8 @@ namespace {
 // static storage: the solvers are hundreds of kilobytes
 test::FixedAutoDouble fixed_double;
 test::FixedAutoFloat fixed_float;
+test::FixedAutoSoftDouble soft_double;
+test::FixedAutoSoftFloat soft_float;
 
 SolverOptions auto_options(bool single) {
   SolverOptions options;
@@ -185,6 +189,100 @@ TEST(FixedAutoSolver, WorkingSetOverflowHandsOverToTheInteriorPoint) {
   EXPECT_LE(worst, 1e-5);
 }
 
+// Soft rows (docs/problem.md): the steps of the disturbed loop at N = 5 where the hard problem is
+// infeasible (seed 1: 248 of k = 1200..1500), on the soft quadrotor. In double the fixed solver
+// takes AutoSolver's path with its answer, slacks included; its interior point (the hand-over)
+// gives the dynamic one's; in float both stay within 1e-3 of them.
+TEST(FixedAutoSolver, SoftRowsSameAnswersAndPathsOnTheInfeasibleStepsOfTheDisturbedLoop) {
+  const int N = 5;
+  const Problem hard = quadrotor::problem(N), p = quadrotor::soft_problem(N);
+  const std::vector<StepData> recorded = test::disturbed_steps(N, 1500, 1);
+  const std::vector<StepData> steps(recorded.begin() + 1200, recorded.end());
+  AutoSolver host, hard_host;
+  SparseIpmSolver ipm;
+  ASSERT_TRUE(host.setup(p, auto_options(false)).ok());
+  ASSERT_TRUE(hard_host.setup(hard, auto_options(false)).ok());
+  ASSERT_TRUE(ipm.setup(p).ok());
+  static test::FixedAutoSoftDouble::Ipm fixed_ipm;
+  ASSERT_TRUE(soft_double.setup(p).ok());
+  ASSERT_TRUE(soft_float.setup(p, embedded::FixedAutoSettings::single_precision()).ok());
+  ASSERT_TRUE(fixed_ipm.setup(p).ok());
+  double worst = 0, worst_ipm = 0, worst_float = 0;
+  int unsolved = 0, path_differs = 0, infeasible = 0, softened = 0, capped = 0;
+  for (const StepData& step : steps) {
+    ASSERT_TRUE(host.update(step).ok());
+    ASSERT_TRUE(hard_host.update(step).ok());
+    ASSERT_TRUE(ipm.update(step).ok());
+    ASSERT_TRUE(soft_double.update(step).ok());
+    ASSERT_TRUE(soft_float.update(step).ok());
+    ASSERT_TRUE(fixed_ipm.update(step).ok());
+    infeasible += hard_host.solve() != SolveStatus::Solved;
+    unsolved += host.solve() != SolveStatus::Solved;
+    unsolved += ipm.solve() != SolveStatus::Solved;
+    unsolved += soft_double.solve() != SolveStatus::Solved;
+    unsolved += soft_float.solve() != SolveStatus::Solved;
+    unsolved += fixed_ipm.solve() != SolveStatus::Solved;
+    path_differs += !same_path(soft_double.last_path(), host.last_path());
+    softened += soft_double.info().softened;
+    capped += soft_double.riccati_capped_rows() > 0;
+    EXPECT_EQ(soft_double.info().softened, host.info().softened);
+    const Solution& d = host.solution();
+    using test::largest_relative_difference;
+    worst = std::max({worst, largest_relative_difference(soft_double.solution().u, d.u),
+                      largest_relative_difference(soft_double.solution().xb, d.xb),
+                      largest_relative_difference(soft_double.solution().slack, d.slack),
+                      std::abs(soft_double.solution().objective - d.objective) / std::max(1.0, std::abs(d.objective))});
+    worst_ipm = std::max({worst_ipm, largest_relative_difference(fixed_ipm.solution().u, ipm.solution().u),
+                          largest_relative_difference(fixed_ipm.solution().slack, ipm.solution().slack)});
+    worst_float = std::max(worst_float, largest_relative_difference(soft_float.solution().u.col(0), d.u.col(0)));
+  }
+  EXPECT_GT(infeasible, 50);  // the steps under test are the hard problem's infeasible ones
+  EXPECT_GT(softened, 50);
+  EXPECT_GT(capped, 20);      // the bounded multipliers did run
+  EXPECT_EQ(unsolved, 0);
+  EXPECT_EQ(path_differs, 0);
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(worst_ipm, 1e-9);
+  EXPECT_LE(worst_float, 1e-3);
+  RecordProperty("soft_N5_double", test::format_number(worst));
+  RecordProperty("soft_N5_float_u0", test::format_number(worst_float));
+}
+
+// Against the independent references of the soft quadrotor (tests/data/soft_quad_*.json: a speed
+// it cannot stop from, recorded infeasible steps): u0 and the slacks to 1e-6 in double, the
+// interior point's and the automatic solver's; u0 to 1e-3 and the slacks to 1e-3 of their scale in
+// float.
+TEST(FixedAutoSolver, SoftRowsAgreeWithCvxopt) {
+  const auto cases = test::load_soft_cases("quad");
+  ASSERT_GE(cases.size(), 4u);
+  static test::FixedAutoSoftDouble::Ipm fixed_ipm;
+  static test::FixedAutoSoftFloat::Ipm fixed_ipm_float;
+  for (const test::ReferenceCase& ref : cases) {
+    SCOPED_TRACE(ref.name);
+    ASSERT_TRUE(soft_double.setup(ref.problem).ok());
+    ASSERT_TRUE(soft_float.setup(ref.problem, embedded::FixedAutoSettings::single_precision()).ok());
+    ASSERT_TRUE(fixed_ipm.setup(ref.problem).ok());
+    ASSERT_TRUE(fixed_ipm_float.setup(ref.problem, IpmSettings::single_precision()).ok());
+    ASSERT_TRUE(soft_double.update(ref.step).ok() && soft_float.update(ref.step).ok());
+    ASSERT_TRUE(fixed_ipm.update(ref.step).ok() && fixed_ipm_float.update(ref.step).ok());
+    ASSERT_EQ(soft_double.solve(), SolveStatus::Solved);
+    ASSERT_EQ(soft_float.solve(), SolveStatus::Solved);
+    ASSERT_EQ(fixed_ipm.solve(), SolveStatus::Solved);
+    ASSERT_EQ(fixed_ipm_float.solve(), SolveStatus::Solved);
+    const double scale = std::max(1.0, ref.slack.maxCoeff());
+    for (const auto* s : {&soft_double.solution(), &fixed_ipm.solution()}) {
+      EXPECT_LT(test::relative_difference(s->u.col(0), ref.u0), 1e-6);
+      EXPECT_LT((s->slack - ref.slack).cwiseAbs().maxCoeff(), 1e-6 * scale);
+    }
+    for (const auto* s : {&soft_float.solution(), &fixed_ipm_float.solution()}) {
+      EXPECT_LT(test::relative_difference(s->u.col(0).template cast<double>(), ref.u0), 1e-3);
+      EXPECT_LT((s->slack.template cast<double>() - ref.slack).cwiseAbs().maxCoeff(), 1e-3 * scale);
+    }
+    EXPECT_TRUE(soft_double.info().softened);
+    EXPECT_NEAR(soft_double.info().max_slack, ref.slack.maxCoeff(), 1e-6 * scale);
+  }
+}
+
 TEST(FixedAutoSolver, RefusesWhatDoesNotFit) {
   const auto refused = [](const embedded::Check& c, const std::string& field) {
     EXPECT_FALSE(c.ok());
@@ -210,6 +308,17 @@ TEST(FixedAutoSolver, RefusesWhatDoesNotFit) {
   const embedded::Check c = fixed_double.setup(wide);
   refused(c, "stages[k].lu");
   EXPECT_EQ(c.stage, 2);
+  // soft rows: none in a solver without room for them, and bad weights named
+  refused(fixed_double.setup(quadrotor::soft_problem(5)), "soft rows");
+  Problem negative = quadrotor::soft_problem(5);
+  negative.stages[1].soft_x.l1[3] = -1;
+  const embedded::Check weight = soft_double.setup(negative);
+  refused(weight, "stages[k].soft_x");
+  EXPECT_EQ(weight.stage, 1);
+  EXPECT_STREQ(weight.reason, "a weight is negative");
+  Problem on_theta = quadrotor::soft_problem(5);
+  on_theta.terminal.soft.rows[14] = 14;  // the quadrotor's terminal rows 14..19 act on theta alone
+  refused(soft_double.setup(on_theta), "terminal.soft");
   // a bad step after a good setup
   ASSERT_TRUE(fixed_double.setup(quadrotor::problem(5)).ok());
   StepData step = StepData::zeros(quadrotor::problem(5).dims);

@@ -590,3 +590,86 @@ TEST(StepRecords, AnEmptyOrMissingFileIsAnError) {
 
 }  // namespace
 }  // namespace lbmpc
+
+namespace lbmpc {
+namespace {
+
+// Soft rows (docs/file-formats.md): indices or "all", one weight each or one for all; written
+// back as indices with one weight each, read back exactly.
+TEST(JsonSoftRows, ReadWriteAndShorthands) {
+  json doc = base_doc(3);
+  doc["stages"][1]["soft_x"] = {{"rows", {0, 2}}, {"l1", {10.0, 0.5}}, {"l2", 1.0 / 3.0}};
+  doc["stages"][2]["soft_x"] = {{"rows", "all"}, {"l2", 2.0}};
+  doc["terminal"]["soft"] = {{"rows", "all"}, {"l1", 7.0}};
+  const Problem p = problem_from_json(doc.dump());
+  EXPECT_TRUE(p.stages[0].soft_x.empty());
+  EXPECT_EQ(p.stages[1].soft_x.rows, (std::vector<int>{0, 2}));
+  EXPECT_EQ(p.stages[1].soft_x.l1[1], 0.5);
+  EXPECT_EQ(p.stages[1].soft_x.l2[0], 1.0 / 3.0);
+  EXPECT_EQ(p.stages[2].soft_x.size(), 4);
+  EXPECT_EQ(p.stages[2].soft_x.l1.sum(), 0.0);  // an absent weight is 0
+  EXPECT_EQ(p.terminal.soft.size(), 2);         // both terminal rows act on the state
+  EXPECT_EQ(p.soft_row_count(), 8);
+  const std::string text = problem_to_json(p);
+  const Problem q = problem_from_json(text);
+  EXPECT_EQ(problem_to_json(q), text);
+  EXPECT_EQ(q.stages[1].soft_x.rows, p.stages[1].soft_x.rows);
+  EXPECT_TRUE(same(q.stages[1].soft_x.l2, p.stages[1].soft_x.l2));
+  EXPECT_TRUE(same(q.terminal.soft.l1, p.terminal.soft.l1));
+  // a hard problem writes no soft keys (files and results stay as they were)
+  EXPECT_THAT(problem_to_json(small_problem(3)), Not(HasSubstr("soft")));
+}
+
+TEST(JsonSoftRows, TheTerminalAllLeavesTheRowsOnThetaHard) {
+  json doc = base_doc(2);
+  doc["terminal"]["F_xTheta"] = {{1.0, 0.0}, {0.0, 0.0}};
+  doc["terminal"]["soft"] = {{"rows", "all"}, {"l1", 1.0}};
+  const Problem p = problem_from_json(doc.dump());
+  EXPECT_EQ(p.terminal.soft.rows, (std::vector<int>{0}));
+  doc["terminal"]["soft"]["rows"] = {1};  // named by hand: refused
+  EXPECT_THAT(problem_error(doc), AllOf(HasSubstr("problem.terminal.soft.rows[0]"), HasSubstr("theta alone")));
+}
+
+TEST(JsonSoftRowsErrors, NamedFields) {
+  const auto error_with = [](const json& soft, int stage = 1) {
+    json doc = base_doc(3);
+    doc["stages"][stage]["soft_x"] = soft;
+    return problem_error(doc);
+  };
+  EXPECT_THAT(error_with({{"rows", {0}}, {"l1", -1.0}}), AllOf(HasSubstr("problem.stages[1].soft_x.l1[0]"), HasSubstr(">= 0")));
+  EXPECT_THAT(error_with({{"rows", {1}}, {"l1", 0.0}, {"l2", 0.0}}),
+              AllOf(HasSubstr("problem.stages[1].soft_x[0]"), HasSubstr("both weights 0")));
+  EXPECT_THAT(error_with({{"rows", {0}}}), AllOf(HasSubstr("problem.stages[1].soft_x"), HasSubstr("l1")));
+  EXPECT_THAT(error_with({{"rows", {4}}, {"l1", 1.0}}), HasSubstr("problem.stages[1].soft_x.rows[0]"));
+  EXPECT_THAT(error_with({{"rows", {2, 1}}, {"l1", 1.0}}), AllOf(HasSubstr("soft_x.rows[1]"), HasSubstr("increasing")));
+  EXPECT_THAT(error_with({{"rows", {0, 1}}, {"l1", {1.0}}}), HasSubstr("problem.stages[1].soft_x.l1: expected 2 entries"));
+  EXPECT_THAT(error_with({{"rows", "some"}, {"l1", 1.0}}), HasSubstr("problem.stages[1].soft_x.rows"));
+  EXPECT_THAT(error_with({{"rows", {0}}, {"l2", "x"}}), HasSubstr("problem.stages[1].soft_x.l2"));
+  EXPECT_THAT(error_with(json::array()), HasSubstr("problem.stages[1].soft_x: expected an object"));
+  // NaN is no JSON; 1e400 overflows
+  EXPECT_THAT(problem_error(std::string(R"({"format":"lbmpc-problem","version":1,"n":1,"m":1,"N":1,"A":[[1]],"B":[[1]],"s":[0],"K":[[0]],
+    "Qt":[[1]],"Qtf":[[1]],"R":[[1]],"stages":[{"Fx":[[1]],"fx":[1],"Fu":[[1]],"fu":[1],"soft_x":{"rows":[0],"l1":1e400}}],
+    "terminal":{"F_xTheta":[[1]],"F_theta":[[1]],"f_xTheta":[1],"j":1}})")),
+              HasSubstr("soft_x.l1"));
+}
+
+TEST(JsonSolution, SoftRowsCarryTheirSlacks) {
+  Solution sol;
+  sol.u = Eigen::MatrixXd::Zero(1, 2);
+  sol.c = sol.u;
+  sol.theta = Eigen::VectorXd::Zero(1);
+  sol.xt = sol.xb = Eigen::MatrixXd::Zero(2, 2);
+  SolveInfo info;
+  info.status = SolveStatus::Solved;
+  EXPECT_FALSE(json::parse(solution_to_json(sol, info)).contains("slack"));  // no soft rows: as before
+  sol.slack = Eigen::Vector3d(0.0, 0.25, 0.0);
+  info.max_slack = 0.25;
+  info.softened = true;
+  const json doc = json::parse(solution_to_json(sol, info));
+  EXPECT_EQ(doc.at("slack").size(), 3u);
+  EXPECT_EQ(doc.at("max_slack").get<double>(), 0.25);
+  EXPECT_TRUE(doc.at("softened").get<bool>());
+}
+
+}  // namespace
+}  // namespace lbmpc

@@ -186,6 +186,59 @@ TEST(NoAllocation, AutoSolverOnTheJumpsOfTheDisturbedLoop) {
   EXPECT_GT(hot_start_rows, 100);
 }
 
+// Soft rows (docs/problem.md) on the steps where the hard problem is infeasible (the disturbed loop
+// at N = 5, seed 1, k = 1200..1500): every solver, through the SafeController that applies the
+// softened answers, and the compile-time-sized automatic solver in double and float from
+// construction to destruction, allocate nothing while the bounded multipliers, the caps and the
+// eliminated slacks run.
+TEST(NoAllocation, SoftRowsOnTheInfeasibleStepsOfTheDisturbedLoop) {
+  const int N = 5;
+  const Problem p = quadrotor::soft_problem(N);
+  const std::vector<StepData> recorded = test::disturbed_steps(N, 1500, 1);
+  const std::vector<StepData> steps(recorded.begin() + 1200, recorded.end());
+  std::vector<SolverOptions> solvers(5);
+  solvers[1].kind = solvers[2].kind = SolverKind::SparseIpm;
+  solvers[2].ipm.warm_start = WarmStart::Shifted;
+  solvers[3].kind = solvers[4].kind = SolverKind::DenseActiveSet;
+  solvers[4].active_set.warm_start = ActiveSetWarmStart::Shifted;
+  for (const SolverOptions& options : solvers) {
+    SCOPED_TRACE(std::string(to_string(options.kind)));
+    SafeController controller;
+    ASSERT_TRUE(controller.setup(p, options).ok());
+    int failures = 0, softened = 0;
+    test::start_counting_allocations();
+    for (const StepData& step : steps) {
+      if (!controller.update(step).ok()) ++failures;
+      const ControlSource source = controller.compute();
+      failures += controller.fell_back();
+      softened += source == ControlSource::Softened;
+    }
+    EXPECT_EQ(test::stop_counting_allocations(), 0u);
+    EXPECT_EQ(failures, 0);
+    EXPECT_GT(softened, 50);
+  }
+  const auto fixed = [&](auto& solver, const embedded::FixedAutoSettings& settings) {
+    using Solver = std::remove_reference_t<decltype(solver)>;
+    int failures = 0, softened = 0;
+    test::start_counting_allocations();
+    Solver* s = new (&solver) Solver;
+    if (!s->setup(p, settings).ok()) ++failures;
+    for (const StepData& step : steps) {
+      if (!s->update(step).ok()) ++failures;
+      if (s->solve() != SolveStatus::Solved) ++failures;
+      softened += s->info().softened;
+    }
+    s->~Solver();
+    EXPECT_EQ(test::stop_counting_allocations(), 0u);
+    EXPECT_EQ(failures, 0);
+    EXPECT_GT(softened, 50);
+  };
+  alignas(test::FixedAutoSoftDouble) static unsigned char double_storage[sizeof(test::FixedAutoSoftDouble)];
+  alignas(test::FixedAutoSoftFloat) static unsigned char float_storage[sizeof(test::FixedAutoSoftFloat)];
+  fixed(*reinterpret_cast<test::FixedAutoSoftDouble*>(double_storage), embedded::FixedAutoSettings{});
+  fixed(*reinterpret_cast<test::FixedAutoSoftFloat*>(float_storage), embedded::FixedAutoSettings::single_precision());
+}
+
 // The compile-time-sized solver allocates nothing at all: construction (into static storage),
 // setup, 1000 updates and solves of a steps loop with a varying oracle, and destruction.
 template <class Solver, class Settings>
@@ -295,7 +348,8 @@ TEST(NoAllocation, SafeControllerWithFailuresAndProjections) {
       step.x_hat = x;
       if (k % 50 == 49) step.x_hat(1) = 40;
       if (!controller.update(step).ok()) break;
-      if (controller.compute() != ControlSource::Solver) ++fallbacks;
+      controller.compute();
+      fallbacks += controller.fell_back();
       if (controller.projected()) ++projections;
       next.noalias() = p.A * x;
       next.noalias() += p.B * controller.input();

@@ -12,8 +12,9 @@ namespace lbmpc::design {
 
 /// How `suggest_soft_weight` samples the hard problem's multipliers.
 struct SoftWeightSettings {
-  /// QPs sampled, >= 1. Default 200.
-  int samples = 200;
+  /// QPs sampled, >= 1. Default 2000 (on the quadrotor at N = 5 about 7 % are feasible, and the
+  /// 99th percentile of 1000 samples was half that of 5000).
+  int samples = 2000;
   /// The suggested L1 weight is this times the 99th percentile of the multipliers seen, >= 1.
   /// Default 10.
   double margin = 10;

@@ -59,6 +59,9 @@ struct FlightSettings {
   EstimatorKind estimator = EstimatorKind::None;
   /// true: the plant is the nominal model without noise (the reference scenarios' plant).
   bool nominal_plant = false;
+  /// true: fly the soft variant, quadrotor::soft_problem(N) (docs/problem.md): state and terminal
+  /// rows soft, so a step the hard problem cannot solve is still answered. Default false.
+  bool soft = false;
   /// Periods to fly; 0: the experiment's default (hover 1000 = 25 s; steps and compare 200 of
   /// hover, then 10 x (80 left + 80 back) = 1800).
   int steps = 0;

@@ -76,8 +76,6 @@ struct SimulationLog {
   /// slack of any step's answer (0 without soft rows).
   int softened_steps = 0;
   double max_slack = 0;
-  /// Mean over the steps of (x - r)' Qt (x - r), x the true state and r the reference of the step.
-  double tracking_cost = 0;
   /// Auto only (else 0): steps answered by the unconstrained solution / the Riccati active set /
   /// a hand-over to the constrained solver.
   int unconstrained_steps = 0, riccati_active_set_steps = 0, handed_over_steps = 0;

@@ -11,8 +11,8 @@ TIMING_COLUMNS = ["solve_us_median", "solve_us_mean", "solve_us_p99", "solve_us_
                   "wall_s", "worker"]
 
 # The flight's figures (lbmpc.fly) copied into the table under their own names.
-FIGURES = ["failures", "fallbacks", "input_violations", "state_violations", "prediction_violations",
-           "tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m", "segments_reached",
+FIGURES = ["failures", "fallbacks", "softened_steps", "max_slack", "input_violations", "state_violations",
+           "max_state_violation", "prediction_violations", "tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m", "segments_reached",
            "true_hover_thrust_N", "learned_hover_thrust_N"]
 # The columns after the axes, in the table's order (a failed flight has only the last three).
 FIGURE_COLUMNS = (["steps"] + FIGURES + ["segment_end_error_max_m", "segment_end_error_mean_m", "auto_unconstrained",
@@ -21,9 +21,10 @@ FIGURE_COLUMNS = (["steps"] + FIGURES + ["segment_end_error_max_m", "segment_end
 # Compared with the baseline flight (same axes but the baseline's): the ratio flight / baseline.
 COMPARED = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m"]
 # Summary: per group, percentiles across flights (seeds) of these; counts of flights with any of the events.
-SUMMARY_FIGURES = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m",
+SUMMARY_FIGURES = ["tracking_cost", "max_state_violation", "max_slack", "steady_state_altitude_error_m",
+                   "max_altitude_deviation_m",
                    "segment_end_error_max_m", "solve_us_median", "solve_us_p99", "solve_us_max"]
-EVENTS = ["failures", "fallbacks", "state_violations", "prediction_violations", "deadline_misses"]
+EVENTS = ["failures", "fallbacks", "softened_steps", "state_violations", "prediction_violations", "deadline_misses"]
 
 
 def row(campaign, record):
@@ -119,8 +120,9 @@ def write(out, campaign, frame, summary_frame, build):
 def text(summary_frame, group_by):
     """The summary as a few readable columns for the terminal."""
     columns = list(group_by) + ["flights", "errors"] + [c for c in (
-        "flights_with_failures", "flights_with_fallbacks", "flights_with_state_violations",
-        "flights_with_deadline_misses", "tracking_cost_median", "tracking_cost_p95",
+        "flights_with_failures", "flights_with_fallbacks", "flights_with_softened_steps",
+        "flights_with_state_violations", "max_state_violation_p95", "flights_with_deadline_misses",
+        "tracking_cost_median", "tracking_cost_p95",
         "flights_better_than_baseline", "tracking_cost_vs_baseline_median", "tracking_cost_vs_baseline_p95",
         "steady_state_altitude_error_m_median", "solve_us_p99_median", "solve_us_max_p95") if c in summary_frame]
     return summary_frame[columns].to_string(index=False, float_format=lambda v: f"{v:.4g}")
