@@ -17,11 +17,12 @@ inline constexpr double kPeriod = 0.025; ///< sampling period dT, seconds
 /// The paper's instance for horizon N >= 1: stage blocks of quad_N5.bin repeated, terminal set
 /// unchanged (j = 1).
 Problem problem(int N);
-/// L1 weight of the soft variant's rows (soft_problem): about ten times the 99th percentile (1019)
-/// of the largest multiplier of a state or terminal row over the feasible ones of 5 000 sampled
-/// hard QPs at N = 5 (design::suggest_soft_weight, seed 1; docs/problem.md, "Soft constraints").
-/// On the disturbed loops the largest such multiplier is 45; the soft answer is the hard one
-/// wherever a multiplier stays below this weight (tests/solvers/test_soft_quadrotor.cpp).
+/// L1 weight of the soft variant's rows (soft_problem): about ten times the 90th percentile (1042)
+/// of the largest multiplier of a state or terminal row over the sampled hard QPs at N = 5 where
+/// one binds (design::suggest_soft_weight with its defaults: 2000 samples, seed 1; docs/problem.md,
+/// "Soft constraints"). On the disturbed loops the largest such multiplier is 45; the soft answer
+/// is the hard one wherever the multipliers stay below this weight
+/// (tests/solvers/test_soft_quadrotor.cpp).
 inline constexpr double kSoftL1 = 1e4;
 /// L2 weight of the soft variant's rows: none (the exact penalty alone).
 inline constexpr double kSoftL2 = 0;

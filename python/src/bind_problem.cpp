@@ -58,17 +58,43 @@ void bind_problem(py::module_& m) {
         return s.str();
       });
 
+  py::class_<SoftRows>(m, "SoftRows",
+                       "Softened rows of a block (docs/problem.md): row r of `rows` reads F_r x <= f_r + sigma, "
+                       "sigma >= 0, at the cost l1 sigma + 1/2 l2 sigma^2. Empty: every row hard.")
+      .def(py::init<>())
+      .def(py::init([](const std::vector<int>& rows, double l1, double l2) {
+             SoftRows soft;
+             soft.rows = rows;
+             soft.l1 = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(rows.size()), l1);
+             soft.l2 = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(rows.size()), l2);
+             return soft;
+           }),
+           py::arg("rows"), py::arg("l1") = 0.0, py::arg("l2") = 0.0, "the same weights for every listed row")
+      .def(py::init([](const std::vector<int>& rows, const Eigen::VectorXd& l1, const Eigen::VectorXd& l2) {
+             return SoftRows{rows, l1, l2};
+           }),
+           py::arg("rows"), py::arg("l1"), py::arg("l2"), "one weight per listed row")
+      .def_static("all", &SoftRows::all, py::arg("count"), py::arg("l1"), py::arg("l2") = 0.0,
+                  "rows 0..count-1 softened with the weights l1, l2")
+      .def_readwrite("rows", &SoftRows::rows, "indices of the softened rows in the block, strictly increasing")
+      .def_readwrite("l1", &SoftRows::l1, "L1 (exact) weight of each listed row, >= 0")
+      .def_readwrite("l2", &SoftRows::l2, "L2 (quadratic) weight of each listed row, >= 0; l1 + l2 > 0")
+      .def("__len__", &SoftRows::size)
+      .def("__repr__", [](const SoftRows& s) { return "SoftRows(" + std::to_string(s.size()) + " rows)"; });
+
   py::class_<StageConstraints> stage(m, "StageConstraints", "Rows of stage i: Fx xb_{i+1} <= fx, Fu u_i <= fu.");
   sized_field(stage, "Fx", &StageConstraints::Fx, "lx[i] x n, acts on xb_{i+1}");
   sized_field(stage, "fx", &StageConstraints::fx, "lx[i]");
   sized_field(stage, "Fu", &StageConstraints::Fu, "lu[i] x m, acts on u_i = K xb_i + c_i");
   sized_field(stage, "fu", &StageConstraints::fu, "lu[i]");
+  stage.def_readwrite("soft_x", &StageConstraints::soft_x, "soft rows of Fx (SoftRows; the input rows Fu stay hard)");
   py::bind_vector<std::vector<StageConstraints>>(m, "StageList", "The N stages of a problem (elements are references).");
 
   py::class_<TerminalSet> terminal(m, "TerminalSet", "F_xTheta xb_j + F_theta theta <= f_xTheta.");
   sized_field(terminal, "F_xTheta", &TerminalSet::F_xTheta, "lt x n");
   sized_field(terminal, "F_theta", &TerminalSet::F_theta, "lt x m, full column rank");
   sized_field(terminal, "f_xTheta", &TerminalSet::f_xTheta, "lt");
+  terminal.def_readwrite("soft", &TerminalSet::soft, "soft terminal rows (SoftRows; a row on theta alone stays hard)");
 
   py::class_<Problem> problem(m, "Problem",
                               "Constant data of a QP-LBMPC problem; Problem(dims) gives every field sized and zero.");
@@ -91,7 +117,12 @@ void bind_problem(py::module_& m) {
                              py::return_value_policy::reference_internal, "the terminal set at stage dims.j")
       .def("validate", [](const Problem& p) { raise_if_error(p.validate()); },
            "shapes, finiteness, SPD weights, rank of F_theta; raises ValueError naming the field")
-      .def("with_horizon", &Problem::with_horizon, py::arg("N"), "the same problem with stage 0's blocks repeated N times");
+      .def("with_horizon", &Problem::with_horizon, py::arg("N"), "the same problem with stage 0's blocks repeated N times")
+      .def("softened", &Problem::softened, py::arg("l1"), py::arg("l2") = 0.0,
+           "the same problem with every state row and every terminal row on the state soft")
+      .def("hardened", &Problem::hardened, "the same problem with every row hard")
+      .def("has_soft_rows", &Problem::has_soft_rows)
+      .def("soft_row_count", &Problem::soft_row_count, "soft rows of all stages and the terminal set");
 
   py::class_<StepData> step(m, "StepData", "Per-step data: x_hat, oracle L, M, t, references. StepData(dims) is zero.");
   step.def(py::init([](const Dimensions& d) { return StepData::zeros(d); }), py::arg("dims"));
@@ -111,7 +142,11 @@ void bind_problem(py::module_& m) {
       .def_readonly("theta", &Solution::theta, "m, terminal-set parameter (not unique)")
       .def_readonly("xt", &Solution::xt, "n x N learned-model predictions xt_1..xt_N")
       .def_readonly("xb", &Solution::xb, "n x N nominal-model predictions xb_1..xb_N")
-      .def_readonly("objective", &Solution::objective, "cost including constant terms")
+      .def_readonly("objective", &Solution::objective, "cost including constant terms and the soft rows' penalty")
+      .def_readonly("slack", &Solution::slack,
+                    "the slack max(0, F_r xb - f_r) of every soft row, in problem order (empty without soft rows)")
+      .def_readonly("multipliers", &Solution::multipliers, "lambda >= 0 of every inequality row, in problem order")
+      .def_property_readonly("max_slack", &Solution::max_slack, "the largest slack (0 without soft rows)")
       .def_property_readonly("u0", &Solution::u0, "the input to apply now");
 
   py::enum_<SolveStatus> status(m, "SolveStatus", "Outcome of solve(); str() gives the CLI/JSON name");
@@ -133,7 +168,9 @@ void bind_problem(py::module_& m) {
       .def_readonly("complementarity", &SolveInfo::complementarity)
       .def_readonly("objective", &SolveInfo::objective)
       .def_readonly("solve_time_us", &SolveInfo::solve_time_us, "wall clock of solve() in microseconds")
-      .def_readonly("polished", &SolveInfo::polished, "the interior point's answer was polished (exact active set)");
+      .def_readonly("polished", &SolveInfo::polished, "the interior point's answer was polished (exact active set)")
+      .def_readonly("max_slack", &SolveInfo::max_slack, "largest slack of a soft row (0 without soft rows)")
+      .def_readonly("softened", &SolveInfo::softened, "some soft row's slack exceeds 1e-6 (1 + |f|)");
 }
 
 }  // namespace lbmpc::python

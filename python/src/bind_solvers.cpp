@@ -215,6 +215,7 @@ void bind_solvers(py::module_& m) {
       .value("NominalFeedback", FallbackPolicy::NominalFeedback);
   py::enum_<ControlSource>(m, "ControlSource")
       .value("Solver", ControlSource::Solver)
+      .value("Softened", ControlSource::Softened)
       .value("ShiftedPlan", ControlSource::ShiftedPlan)
       .value("NominalFeedback", ControlSource::NominalFeedback);
   settings_class<SafeControllerSettings>(m, "SafeControllerSettings", "Fallback policy of SafeController")
@@ -234,6 +235,7 @@ void bind_solvers(py::module_& m) {
       .def_property_readonly("source", &SafeController::source)
       .def_property_readonly("projected", &SafeController::projected)
       .def_property_readonly("steps_since_solution", &SafeController::steps_since_solution)
+      .def_property_readonly("fell_back", &SafeController::fell_back, "the input came from the fallback, not a solve")
       .def_property_readonly("solver", py::overload_cast<>(&SafeController::solver),
                              py::return_value_policy::reference_internal);
 }

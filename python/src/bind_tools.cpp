@@ -7,6 +7,7 @@
 #include "lbmpc/build_info.hpp"
 #include "lbmpc/condensed_qp.hpp"
 #include "lbmpc/design/design.hpp"
+#include "lbmpc/design/soft_weights.hpp"
 #include "lbmpc/io.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
@@ -83,8 +84,34 @@ void bind_tools(py::module_& m) {
       },
       py::arg("step"), py::arg("path"));
 
+  m.def(
+      "suggest_soft_weight",
+      [](const Problem& p, int samples, double margin, unsigned seed) {
+        design::SoftWeightSettings settings;
+        settings.samples = samples;
+        settings.margin = margin;
+        settings.seed = seed;
+        const design::SoftWeightSuggestion g = design::suggest_soft_weight(p, settings);
+        py::dict d;
+        d["l1"] = g.l1;
+        d["p90_multiplier"] = g.p90_multiplier;
+        d["largest_multiplier"] = g.largest_multiplier;
+        d["exact_fraction"] = g.exact_fraction;
+        d["margin"] = g.margin;
+        d["samples"] = g.samples;
+        d["feasible_samples"] = g.solved;
+        d["binding_samples"] = g.binding;
+        return d;
+      },
+      py::arg("problem"), py::arg("samples") = 2000, py::arg("margin") = 10.0, py::arg("seed") = 1u,
+      "an L1 weight for soft rows from sampled multipliers of the hard problem (docs/design.md): l1 = margin "
+      "x the 90th percentile of the largest multiplier of the state and terminal rows where one binds");
   py::module_ quad = m.def_submodule("quadrotor", "The paper's quadrotor (quad_N5.bin, compiled in)");
   quad.def("problem", &quadrotor::problem, py::arg("N"), "the instance with horizon N");
+  quad.def("soft_problem", &quadrotor::soft_problem, py::arg("N"),
+           "its soft variant: state and terminal rows soft with weights SOFT_L1, SOFT_L2 (docs/problem.md)");
+  quad.attr("SOFT_L1") = quadrotor::kSoftL1;
+  quad.attr("SOFT_L2") = quadrotor::kSoftL2;
   quad.def("set_constant_oracle", &quadrotor::set_constant_oracle, py::arg("step"), py::arg("factor") = 1.0,
            "the constant oracle of lbmpc-qp.md, every entry times factor");
   quad.def("hover_state", &quadrotor::hover_state, py::arg("z"), "hover at altitude z (negative up)");
@@ -102,6 +129,7 @@ void bind_tools(py::module_& m) {
       .def_readwrite("steps", &ScenarioSettings::steps)
       .def_readwrite("solver", &ScenarioSettings::solver)
       .def_readwrite("safety", &ScenarioSettings::safety)
+      .def_readwrite("soft", &ScenarioSettings::soft, "fly the soft variant (quadrotor.soft_problem)")
       .def_readwrite("seed", &ScenarioSettings::seed, "seed of the targets and the noise (Scenario.Disturbed)")
       .def_readwrite("hold_steps", &ScenarioSettings::hold_steps, "steps between target jumps (Scenario.Disturbed)")
       .def_readwrite("disturbance_fraction", &ScenarioSettings::disturbance_fraction,
@@ -117,6 +145,7 @@ void bind_tools(py::module_& m) {
   py::class_<SoakSettings>(m, "SoakSettings", "The randomised soak loop (scenario.hpp)")
       .def(py::init<>())
       .def_readwrite("N", &SoakSettings::N)
+      .def_readwrite("soft", &SoakSettings::soft, "fly quadrotor.soft_problem(N)")
       .def_readwrite("steps", &SoakSettings::steps)
       .def_readwrite("solver", &SoakSettings::solver)
       .def_readwrite("safety", &SoakSettings::safety)
@@ -135,6 +164,13 @@ void bind_tools(py::module_& m) {
       .def_readonly("max_iterations", &ScenarioResult::max_iterations)
       .def_readonly("failures", &ScenarioResult::failures)
       .def_readonly("fallbacks", &ScenarioResult::fallbacks)
+      .def_readonly("softened_steps", &ScenarioResult::softened_steps, "solved steps whose answer violated a soft row")
+      .def_readonly("max_slack", &ScenarioResult::max_slack)
+      .def_readonly("state_violations", &ScenarioResult::state_violations, "steps whose state violated Fx[0] x <= fx[0]")
+      .def_readonly("max_state_violation", &ScenarioResult::max_state_violation)
+      .def_readonly("tracking_cost", &ScenarioResult::tracking_cost, "mean (x - x*)' Qt (x - x*)")
+      .def_property_readonly("slack", [](const ScenarioResult& r) { return py::array_t<double>(py::cast(r.slack)); },
+                             "the largest slack of every step's answer")
       .def_readonly("projections", &ScenarioResult::projections)
       .def_readonly("input_violations", &ScenarioResult::input_violations)
       .def_readonly("final_z", &ScenarioResult::final_z)

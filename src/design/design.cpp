@@ -129,6 +129,20 @@ std::string design_report_to_json(const DesignReport& r) {
   doc["terminal_law"] = {{"K_t", matrix(r.law.K_t)}, {"G", matrix(r.law.G)}, {"g", vector(r.law.g)}};
   doc["steady_states"] = {{"Lambda", matrix(r.steady.Lambda)}, {"Psi", matrix(r.steady.Psi)},
                           {"Lambda0", vector(r.steady.Lambda0)}, {"Psi0", vector(r.steady.Psi0)}};
+  if (r.soft_rows > 0) {
+    json soft = {{"rows", r.soft_rows}, {"l1", r.soft_l1}, {"l2", r.soft_l2}, {"l1_suggested", r.soft_l1_suggested}};
+    if (r.soft_l1_suggested) {
+      const SoftWeightSuggestion& g = r.soft_suggestion;
+      soft["margin"] = g.margin;
+      soft["p90_multiplier"] = g.p90_multiplier;
+      soft["largest_multiplier"] = g.largest_multiplier;
+      soft["exact_fraction"] = g.exact_fraction;
+      soft["samples"] = g.samples;
+      soft["feasible_samples"] = g.solved;
+      soft["binding_samples"] = g.binding;
+    }
+    doc["soft"] = std::move(soft);
+  }
   doc["check_seconds"] = r.guarantee_seconds;
   doc["seconds"] = r.seconds;
   return doc.dump(2);
@@ -152,6 +166,15 @@ std::string DesignReport::summary() const {
   else
     s += " (worst violation " + fmt(guarantee.worst_violation) + ", " + std::string(to_string(guarantee.worst_condition)) +
          " at " + guarantee.worst_row + ")";
+  if (soft_rows > 0) {
+    s += "\nsoft: " + std::to_string(soft_rows) + " rows, l1 = " + fmt(soft_l1) + ", l2 = " + fmt(soft_l2);
+    if (soft_l1_suggested)
+      s += " (l1 = " + fmt(soft_suggestion.margin) + " x the 90th percentile " + fmt(soft_suggestion.p90_multiplier) +
+           " of the largest multiplier over the " + std::to_string(soft_suggestion.binding) + " sampled QPs where a "
+           "state or terminal row binds, of " + std::to_string(soft_suggestion.solved) + " feasible of " +
+           std::to_string(soft_suggestion.samples) + "; largest " + fmt(soft_suggestion.largest_multiplier) +
+           "; the penalty is exact on " + fmt(100 * soft_suggestion.exact_fraction) + " % of the feasible ones)";
+  }
   s += "\ntime: " + fmt(seconds) + " s\n";
   if (!guarantee.holds)
     s += "warning: this terminal set gives no guarantee: a closed loop may turn infeasible even without "
@@ -302,6 +325,26 @@ Problem design_problem(const DesignSpec& spec, int N, DesignReport* report) {
     throw InputError("terminal.set: the maximal set failed its own check (" + std::string(to_string(rep.guarantee.worst_condition)) +
                      " at " + rep.guarantee.worst_row + ", violation " + fmt(rep.guarantee.worst_violation) +
                      "); raise terminal.steady_state_margin");
+  if (sp.soft) {
+    // the rows the guarantee was checked for, softened: the check holds for them as hard rows
+    const SoftDesign& soft = *sp.soft;
+    double l1 = 0;
+    if (soft.l1) {
+      l1 = *soft.l1;
+    } else {
+      rep.soft_suggestion = suggest_soft_weight(p, soft.sampling);
+      rep.soft_l1_suggested = true;
+      l1 = rep.soft_suggestion.l1;
+    }
+    const Problem all = p.softened(l1, soft.l2);
+    if (soft.state)
+      for (std::size_t i = 0; i < p.stages.size(); ++i) p.stages[i].soft_x = all.stages[i].soft_x;
+    if (soft.terminal) p.terminal.soft = all.terminal.soft;
+    throw_if_error(p.validate());
+    rep.soft_rows = p.soft_row_count();
+    rep.soft_l1 = l1;
+    rep.soft_l2 = soft.l2;
+  }
   rep.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (report != nullptr) *report = rep;
   return p;

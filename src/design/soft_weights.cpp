@@ -87,9 +87,17 @@ SoftWeightSuggestion suggest_soft_weight(const Problem& problem, const SoftWeigh
                      " sampled QPs is feasible with the rows hard: give soft.l1 by hand");
   std::sort(largest.begin(), largest.end());
   out.largest_multiplier = largest.back();
-  const std::size_t rank = static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(largest.size())));
-  out.p99_multiplier = largest[std::max<std::size_t>(rank, 1) - 1];
-  out.l1 = std::max(settings.margin * out.p99_multiplier, 1e-6);
+  // the 90th percentile of the samples where such a row binds (most bind none: their multipliers
+  // are zero to rounding, and would make the percentile a matter of how many were drawn; the
+  // largest ones grow with the sample, towards the edge of the feasible set)
+  const double binds = 1e-6 * std::max(1.0, out.largest_multiplier);
+  const auto first = std::upper_bound(largest.begin(), largest.end(), binds);
+  out.binding = static_cast<int>(largest.end() - first);
+  if (out.binding > 0) {
+    const std::size_t rank = static_cast<std::size_t>(std::ceil(0.9 * static_cast<double>(out.binding)));
+    out.p90_multiplier = *(first + static_cast<std::ptrdiff_t>(std::max<std::size_t>(rank, 1) - 1));
+  }
+  out.l1 = settings.margin * std::max(out.p90_multiplier, 1.0);
   const auto exact = std::upper_bound(largest.begin(), largest.end(), out.l1) - largest.begin();
   out.exact_fraction = static_cast<double>(exact) / static_cast<double>(largest.size());
   return out;

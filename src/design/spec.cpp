@@ -154,6 +154,15 @@ Error DesignSpec::validate() const {
   if (terminal_stage < 1 || terminal_stage > horizon)
     return Error::value("terminal.stage: must be in 1..N (N = " + std::to_string(horizon) + "), got " + std::to_string(terminal_stage));
   if (Error e = maximal.validate(); !e.ok()) return Error::settings("terminal." + e.message);
+  if (soft) {
+    if (!soft->state && !soft->terminal) return Error::value("soft: softens neither the state nor the terminal rows");
+    if (soft->l1 && !(std::isfinite(*soft->l1) && *soft->l1 >= 0))
+      return Error::value("soft.l1: must be a finite number >= 0 or \"auto\"");
+    if (!(std::isfinite(soft->l2) && soft->l2 >= 0)) return Error::value("soft.l2: must be a finite number >= 0");
+    if (soft->l1 && *soft->l1 == 0 && soft->l2 == 0)
+      return Error::value("soft: l1 and l2 are both 0 (a soft row needs a weight)");
+    LBMPC_RETURN_IF_ERROR(soft->sampling.validate());
+  }
   if (theta_basis.size() != 0) {
     if (theta_basis.rows() != n + m || theta_basis.cols() < 1)
       return Error::dimensions("terminal.theta_basis: expected " + std::to_string(n + m) + " rows ([Lambda; Psi])");
@@ -235,6 +244,35 @@ DesignSpec design_spec_from_json(const std::string& text) {
       const Eigen::MatrixXd P = read_matrix(require(*v, "Psi", "terminal.theta_basis"), "terminal.theta_basis.Psi", m, L.cols());
       spec.theta_basis.resize(n + m, L.cols());
       spec.theta_basis << L, P;
+    }
+  }
+  if (const json* soft = optional(root, "soft")) {
+    // true (the defaults), false (none), or an object
+    if (soft->is_boolean()) {
+      if (soft->get<bool>()) spec.soft = SoftDesign{};
+    } else {
+      require_object(*soft, "soft");
+      SoftDesign d;
+      const auto flag = [&](const char* key, bool& out) {
+        if (const json* v = optional(*soft, key)) {
+          if (!v->is_boolean()) fail(std::string("soft.") + key + ": expected true or false, got " + v->type_name());
+          out = v->get<bool>();
+        }
+      };
+      flag("state", d.state);
+      flag("terminal", d.terminal);
+      if (const json* v = optional(*soft, "l1")) {
+        if (v->is_string()) {
+          if (v->get<std::string>() != "auto") fail("soft.l1: expected a number or \"auto\", got " + v->dump());
+        } else {
+          d.l1 = read_number(*v, "soft.l1");
+        }
+      }
+      if (const json* v = optional(*soft, "l2")) d.l2 = read_number(*v, "soft.l2");
+      if (const json* v = optional(*soft, "samples")) d.sampling.samples = read_int(*v, "soft.samples", 1, 10000000);
+      if (const json* v = optional(*soft, "margin")) d.sampling.margin = read_number(*v, "soft.margin");
+      if (const json* v = optional(*soft, "seed")) d.sampling.seed = static_cast<unsigned>(read_int(*v, "soft.seed", 0, 2147483647));
+      spec.soft = d;
     }
   }
   throw_if_error(spec.validate());

@@ -139,6 +139,36 @@ MaximalSetSettings converging_settings() {
   return settings;
 }
 
+// "soft" in the spec (docs/design.md): the rows the guarantee was checked for, softened, with the
+// suggested weight (the built-in soft variant's) or a given one; the hard rows stay as designed.
+TEST(Design, SoftRowsWithTheSuggestedOrAGivenWeight) {
+  DesignSpec spec = read_design_spec_file(kExample);
+  spec.soft = SoftDesign{};
+  DesignReport report;
+  const Problem soft = design_problem(spec, 5, &report);
+  const Problem hard = design_problem(read_design_spec_file(kExample), 5);
+  EXPECT_EQ(soft.soft_row_count(), 5 * 20 + 30);
+  EXPECT_EQ(report.soft_rows, 130);
+  EXPECT_TRUE(report.soft_l1_suggested);
+  EXPECT_GT(report.soft_suggestion.solved, 50);
+  EXPECT_NEAR(report.soft_l1, 10 * report.soft_suggestion.p90_multiplier, 1e-9 * report.soft_l1);
+  // the built-in variant's weight is this design's suggestion, to the sample's spread
+  EXPECT_GT(quadrotor::kSoftL1, 0.5 * report.soft_l1);
+  EXPECT_LT(quadrotor::kSoftL1, 2.0 * report.soft_l1);
+  EXPECT_TRUE((soft.hardened().stages[2].fx.array() == hard.stages[2].fx.array()).all());
+  EXPECT_NE(report.summary().find("soft: 130 rows"), std::string::npos) << report.summary();
+  EXPECT_NE(design_report_to_json(report).find("\"soft\""), std::string::npos);
+  spec.soft->l1 = 250.0;
+  spec.soft->l2 = 2.0;
+  spec.soft->terminal = false;
+  const Problem given = design_problem(spec, 5, &report);
+  EXPECT_EQ(given.soft_row_count(), 100);
+  EXPECT_TRUE(given.terminal.soft.empty());
+  EXPECT_FALSE(report.soft_l1_suggested);
+  EXPECT_EQ(given.stages[4].soft_x.l1[7], 250.0);
+  EXPECT_EQ(given.stages[4].soft_x.l2[7], 2.0);
+}
+
 TEST(MaximalSet, ConvergesAndIsDisturbanceInvariantByLpAndBySamples) {
   const TrackingSystem sys = double_integrator(0.02);
   const MaximalSetResult r = maximal_tracking_set(sys, converging_settings());

@@ -106,6 +106,24 @@ TEST(DesignSpec, ErrorsNameTheField) {
   EXPECT_NE(overflow.find("spec"), std::string::npos) << overflow;
 }
 
+TEST(DesignSpec, SoftErrorsNameTheField) {
+  const auto soft_error = [](const json& soft) {
+    return error_after([&](json& s) { s["soft"] = soft; });
+  };
+  EXPECT_NE(soft_error({{"l1", -1}}).find("soft.l1"), std::string::npos);
+  EXPECT_NE(soft_error({{"l1", "some"}}).find("soft.l1"), std::string::npos);
+  EXPECT_NE(soft_error({{"l2", -0.5}}).find("soft.l2"), std::string::npos);
+  EXPECT_NE(soft_error({{"l1", 0}, {"l2", 0}}).find("soft"), std::string::npos);
+  EXPECT_NE(soft_error({{"state", false}, {"terminal", false}}).find("soft"), std::string::npos);
+  EXPECT_NE(soft_error({{"state", 1}}).find("soft.state"), std::string::npos);
+  EXPECT_NE(soft_error({{"margin", 0.5}}).find("soft.margin"), std::string::npos);
+  EXPECT_NE(soft_error({{"samples", 0}}).find("soft.samples"), std::string::npos);
+  EXPECT_NE(soft_error(json::array()).find("soft"), std::string::npos);
+  json off = example();
+  off["soft"] = false;
+  EXPECT_FALSE(design_spec_from_json(off.dump()).soft.has_value());
+}
+
 TEST(DesignSpec, FileErrorsNameThePath) {
   const std::string msg = test::error_of([] { (void)read_design_spec_file("/nonexistent/spec.json"); });
   EXPECT_NE(msg.find("/nonexistent/spec.json"), std::string::npos) << msg;

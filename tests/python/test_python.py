@@ -320,3 +320,47 @@ def test_design_reports_the_guarantee():
     edited["constraints"]["disturbance"]["upper"] = [6, 6]
     with pytest.raises(ValueError, match="constraints.disturbance"):
         lbmpc.design(json.dumps(edited))
+
+
+def test_soft_rows_from_python():
+    """Soft rows (docs/problem.md) built in Python, checked naming the field, solved by every solver
+    with the slacks of a cvxopt reference; the soft quadrotor's loop never falls back."""
+    case = json.load(open(os.path.join(DATA, "soft_quad_too_fast_N5.json")))
+    path = os.path.join(DATA, "soft_quad_too_fast_N5.json")
+    problem = lbmpc.problem_from_json(json.dumps(case["problem"]))
+    assert problem.has_soft_rows() and problem.soft_row_count() == len(case["expected"]["slack"])
+    step = lbmpc.step_from_json(json.dumps(case["step"]), problem.dims)
+    for kind in (lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet, lbmpc.SolverKind.Auto):
+        options = lbmpc.SolverOptions()
+        options.kind = kind
+        solver = lbmpc.make_solver(problem, options)
+        solver.update(step)
+        assert solver.solve() == lbmpc.SolveStatus.Solved, path
+        assert solver.info.softened and solver.info.max_slack > 0.1
+        assert np.max(np.abs(solver.solution.slack - case["expected"]["slack"])) < 1e-6
+        assert np.max(np.abs(solver.solution.u0 - case["expected"]["u0"])) < 1e-6 * np.max(np.abs(case["expected"]["u0"]))
+        assert solver.solution.multipliers.size == problem.dims.total_inequalities()
+        assert np.max(solver.solution.multipliers) <= lbmpc.quadrotor.SOFT_L1 + 1e-6
+    # built by hand: the quadrotor with its state rows of stage 2 soft
+    p = lbmpc.quadrotor.problem(5)
+    p.stages[2].soft_x = lbmpc.SoftRows(list(range(20)), l1=100.0)
+    assert p.soft_row_count() == 20 and len(p.stages[2].soft_x) == 20
+    p.validate()
+    p.stages[2].soft_x = lbmpc.SoftRows([0, 1], np.array([1.0, -1.0]), np.zeros(2))
+    with pytest.raises(ValueError, match=r"stages\[2\].soft_x.l1\[1\]"):
+        p.validate()
+    p.stages[2].soft_x = lbmpc.SoftRows([3], l1=0.0, l2=0.0)
+    with pytest.raises(ValueError, match=r"stages\[2\].soft_x\[0\].*both weights 0"):
+        p.validate()
+    soft = lbmpc.quadrotor.soft_problem(5)
+    assert soft.soft_row_count() == 130 and not soft.hardened().has_soft_rows()
+    settings = lbmpc.ScenarioSettings()
+    settings.scenario = lbmpc.Scenario.Disturbed
+    settings.N, settings.steps, settings.seed, settings.soft = 5, 1500, 1, True
+    r = lbmpc.run_scenario(settings)
+    assert r.fallbacks == 0 and r.failures == 0 and r.softened_steps > 0 and r.max_slack > 0
+    assert r.slack.shape == (1500,) and r.tracking_cost > 0
+    assert lbmpc.ControlSource.Softened in r.source
+    suggestion = lbmpc.suggest_soft_weight(lbmpc.quadrotor.problem(5), samples=2000)
+    assert suggestion["l1"] == pytest.approx(10 * suggestion["p90_multiplier"])
+    assert 0 < suggestion["binding_samples"] <= suggestion["feasible_samples"] <= 2000

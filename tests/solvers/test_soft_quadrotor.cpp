@@ -85,17 +85,19 @@ TEST(SoftQuadrotor, TheSoftAnswerIsTheHardOneWhereverTheHardProblemIsFeasible) {
   }
 }
 
-// quadrotor::kSoftL1 is the design's suggestion (ten times the 99th percentile of the sampled
-// multipliers) for the built-in problem at N = 5, and the penalty it gives is exact on the samples.
+// quadrotor::kSoftL1 is the design's suggestion (ten times the 90th percentile of the sampled
+// multipliers where a state or terminal row binds) for the built-in problem at N = 5, and the
+// penalty it gives is exact on the samples.
 TEST(SoftQuadrotor, TheBuiltInWeightIsTheDesignsSuggestion) {
   design::SoftWeightSettings settings;
   settings.samples = 5000;
   const design::SoftWeightSuggestion s = design::suggest_soft_weight(quadrotor::problem(5), settings);
   EXPECT_GT(s.solved, 200);
+  EXPECT_GT(s.binding, 20);
   EXPECT_GT(quadrotor::kSoftL1, 0.5 * s.l1);
   EXPECT_LT(quadrotor::kSoftL1, 2.0 * s.l1);
   EXPECT_GE(s.exact_fraction, 0.99);
-  EXPECT_GE(s.largest_multiplier, s.p99_multiplier);
+  EXPECT_GE(s.largest_multiplier, s.p90_multiplier);
   EXPECT_EQ(quadrotor::kSoftL2, 0.0);
   const Problem p = quadrotor::soft_problem(5);
   EXPECT_EQ(p.soft_row_count(), 5 * 20 + 30);  // every state row, the 30 terminal rows on the state

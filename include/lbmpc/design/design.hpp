@@ -34,6 +34,12 @@ struct DesignReport {
   GuaranteeCheck guarantee;
   TerminalLaw law;                   ///< the terminal law the set and the check use
   double guarantee_seconds = 0;      ///< wall time of the check (included in `seconds`)
+  /// The soft rows written (spec's "soft"): how many, their weights, and when l1 was suggested
+  /// the sample that gave it (the guarantee above is the hard rows' and holds all the same).
+  int soft_rows = 0;
+  double soft_l1 = 0, soft_l2 = 0;
+  bool soft_l1_suggested = false;
+  SoftWeightSuggestion soft_suggestion;  ///< valid when soft_l1_suggested
   double seconds = 0;                ///< wall time of the design
   /// A few lines for a terminal; ends with a warning line when the guarantee does not hold.
   [[nodiscard]] std::string summary() const;

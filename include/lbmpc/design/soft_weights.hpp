@@ -12,11 +12,11 @@ namespace lbmpc::design {
 
 /// How `suggest_soft_weight` samples the hard problem's multipliers.
 struct SoftWeightSettings {
-  /// QPs sampled, >= 1. Default 2000 (on the quadrotor at N = 5 about 7 % are feasible, and the
-  /// 99th percentile of 1000 samples was half that of 5000).
+  /// QPs sampled, >= 1. Default 2000 (on the quadrotor at N = 5 about 7 % of them are feasible,
+  /// and in 1 % of those a state or terminal row binds).
   int samples = 2000;
-  /// The suggested L1 weight is this times the 99th percentile of the multipliers seen, >= 1.
-  /// Default 10.
+  /// The suggested L1 weight is this times the 90th percentile of the multipliers of the samples
+  /// where a softened row binds, >= 1. Default 10.
   double margin = 10;
   /// Seed of the samples. Default 1.
   unsigned seed = 1;
@@ -31,10 +31,13 @@ struct SoftWeightSuggestion {
   /// sample (the multipliers are unbounded towards the edge of the feasible set), so the weight is
   /// taken from the percentile below.
   double largest_multiplier = 0;
-  /// The 99th percentile (nearest rank) of the samples' largest multipliers.
-  double p99_multiplier = 0;
-  /// margin x p99_multiplier, and at least 1e-6 (a row never active in the sample still needs a
-  /// positive weight): the suggested L1 weight.
+  /// The 90th percentile (nearest rank) of the largest multipliers of the samples where such a row
+  /// binds (its multiplier above 1e-6 of the largest): most samples bind none, and the largest
+  /// grows with the sample while this stays put (on the quadrotor at N = 5: 1346, 806, 990 for
+  /// 2000, 5000, 20000 samples; the largest 11708 in each).
+  double p90_multiplier = 0;
+  /// margin x max(p90_multiplier, 1): the suggested L1 weight (with no binding sample, the margin
+  /// itself: the weight of a unit multiplier).
   double l1 = 0;
   /// The fraction of the solved samples whose largest multiplier is at most l1: those whose soft
   /// answer is the hard one (on the others it violates a row by a little to save more cost).
@@ -42,6 +45,7 @@ struct SoftWeightSuggestion {
   double margin = 0;   ///< the margin used
   int samples = 0;     ///< QPs sampled
   int solved = 0;      ///< of them, those the hard problem solved (the others are infeasible)
+  int binding = 0;     ///< of those, the ones where a row the soft variant softens binds
 };
 
 /// Samples `settings.samples` QPs of `problem` with its rows hard: x_hat and one constant reference

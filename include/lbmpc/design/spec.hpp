@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "lbmpc/design/polytope.hpp"
+#include "lbmpc/design/soft_weights.hpp"
 #include "lbmpc/design/terminal_set.hpp"
 #include "lbmpc/error.hpp"
 
@@ -35,6 +36,18 @@ enum class TerminalWeight {
 std::string_view to_string(TerminalWeight weight);
 /// Parses "dare" / "closed-loop-dare".
 std::optional<TerminalWeight> terminal_weight_from_string(std::string_view name);
+
+/// Soft rows of the designed problem (the spec's "soft", docs/design.md): which rows, and their
+/// weights. Every row softened gets the same weights.
+struct SoftDesign {
+  bool state = true;     ///< soft.state: soften every stage state row (default true)
+  bool terminal = true;  ///< soft.terminal: soften every terminal row on the state (default true)
+  /// soft.l1: the L1 weight; empty ("auto", the default): suggest_soft_weight's on the designed
+  /// problem, with `sampling`
+  std::optional<double> l1;
+  double l2 = 0;         ///< soft.l2: the L2 weight, >= 0 (default 0: the exact penalty alone)
+  SoftWeightSettings sampling;  ///< soft.samples, soft.margin, soft.seed
+};
 
 /// Everything a design needs. Field names follow the JSON keys (docs/design.md).
 struct DesignSpec {
@@ -65,6 +78,8 @@ struct DesignSpec {
   /// terminal.theta_basis: optional [Lambda; Psi] ((n + m) x d) to use instead of the canonical
   /// null-space basis (it must span the same null space); empty when not given.
   Eigen::MatrixXd theta_basis;
+  /// soft: soft state and terminal rows in the problem (absent: every row hard).
+  std::optional<SoftDesign> soft;
   /// Shapes, finiteness, SPD weights, positive scales, lower <= upper, 1 <= j <= horizon,
   /// stabilisable (A, B). The message names the field by its JSON path (e.g. "weights.Q").
   [[nodiscard]] Error validate() const;
