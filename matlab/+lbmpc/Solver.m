@@ -17,7 +17,10 @@ classdef Solver < handle
   % xstar (n x 1 for every stage, or n x N), optional ustar (m x 1 or m x N).
   % r: status ('solved', 'max_iterations', 'primal_infeasible', 'time_limit', 'numerical_failure'),
   % solved, u0, c (m x N), u, theta, xt, xb (n x N), objective, iterations, solve_time_us,
-  % primal_residual, dual_residual, path (auto: which path answered).
+  % primal_residual, dual_residual, path (auto: which path answered), slack (every soft row's, in
+  % problem order; empty without soft rows), max_slack, softened (true when the answer violates a
+  % soft row), multipliers (of every row). A problem's soft rows (docs/problem.md) are
+  % stages(k).soft_x and terminal.soft: struct('rows', 1-based indices or 'all', 'l1', 'l2').
   % All solver memory is allocated here, in the constructor; update and solve allocate none.
   % Bad input raises the error 'lbmpc:badInput' naming the field.
 

@@ -70,7 +70,7 @@ constexpr Arity kArities[] = {
     {"new", 1, -1, 1},           {"delete", 1, 1, 0},        {"update", 2, 2, 0},
     {"solve", 1, 2, 1},          {"reset", 1, 1, 0},         {"info", 1, 1, 1},
     {"problem", 1, 1, 1},        {"zero_step", 1, 1, 1},     {"read_problem", 1, 2, 1},
-    {"write_problem", 2, 2, 0},  {"read_step", 2, 2, 1},     {"quadrotor", 1, 1, 1},
+    {"write_problem", 2, 2, 0},  {"read_step", 2, 2, 1},     {"quadrotor", 1, 2, 1},
     {"quadrotor_step", 1, 2, 1}, {"hover_state", 1, 1, 1},   {"design", 1, 2, 2},
     {"scenario", 1, -1, 1},      {"build_info", 0, 0, 1},    {"live_handles", 0, 0, 1},
 };
@@ -201,7 +201,8 @@ mxArray* scenario_result(const ScenarioResult& r) {
   mxArray* s = new_struct({"solver", "N", "steps", "median_us", "mean_us", "p99_us", "max_us", "mean_iterations",
                            "max_iterations", "failures", "fallbacks", "projections", "input_violations", "final_z",
                            "x", "u0", "applied", "solve_us", "iterations", "status", "paths",
-                           "unconstrained_steps", "riccati_active_set_steps", "handed_over_steps"});
+                           "unconstrained_steps", "riccati_active_set_steps", "handed_over_steps", "softened_steps",
+                           "max_slack", "slack", "state_violations", "max_state_violation", "tracking_cost"});
   mxSetField(s, 0, "solver", to_array(std::string(to_string(r.solver))));
   mxSetField(s, 0, "N", to_array(r.N));
   mxSetField(s, 0, "steps", to_array(r.steps));
@@ -228,6 +229,12 @@ mxArray* scenario_result(const ScenarioResult& r) {
   mxSetField(s, 0, "unconstrained_steps", to_array(r.unconstrained_steps));
   mxSetField(s, 0, "riccati_active_set_steps", to_array(r.riccati_active_set_steps));
   mxSetField(s, 0, "handed_over_steps", to_array(r.handed_over_steps));
+  mxSetField(s, 0, "softened_steps", to_array(r.softened_steps));
+  mxSetField(s, 0, "max_slack", to_array(r.max_slack));
+  mxSetField(s, 0, "slack", to_array(Eigen::Map<const Eigen::VectorXd>(r.slack.data(), static_cast<Eigen::Index>(r.slack.size())).eval()));
+  mxSetField(s, 0, "state_violations", to_array(r.state_violations));
+  mxSetField(s, 0, "max_state_violation", to_array(r.max_state_violation));
+  mxSetField(s, 0, "tracking_cost", to_array(r.tracking_cost));
   return s;
 }
 
@@ -256,6 +263,7 @@ mxArray* run_scenario_command(const Args& a) {
     else if (key == "hold_steps") settings.hold_steps = read_int(value, at, 1, 100000000);
     else if (key == "disturbance_fraction") settings.disturbance_fraction = read_scalar(value, at);
     else if (key == "problem") settings.problem = problem_argument(value);
+    else if (key == "soft") settings.soft = read_bool(value, at);
     else if (key == "oracle") {
       const std::string mode = read_string(value, at);
       const auto m = oracle_mode_from_string(mode);
@@ -266,7 +274,7 @@ mxArray* run_scenario_command(const Args& a) {
       solver_args.push_back(value);
     } else {
       throw BadInput("scenario: unknown option '" + key + "' (known: N, steps, oracle, seed, hold_steps, "
-                     "disturbance_fraction, problem, and the solver options " + solver_option_names() + ")");
+                     "disturbance_fraction, problem, soft, and the solver options " + solver_option_names() + ")");
     }
   }
   settings.solver = solver_options(static_cast<int>(solver_args.size()), solver_args.data(), "scenario");
@@ -337,7 +345,10 @@ void run(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
     const std::string path = read_string(a.at(0), "read_step: path");
     plhs[0] = step_to_struct(read_step_file(path, problem_argument(a.at(1)).dims));
   } else if (command == "quadrotor") {
-    plhs[0] = problem_to_struct(quadrotor::problem(read_int(a.at(0), "quadrotor: N", 1, 100000)));
+    const int N = read_int(a.at(0), "quadrotor: N", 1, 100000);
+    const bool soft = a.count > 1 && read_string(a.at(1), "quadrotor: variant") == "soft";
+    if (a.count > 1 && !soft) throw BadInput("quadrotor: the variant is 'soft' or none");
+    plhs[0] = problem_to_struct(soft ? quadrotor::soft_problem(N) : quadrotor::problem(N));
   } else if (command == "quadrotor_step") {
     const int N = read_int(a.at(0), "quadrotor_step: N", 1, 100000);
     StepData step = StepData::zeros(quadrotor::problem(N).dims);

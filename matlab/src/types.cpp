@@ -2,6 +2,8 @@
 #include <string>
 #include <vector>
 
+#include <cmath>
+
 #include "convert.hpp"
 #include "lbmpc/error.hpp"
 #include "lbmpc/solver_flags.hpp"
@@ -34,8 +36,8 @@ void check_stage_fields(const mxArray* stages, const std::string& where) {
   const auto check = [&](const mxArray* s) {
     for (int k = 0; k < mxGetNumberOfFields(s); ++k) {
       const std::string name = mxGetFieldNameByNumber(s, k);
-      if (name != "Fx" && name != "fx" && name != "Fu" && name != "fu")
-        throw BadInput(where + ": unknown field '" + name + "' (known: Fx, fx, Fu, fu)");
+      if (name != "Fx" && name != "fx" && name != "Fu" && name != "fu" && name != "soft_x")
+        throw BadInput(where + ": unknown field '" + name + "' (known: Fx, fx, Fu, fu, soft_x)");
     }
   };
   if (mxIsStruct(stages)) check(stages);
@@ -51,6 +53,62 @@ long rows_of(const mxArray* a, const std::string& where) {
 
 void raise_if_error(const Error& e, const std::string& prefix) {
   if (!e.ok()) throw BadInput(prefix + with_matlab_indices(e.message));
+}
+
+// Soft rows (docs/matlab.md): struct('rows', 1-based indices or 'all', 'l1', scalar or one per row,
+// 'l2', likewise); [] or absent: every row hard. For the terminal set (F_xTheta given) 'all' is
+// every row on the state. Problem::validate checks the indices and weights.
+SoftRows soft_from_struct(const mxArray* a, const std::string& where, int count, const Eigen::MatrixXd* F_xTheta) {
+  SoftRows soft;
+  if (a == nullptr || (mxIsDouble(a) && mxGetNumberOfElements(a) == 0)) return soft;
+  check_struct(a, where, {"rows", "l1", "l2"});
+  const mxArray* rows = required_field(a, "rows", where);
+  if (mxIsChar(rows)) {
+    if (read_string(rows, where + ".rows") != "all") throw BadInput(where + ".rows: expected indices or 'all'");
+    for (int r = 0; r < count; ++r)
+      if (!F_xTheta || F_xTheta->row(r).cwiseAbs().maxCoeff() > 0) soft.rows.push_back(r);
+  } else {
+    const Eigen::VectorXd one_based = read_vector(rows, where + ".rows", -1);
+    for (Eigen::Index k = 0; k < one_based.size(); ++k) {
+      const double r = one_based[k];
+      if (!(r >= 1 && r <= count && r == std::floor(r)))
+        throw BadInput(where + ".rows(" + std::to_string(k + 1) + "): expected a row index in 1.." + std::to_string(count));
+      soft.rows.push_back(static_cast<int>(r) - 1);
+    }
+  }
+  const Eigen::Index size = static_cast<Eigen::Index>(soft.rows.size());
+  const auto weights = [&](const char* key) -> Eigen::VectorXd {
+    const mxArray* w = optional_field(a, key);
+    if (w == nullptr) return Eigen::VectorXd::Zero(size);
+    const std::string at = where + "." + key;
+    if (mxIsDouble(w) && mxGetNumberOfElements(w) == 1) return Eigen::VectorXd::Constant(size, read_scalar(w, at));
+    return read_vector(w, at, size);
+  };
+  if (optional_field(a, "l1") == nullptr && optional_field(a, "l2") == nullptr)
+    throw BadInput(where + ": missing field 'l1' or 'l2' (the soft rows' weights)");
+  soft.l1 = weights("l1");
+  soft.l2 = weights("l2");
+  return soft;
+}
+
+// The soft rows as the reader takes them (1-based indices); [] when none.
+mxArray* soft_to_struct(const SoftRows& soft) {
+  if (soft.empty()) return mxCreateDoubleMatrix(0, 0, mxREAL);
+  mxArray* s = new_struct({"rows", "l1", "l2"});
+  Eigen::VectorXd rows(soft.size());
+  for (int k = 0; k < soft.size(); ++k) rows[k] = soft.rows[static_cast<std::size_t>(k)] + 1;
+  mxSetField(s, 0, "rows", to_array(rows));
+  mxSetField(s, 0, "l1", to_array(soft.l1));
+  mxSetField(s, 0, "l2", to_array(soft.l2));
+  return s;
+}
+
+// The stage's soft_x field, or nullptr when it has none.
+const mxArray* stage_soft(const mxArray* stages, std::size_t i) {
+  bool struct_array = false;
+  const mxArray* s = stage_at(stages, i, struct_array);
+  if (s == nullptr || !mxIsStruct(s) || mxGetFieldNumber(s, "soft_x") < 0) return nullptr;
+  return mxGetField(s, struct_array ? static_cast<mwIndex>(i) : 0, "soft_x");
 }
 
 }  // namespace
@@ -90,7 +148,7 @@ Problem problem_from_struct(const mxArray* s) {
     throw BadInput("problem.stages: expected 1 or N = " + std::to_string(N) + " entries, got " + std::to_string(given));
 
   const mxArray* terminal = required_field(s, "terminal", "problem");
-  check_struct(terminal, "problem.terminal", {"F_xTheta", "F_theta", "f_xTheta", "j"});
+  check_struct(terminal, "problem.terminal", {"F_xTheta", "F_theta", "f_xTheta", "j", "soft"});
   const mxArray* j_field = optional_field(terminal, "j");
   const int j = j_field != nullptr ? read_int(j_field, "problem.terminal.j", 1, N) : 1;
 
@@ -122,10 +180,12 @@ Problem problem_from_struct(const mxArray* s) {
     st.fx = read_vector(stage_field(stages, k, "fx", where), where + ".fx", dims.lx[i]);
     st.Fu = read_matrix(stage_field(stages, k, "Fu", where), where + ".Fu", dims.lu[i], m);
     st.fu = read_vector(stage_field(stages, k, "fu", where), where + ".fu", dims.lu[i]);
+    st.soft_x = soft_from_struct(stage_soft(stages, k), where + ".soft_x", dims.lx[i], nullptr);
   }
   p.terminal.F_xTheta = read_matrix(required_field(terminal, "F_xTheta", "problem.terminal"), "problem.terminal.F_xTheta", dims.lt, n);
   p.terminal.F_theta = read_matrix(required_field(terminal, "F_theta", "problem.terminal"), "problem.terminal.F_theta", dims.lt, m);
   p.terminal.f_xTheta = read_vector(required_field(terminal, "f_xTheta", "problem.terminal"), "problem.terminal.f_xTheta", dims.lt);
+  p.terminal.soft = soft_from_struct(optional_field(terminal, "soft"), "problem.terminal.soft", dims.lt, &p.terminal.F_xTheta);
   raise_if_error(p.validate(), "problem.");
   return p;
 }
@@ -142,20 +202,25 @@ mxArray* problem_to_struct(const Problem& p) {
   mxSetField(s, 0, "Qt", to_array(p.Qt));
   mxSetField(s, 0, "Qtf", to_array(p.Qtf));
   mxSetField(s, 0, "R", to_array(p.R));
-  const char* stage_fields[] = {"Fx", "fx", "Fu", "fu"};
-  mxArray* stages = mxCreateStructMatrix(1, p.stages.size(), 4, stage_fields);
+  // soft_x and soft only for a problem with soft rows: a hard problem's struct is as before
+  const bool soft = p.has_soft_rows();
+  const char* stage_fields[] = {"Fx", "fx", "Fu", "fu", "soft_x"};
+  mxArray* stages = mxCreateStructMatrix(1, p.stages.size(), soft ? 5 : 4, stage_fields);
   for (std::size_t i = 0; i < p.stages.size(); ++i) {
     mxSetField(stages, i, "Fx", to_array(p.stages[i].Fx));
     mxSetField(stages, i, "fx", to_array(p.stages[i].fx));
     mxSetField(stages, i, "Fu", to_array(p.stages[i].Fu));
     mxSetField(stages, i, "fu", to_array(p.stages[i].fu));
+    if (soft) mxSetField(stages, i, "soft_x", soft_to_struct(p.stages[i].soft_x));
   }
   mxSetField(s, 0, "stages", stages);
-  mxArray* t = new_struct({"F_xTheta", "F_theta", "f_xTheta", "j"});
+  mxArray* t = soft ? new_struct({"F_xTheta", "F_theta", "f_xTheta", "j", "soft"})
+                    : new_struct({"F_xTheta", "F_theta", "f_xTheta", "j"});
   mxSetField(t, 0, "F_xTheta", to_array(p.terminal.F_xTheta));
   mxSetField(t, 0, "F_theta", to_array(p.terminal.F_theta));
   mxSetField(t, 0, "f_xTheta", to_array(p.terminal.f_xTheta));
   mxSetField(t, 0, "j", to_array(p.dims.j));
+  if (soft) mxSetField(t, 0, "soft", soft_to_struct(p.terminal.soft));
   mxSetField(s, 0, "terminal", t);
   return s;
 }
@@ -212,7 +277,8 @@ mxArray* step_to_struct(const StepData& step) {
 
 mxArray* solve_result(const Solution& sol, const SolveInfo& info, const std::string& path) {
   mxArray* r = new_struct({"status", "solved", "u0", "c", "u", "theta", "xt", "xb", "objective", "iterations",
-                           "solve_time_us", "primal_residual", "dual_residual", "path"});
+                           "solve_time_us", "primal_residual", "dual_residual", "path", "slack", "max_slack",
+                           "softened", "multipliers"});
   mxSetField(r, 0, "status", to_array(std::string(to_string(info.status))));
   mxSetField(r, 0, "solved", mxCreateLogicalScalar(info.status == SolveStatus::Solved));
   mxSetField(r, 0, "u0", to_array(Eigen::MatrixXd(sol.u.col(0))));
@@ -227,6 +293,12 @@ mxArray* solve_result(const Solution& sol, const SolveInfo& info, const std::str
   mxSetField(r, 0, "primal_residual", to_array(info.primal_residual));
   mxSetField(r, 0, "dual_residual", to_array(info.dual_residual));
   mxSetField(r, 0, "path", to_array(path));
+  // soft rows (docs/problem.md): each soft row's slack (empty without), the largest, and whether
+  // the answer violates one; the multipliers of every row
+  mxSetField(r, 0, "slack", to_array(sol.slack));
+  mxSetField(r, 0, "max_slack", to_array(info.max_slack));
+  mxSetField(r, 0, "softened", mxCreateLogicalScalar(info.softened));
+  mxSetField(r, 0, "multipliers", to_array(sol.multipliers));
   return r;
 }
 

@@ -309,3 +309,54 @@ def test_perf_targets_script_reports_every_scenario(tmp_path):
         assert rows[0].split("|")[5].strip() != "-" and rows[1].split("|")[5].strip() == "-"  # no target at N = 7
         assert rows[0].split("|")[7].strip() == "0"  # failures
     assert re.search(r"targets met: \d+, missed: \d+", proc.stdout)
+
+
+@pytest.mark.parametrize("solver", SOLVERS)
+def test_solve_soft_rows_reports_the_slacks(solver, tmp_path):
+    """A hard-infeasible QP softened (tests/data/soft_*.json): solved, with every soft row's slack
+    as cvxopt's, the largest, `softened` and the multipliers."""
+    problem, step, expected = split_case(os.path.join(DATA, "soft_quad_recorded_N5_k1827.json"), tmp_path)
+    out = json.loads(run("solve", problem, step, "--solver", solver).stdout)
+    assert out["status"] == "solved" and out["softened"] is True
+    assert np.max(np.abs(np.array(out["slack"]) - expected["slack"])) < 1e-6
+    assert abs(out["max_slack"] - max(expected["slack"])) < 1e-6
+    assert rel(out["u0"], expected["u0"]) < 1e-6
+    assert len(out["multipliers"]) == 5 * 26 + 36 and min(out["multipliers"]) >= 0
+    # the same step on the hard problem has no solution
+    hard = json.load(open(problem))
+    for st in hard["stages"]:
+        st.pop("soft_x", None)
+    hard["terminal"].pop("soft", None)
+    (tmp_path / "hard.json").write_text(json.dumps(hard))
+    out = json.loads(run("solve", str(tmp_path / "hard.json"), step, "--solver", solver).stdout)
+    assert out["status"] == "primal_infeasible" and "slack" not in out
+
+
+def test_scenario_soft_never_falls_back():
+    """The disturbed loop at N = 5 (seed 1: 767 of 2000 steps infeasible hard): --soft flies every step."""
+    hard = json.loads(run("scenario", "disturbed", "--N", "5", "--steps", "1500", "--json").stdout)
+    soft = json.loads(run("scenario", "disturbed", "--N", "5", "--steps", "1500", "--soft", "--json").stdout)
+    assert hard["fallbacks"] > 100 and hard["softened_steps"] == 0
+    assert soft["fallbacks"] == 0 and soft["failures"] == 0 and soft["softened_steps"] > 0 and soft["max_slack"] > 0
+    assert soft["state_violations"] < hard["state_violations"]
+    text = run("scenario", "disturbed", "--N", "5", "--steps", "1500", "--soft").stdout
+    assert re.search(r"fallbacks 0, softened \d+ \(largest slack", text), text
+    soak = run("soak", "--N", "5", "--steps", "300", "--soft", "--quiet").stdout
+    assert "fallbacks 0" in soak and "softened" in soak
+
+
+def test_design_soft_rows(tmp_path):
+    """"soft" in a design spec: the problem file carries the soft rows, the summary their weight."""
+    source = os.environ.get("LBMPC_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
+    spec = json.load(open(os.path.join(source, "examples", "systems", "double_integrator.design.json")))
+    spec["soft"] = {"l1": 250, "l2": 1}
+    (tmp_path / "spec.json").write_text(json.dumps(spec))
+    proc = run("design", str(tmp_path / "spec.json"), "-o", str(tmp_path / "p.json"))
+    assert "soft:" in proc.stderr and "l1 = 250" in proc.stderr
+    problem = json.load(open(tmp_path / "p.json"))
+    assert problem["stages"][0]["soft_x"]["l1"][0] == 250 and problem["stages"][0]["soft_x"]["l2"][0] == 1
+    assert problem["terminal"]["soft"]["rows"]
+    spec["soft"] = {"l1": -1}
+    (tmp_path / "bad.json").write_text(json.dumps(spec))
+    proc = run("design", str(tmp_path / "bad.json"), "-o", str(tmp_path / "q.json"), check=False)
+    assert proc.returncode == 1 and "soft.l1" in proc.stderr

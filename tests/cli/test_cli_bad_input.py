@@ -270,6 +270,18 @@ PROBLEM_CASES = [
      ("terminal.F_theta", "rank")),
     pytest.param("line break in a key", on_text(lambda t: t.replace('"s": [', '"s\\n": [1e400], "s": [', 1)),
                  ("problem.s",)),
+    # soft rows (docs/problem.md)
+    ("soft negative weight", _set(["stages", 0, "soft_x"], {"rows": [0], "l1": -1}), ("problem.stages[0].soft_x.l1[0]",)),
+    ("soft both weights zero", _set(["stages", 0, "soft_x"], {"rows": [0], "l1": 0, "l2": 0}),
+     ("problem.stages[0].soft_x[0]", "both weights 0")),
+    ("soft no weight", _set(["stages", 0, "soft_x"], {"rows": [0]}), ("problem.stages[0].soft_x", "l1")),
+    ("soft row out of range", _set(["stages", 0, "soft_x"], {"rows": [99], "l1": 1}),
+     ("problem.stages[0].soft_x.rows[0]",)),
+    ("soft rows not increasing", _set(["stages", 0, "soft_x"], {"rows": [1, 0], "l1": 1}),
+     ("problem.stages[0].soft_x.rows[1]",)),
+    ("soft weights count", _set(["stages", 0, "soft_x"], {"rows": [0, 1], "l1": [1, 2, 3]}),
+     ("problem.stages[0].soft_x.l1",)),
+    ("soft rows word", _set(["terminal", "soft"], {"rows": "most", "l1": 1}), ("problem.terminal.soft.rows",)),
 ]
 
 

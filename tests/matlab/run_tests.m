@@ -8,7 +8,7 @@ function run_tests(source_dir, cli)
            @test_steps_loop_with_a_varying_oracle_matches_the_cpp_scenario, ...
            @test_design_from_a_struct_matches_the_cli, @test_bin_file_is_the_built_in_quadrotor, ...
            @test_bad_input_raises_lbmpc_badInput_naming_the_field, @test_handles_are_freed_and_checked, ...
-           @test_example_flies_the_hover_loop_and_plots_z};
+           @test_example_flies_the_hover_loop_and_plots_z, @test_soft_rows_agree_with_cvxopt_and_name_bad_weights};
   failed = {};
   for i = 1:numel(tests)
     name = func2str(tests{i});
@@ -285,7 +285,8 @@ function test_bad_input_raises_lbmpc_badInput_naming_the_field(~, ~)
   expect_bad_input(@() lbmpc.scenario('hover', 'steps', -1), 'scenario\.steps');
   expect_bad_input(@() lbmpc_mex('frobnicate'), 'unknown command ''frobnicate''');
   expect_bad_input(@() lbmpc_mex(), 'first argument is a command');
-  expect_bad_input(@() lbmpc_mex('quadrotor', 5, 'x'), 'quadrotor: expected 1 argument');
+  expect_bad_input(@() lbmpc_mex('quadrotor', 5, 'x'), 'quadrotor: the variant is ''soft'' or none');
+  expect_bad_input(@() lbmpc_mex('quadrotor', 5, 'soft', 1), 'quadrotor: expected 1 to 2 argument');
   expect_bad_input(@() lbmpc_mex('build_info', 1), 'build_info: expected 0 argument');
   q = p; q.format = 'garbage';
   expect_bad_input(@() lbmpc.Solver(q), 'problem\.format');
@@ -343,6 +344,51 @@ function test_example_flies_the_hover_loop_and_plots_z(src, ~)
 end
 
 % ---------------------------------------------------------------------------------------------
+
+function test_soft_rows_agree_with_cvxopt_and_name_bad_weights(src, ~)
+  % soft rows (docs/problem.md) read from a file (0-based there, 1-based here), solved by every
+  % solver with the reference's slacks
+  path = fullfile(src, 'tests', 'data', 'soft_quad_too_fast_N5.json');
+  text = fileread(path);
+  c = jsondecode(text);
+  tmp = [tempname() '.json'];
+  cleanup = onCleanup(@() delete(tmp));
+  write_text(tmp, json_member(text, 'problem'));
+  p = lbmpc.read_problem(tmp);
+  assert(isequal(p.stages(1).soft_x.rows(:)', 1:20), 'soft_x.rows are not 1-based');
+  assert(numel(p.terminal.soft.rows) == 30, 'terminal.soft.rows');
+  step = step_struct(c.step, c.problem);
+  for kind = {'auto', 'sparse-ipm', 'dense-active-set'}
+    s = lbmpc.Solver(p, 'solver', kind{1});
+    r = s.solve(step);
+    assert(r.solved && r.softened, '%s: %s, softened %d', kind{1}, r.status, r.softened);
+    assert_close(r.slack, c.expected.slack, 1e-6, [kind{1} ': slack vs cvxopt']);
+    assert_close(r.max_slack, max(c.expected.slack), 1e-6, [kind{1} ': max_slack']);
+    assert(norm(r.u0 - c.expected.u0) <= 1e-6 * norm(c.expected.u0), '%s: u0 vs cvxopt', kind{1});
+    assert(numel(r.multipliers) == 5 * 26 + 36, '%s: multipliers', kind{1});
+  end
+  % the built-in soft variant, and its struct written and read back
+  q = lbmpc.quadrotor(5, 'soft');
+  assert(numel(q.stages(3).soft_x.rows) == 20 && all(q.stages(3).soft_x.l1 == 1e4), 'quadrotor(5, ''soft'')');
+  again = [tempname() '.json'];
+  cleanup2 = onCleanup(@() delete(again));
+  lbmpc.write_problem(q, again);
+  assert(isequal(lbmpc.read_problem(again), q), 'write/read changed the soft problem');
+  r = lbmpc.scenario('disturbed', 'N', 5, 'steps', 1500, 'seed', 1, 'soft', true);
+  assert(r.fallbacks == 0 && r.failures == 0 && r.softened_steps > 0, 'soft disturbed loop');
+  hard = lbmpc.scenario('disturbed', 'N', 5, 'steps', 1500, 'seed', 1);
+  assert(hard.fallbacks > 100, 'the hard loop should fall back');
+  % bad weights, 1-based in the message
+  bad = q;
+  bad.stages(2).soft_x.l1(4) = -1;
+  expect_bad_input(@() lbmpc.Solver(bad), 'problem.stages\(2\).soft_x.l1\(4\)');
+  bad = q;
+  bad.stages(1).soft_x.rows(1) = 0;
+  expect_bad_input(@() lbmpc.Solver(bad), 'problem.stages\(1\).soft_x.rows\(1\)');
+  bad = q;
+  bad.terminal.soft = struct('rows', 15, 'l1', 1);
+  expect_bad_input(@() lbmpc.Solver(bad), 'theta alone');
+end
 
 function [x, y] = two_outputs_of_quadrotor()
   [x, y] = lbmpc_mex('quadrotor', 5);
