@@ -57,8 +57,10 @@
 // the object (embedded::FixedAutoSolver, no heap). It reads the problem and the step through the
 // views of lbmpc/embedded/views.hpp, and builds with -fno-exceptions -fno-rtti.
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <type_traits>
+#include <vector>
 
 #include "lbmpc/detail/ipm/row_block.hpp"
 #include "lbmpc/detail/ipm/storage.hpp"
@@ -273,7 +275,18 @@ class LqActiveSet {
   void cap_prepared_row(int row) noexcept;
   void uncap_prepared_row(int row) noexcept;
   void shift_unconstrained(const VecV& half, S weight) noexcept;
-  [[nodiscard]] int soft_slot(int row) const noexcept { return soft_count_ > 0 ? soft_slot_[row] : -1; }
+  // The slot of a row among the soft rows, -1 for a hard row: a map of the rows with dynamic
+  // capacities, a binary search of the soft rows (increasing) with fixed ones (no RAM per row).
+  [[nodiscard]] int soft_slot(int row) const noexcept {
+    if (soft_count_ == 0) return -1;
+    if constexpr (!Cap::fixed) {
+      return soft_slot_[row];
+    } else {
+      const int* end = soft_rows_ + soft_count_;
+      const int* at = std::lower_bound(soft_rows_, end, row);
+      return at != end && *at == row ? static_cast<int>(at - soft_rows_) : -1;
+    }
+  }
   // The dual method's multipliers are half the QP's (its cost is u'H u + 2 g'u, whose gradient is
   // 2 (H u + g)): in them a soft row's multiplier bound is l1 / 2 and its L2 weight l2 / 2.
   [[nodiscard]] S half_l1(int slot) const noexcept { return S(0.5) * soft_l1_[slot]; }
@@ -302,13 +315,12 @@ class LqActiveSet {
   bool softened_ = false;
   // soft rows: their count, each row's slot (-1 hard; stored only when the problem can have soft
   // rows) and the slots' weights (here or in the core given to setup)
-  static constexpr int kRowMap = (Cap::fixed && Cap::soft_rows == 0) ? 0 : Cap::rows;
   using VecSoft = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::soft_storage, 1>;
   struct NoStorageSoft {};
   int soft_count_ = 0;
-  StageVector<int, kRowMap> soft_slot_;
-  StageVector<int, Cap::soft_rows> soft_row_of_slot_;
+  std::conditional_t<Cap::fixed, NoStorageSoft, std::vector<int>> soft_slot_, owned_soft_rows_;
   std::conditional_t<Cap::fixed, NoStorageSoft, VecSoft> owned_l1_, owned_l2_;
+  const int* soft_rows_ = nullptr;  // the soft rows, increasing (here or in the core)
   const S* soft_l1_ = nullptr;
   const S* soft_l2_ = nullptr;
   S terminal_soft_l1_ = 0;  // the largest L1 weight of a soft terminal row (the proximal weight's floor)
@@ -318,14 +330,36 @@ class LqActiveSet {
   // terminal rows' share
   VecM theta_ref_;
   bool theta_shifted_ = false;  // v_unc_'s theta differs from theta_ref_ (capped terminal rows)
-  MatNN A_, Qt_, Qtf_, At_;
+  MatNN At_;
   bool diagonal_weights_ = false;  // Qt, Qtf, R diagonal: the cost by elementwise products
   VecN qt_diagonal_, qtf_diagonal_;
   VecM r_diagonal_;
-  MatNM B_, Bt_;
-  MatMN K_;
-  MatMM R_, BtBt_;
-  VecN s_, tt_;
+  MatNM Bt_;
+  MatMM BtBt_;
+  VecN tt_;
+  // The nominal model, gain and weights: a copy here (dynamic capacities) or the core's given to
+  // setup (fixed capacities: one copy in a heap-free solver), read through the accessors below.
+  struct Constants {
+    MatNN A, Qt, Qtf;
+    MatNM B;
+    MatMN K;
+    MatMM R;
+    VecN s;
+  };
+  struct NoConstants {};
+  std::conditional_t<Cap::fixed, NoConstants, Constants> owned_constants_;
+  const MatNN *A_ = nullptr, *Qt_ = nullptr, *Qtf_ = nullptr;
+  const MatNM* B_ = nullptr;
+  const MatMN* K_ = nullptr;
+  const MatMM* R_ = nullptr;
+  const VecN* s_ = nullptr;
+  [[nodiscard]] const MatNN& A() const noexcept { return *A_; }
+  [[nodiscard]] const MatNM& B() const noexcept { return *B_; }
+  [[nodiscard]] const VecN& s() const noexcept { return *s_; }
+  [[nodiscard]] const MatMN& K() const noexcept { return *K_; }
+  [[nodiscard]] const MatNN& Qt() const noexcept { return *Qt_; }
+  [[nodiscard]] const MatNN& Qtf() const noexcept { return *Qtf_; }
+  [[nodiscard]] const MatMM& R() const noexcept { return *R_; }
   // the step: the oracle (L, M, t as At, Bt, tt), the state estimate and the references
   VecN x_hat_;
   bool oracle_changed_ = true, references_changed_ = true, have_step_ = false;

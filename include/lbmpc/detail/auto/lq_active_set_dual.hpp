@@ -46,8 +46,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::half_normal(int row) noexcept {
     if (input_row >= 0) {
       if (k == last) u_i_ = st.Fu().row(input_row).transpose(); else u_i_.setZero();
     } else {
-      u_i_.noalias() = B_.transpose().lazyProduct(w_);  // block k of the normal
-      next_.noalias() = A_.transpose().lazyProduct(w_);
+      u_i_.noalias() = B().transpose().lazyProduct(w_);  // block k of the normal
+      next_.noalias() = A().transpose().lazyProduct(w_);
       w_ = next_;
     }
     u_i_.noalias() -= Bt_.transpose().lazyProduct(p_);

@@ -32,17 +32,24 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   lt_ = problem.lt;
   limits_ = limits;
   const int n = n_, m = m_;
-  A_ = map(problem.A, n, n).template cast<S>();
-  B_ = map(problem.B, n, m).template cast<S>();
-  s_ = map(problem.s, n, 1).template cast<S>();
-  K_ = map(problem.K, m, n).template cast<S>();
-  Qt_ = map(problem.Qt, n, n).template cast<S>();
-  Qtf_ = map(problem.Qtf, n, n).template cast<S>();
-  R_ = map(problem.R, m, m).template cast<S>();
-  diagonal_weights_ = Qt_.isDiagonal(S(0)) && Qtf_.isDiagonal(S(0)) && R_.isDiagonal(S(0));
-  qt_diagonal_ = Qt_.diagonal();
-  qtf_diagonal_ = Qtf_.diagonal();
-  r_diagonal_ = R_.diagonal();
+  if constexpr (own_rows) {
+    Constants& c = owned_constants_;
+    c.A = map(problem.A, n, n).template cast<S>();
+    c.B = map(problem.B, n, m).template cast<S>();
+    c.s = map(problem.s, n, 1).template cast<S>();
+    c.K = map(problem.K, m, n).template cast<S>();
+    c.Qt = map(problem.Qt, n, n).template cast<S>();
+    c.Qtf = map(problem.Qtf, n, n).template cast<S>();
+    c.R = map(problem.R, m, m).template cast<S>();
+    A_ = &c.A, B_ = &c.B, s_ = &c.s, K_ = &c.K, Qt_ = &c.Qt, Qtf_ = &c.Qtf, R_ = &c.R;
+  } else {
+    A_ = &rows->nominal_A(), B_ = &rows->nominal_B(), s_ = &rows->nominal_s(), K_ = &rows->gain();
+    Qt_ = &rows->stage_weight(), Qtf_ = &rows->terminal_weight(), R_ = &rows->input_weight();
+  }
+  diagonal_weights_ = Qt().isDiagonal(S(0)) && Qtf().isDiagonal(S(0)) && R().isDiagonal(S(0));
+  qt_diagonal_ = Qt().diagonal();
+  qtf_diagonal_ = Qtf().diagonal();
+  r_diagonal_ = R().diagonal();
   At_.setZero(n, n);
   Bt_.setZero(n, m);
   tt_.setZero(n);
@@ -119,34 +126,33 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   // copied or read in the core
   soft_count_ = problem.terminal_soft.count;
   for (int i = 0; i < N_; ++i) soft_count_ += problem.stages[i].soft_x.count;
-  soft_row_of_slot_.resize(soft_count_);
   if constexpr (own_rows) {
+    owned_soft_rows_.resize(static_cast<std::size_t>(soft_count_));
     owned_l1_.resize(soft_count_);
     owned_l2_.resize(soft_count_);
     int slot = 0;
     const auto add = [&](const embedded::SoftView<T>& soft, int first) {
       for (int r = 0; r < soft.count; ++r, ++slot) {
-        soft_row_of_slot_[slot] = first + soft.rows[r];
+        owned_soft_rows_[static_cast<std::size_t>(slot)] = first + soft.rows[r];
         owned_l1_[slot] = static_cast<S>(soft.l1[r]);
         owned_l2_[slot] = static_cast<S>(soft.l2[r]);
       }
     };
     for (int i = 0; i < N_; ++i) add(problem.stages[i].soft_x, stages_[i].first_row + stages_[i].lu);
     add(problem.terminal_soft, total_rows_);
+    soft_rows_ = owned_soft_rows_.data();
     soft_l1_ = owned_l1_.data();
     soft_l2_ = owned_l2_.data();
+    soft_slot_.assign(soft_count_ > 0 ? static_cast<std::size_t>(all_rows_) : 0, -1);
+    for (int k = 0; k < soft_count_; ++k) soft_slot_[static_cast<std::size_t>(soft_rows_[k])] = k;
   } else {
-    for (int k = 0; k < soft_count_; ++k) soft_row_of_slot_[k] = rows->soft_rows()[k];
+    soft_rows_ = rows->soft_rows();
     soft_l1_ = rows->soft_l1();
     soft_l2_ = rows->soft_l2();
   }
-  if constexpr (kRowMap != 0) {
-    soft_slot_.assign(soft_count_ > 0 ? all_rows_ : 0, -1);
-    for (int k = 0; k < soft_count_; ++k) soft_slot_[soft_row_of_slot_[k]] = k;
-  }
   terminal_soft_l1_ = 0;
   for (int k = 0; k < soft_count_; ++k)
-    if (is_terminal(soft_row_of_slot_[k])) terminal_soft_l1_ = std::max(terminal_soft_l1_, soft_l1_[k]);
+    if (is_terminal(soft_rows_[k])) terminal_soft_l1_ = std::max(terminal_soft_l1_, soft_l1_[k]);
   capped_.clear();
   previous_capped_.clear();
   capped_.reserve(soft_count_);
@@ -219,9 +225,9 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::update(const embedded::StepView<T>& step
   using lq_detail::map;
   const int n = n_, m = m_;
   x_hat_ = map(step.x_hat, n, 1).template cast<S>();
-  P_next_ = A_ + map(step.L, n, n).template cast<S>();
-  PB_ = B_ + map(step.M, n, m).template cast<S>();
-  next_ = s_ + map(step.t, n, 1).template cast<S>();
+  P_next_ = A() + map(step.L, n, n).template cast<S>();
+  PB_ = B() + map(step.M, n, m).template cast<S>();
+  next_ = s() + map(step.t, n, 1).template cast<S>();
   if (!have_step_ || P_next_ != At_ || PB_ != Bt_ || next_ != tt_) {
     At_ = P_next_;
     Bt_ = PB_;
@@ -250,13 +256,13 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::update(const embedded::StepView<T>& step
 // P_N = Qtf, P_i = [i >= 1] Qt + At'P At - Qxu Quu^-1 Qux with Quu = R + Bt'P Bt, Qux = Bt'P At.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
-  P_ = Qtf_;
+  P_ = Qtf();
   S curvature = 0;
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
     PB_.noalias() = P_ * Bt_;
     PA_.noalias() = P_ * At_;
-    quu_ = R_;
+    quu_ = R();
     quu_.noalias() += Bt_.transpose() * PB_;
     qux_.noalias() = PB_.transpose() * At_;
     st.quu.compute(quu_);
@@ -271,7 +277,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
     st.p_next_tt.noalias() = P_.lazyProduct(tt_);
     P_next_.noalias() = At_.transpose() * PA_;
     P_next_.noalias() += st.qxu * st.gain;
-    if (i >= 1) P_next_ += Qt_;
+    if (i >= 1) P_next_ += Qt();
     P_ = S(0.5) * (P_next_ + P_next_.transpose());
   }
   // the proximal weight of theta, relative to the curvature of the inputs
@@ -358,17 +364,17 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::find_theta() noexcept {
 // k_i = -Quu^-1 (Bt'w - R ustar_i).
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::linear_pass() {
-  p_.noalias() = Qtf_ * xstar_.col(N_ - 1);
+  p_.noalias() = Qtf() * xstar_.col(N_ - 1);
   p_ *= S(-1);
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
     w_ = st.p_next_tt + p_;
     qu_.noalias() = Bt_.transpose().lazyProduct(w_);
-    qu_.noalias() -= R_.lazyProduct(ustar_.col(i));
+    qu_.noalias() -= R().lazyProduct(ustar_.col(i));
     st.feedforward = -qu_;
     st.quu.solveInPlace(st.feedforward);
     next_.noalias() = At_.transpose().lazyProduct(w_);
-    if (i >= 1) next_.noalias() -= Qt_.lazyProduct(xstar_.col(i - 1));
+    if (i >= 1) next_.noalias() -= Qt().lazyProduct(xstar_.col(i - 1));
     next_.noalias() += st.qxu.lazyProduct(st.feedforward);
     p_ = next_;
   }
@@ -456,9 +462,9 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::unconstrained_inputs() {
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::stage_rows(const Stage& st, int i) {
   st.input_rows->residual(u_i_, rhs(st.fu, st.lu), residual_rows_.segment(st.first_row, st.lu));
-  next_.noalias() = A_.lazyProduct(xb_);
-  next_.noalias() += B_.lazyProduct(u_i_);
-  xb_ = next_ + s_;
+  next_.noalias() = A().lazyProduct(xb_);
+  next_.noalias() += B().lazyProduct(u_i_);
+  xb_ = next_ + s();
   result_.xb.col(i) = xb_;
   st.state_rows->residual(xb_, rhs(st.fx, st.lx), residual_rows_.segment(st.first_row + st.lu, st.lx));
 }
@@ -528,18 +534,18 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::finish() noexcept {
     out.u.col(i) = u_i_;
     out.c.col(i) = u_i_;
     if (i == 0)
-      out.c.col(i).noalias() -= K_ * x_hat_;
+      out.c.col(i).noalias() -= K() * x_hat_;
     else
-      out.c.col(i).noalias() -= K_ * out.xb.col(i - 1);
+      out.c.col(i).noalias() -= K() * out.xb.col(i - 1);
     qu_ = u_i_ - ustar_.col(i);
     residual_ = out.xt.col(i) - xstar_.col(i);
     if (diagonal_weights_) {
       cost += qu_.cwiseAbs2().dot(r_diagonal_);
       cost += residual_.cwiseAbs2().dot(i + 1 < N_ ? qt_diagonal_ : qtf_diagonal_);
     } else {
-      ru_.noalias() = R_ * qu_;
+      ru_.noalias() = R() * qu_;
       cost += qu_.dot(ru_);
-      next_.noalias() = (i + 1 < N_ ? Qt_ : Qtf_) * residual_;
+      next_.noalias() = (i + 1 < N_ ? Qt() : Qtf()) * residual_;
       cost += residual_.dot(next_);
     }
   }
@@ -551,10 +557,15 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::finish() noexcept {
     // the soft rows' slacks and penalty; the violation is the hard rows'
     S worst = all_rows_ > soft_count_ ? -std::numeric_limits<S>::infinity() : S(-1), largest = 0, penalty = 0;
     bool softened = false;
-    for (int r = 0; r < all_rows_; ++r)
-      if (soft_slot_[r] < 0) worst = std::max(worst, residual_rows_(r) * row_inverse_scale_(r));
+    for (int r = 0, next = 0; r < all_rows_; ++r) {  // the soft rows are increasing: skip them in passing
+      if (next < soft_count_ && soft_rows_[next] == r) {
+        ++next;
+        continue;
+      }
+      worst = std::max(worst, residual_rows_(r) * row_inverse_scale_(r));
+    }
     for (int k = 0; k < soft_count_; ++k) {
-      const int r = soft_row_of_slot_[k];
+      const int r = soft_rows_[k];
       const S slack = std::max(residual_rows_(r), S(0));
       out.slack(k) = slack;
       penalty += (soft_l1_[k] + S(0.5) * soft_l2_[k] * slack) * slack;

@@ -111,6 +111,15 @@ class IpmCore {
   [[nodiscard]] const TermX& terminal_state_rows() const { return F_xTheta_; }
   [[nodiscard]] const TermU& terminal_theta_rows() const { return F_theta_; }
   [[nodiscard]] const S* terminal_rhs() const { return h_.data() + off_t_; }
+  // The nominal model, the gain and the weights as copied at setup (the Riccati paths of
+  // embedded::FixedAutoSolver read them here too).
+  [[nodiscard]] const MatNN& nominal_A() const { return A_; }
+  [[nodiscard]] const MatNU& nominal_B() const { return B_; }
+  [[nodiscard]] const VecN& nominal_s() const { return s_nominal_; }
+  [[nodiscard]] const MatUN& gain() const { return K_; }
+  [[nodiscard]] const MatNN& stage_weight() const { return Qt_; }
+  [[nodiscard]] const MatNN& terminal_weight() const { return Qtf_; }
+  [[nodiscard]] const MatUU& input_weight() const { return R_; }
   // The soft rows (docs/problem.md): their count, their indices in the order of all rows (stage
   // k's input rows, then its state rows, k = 0..N-1, then the terminal rows) and their weights.
   [[nodiscard]] int soft_count() const { return ns_; }
@@ -221,10 +230,14 @@ class IpmCore {
   S best_error_ = 0;
   int best_iteration_ = -1;
   bool best_acceptable_ = false;  // the remembered iterate meets the acceptable tolerances
-  Vec polish_lam_;                // multipliers of the held rows while polishing (0 elsewhere)
+  // Polishing runs in double only (IpmSettings::polish): a float core keeps no storage for it.
+  static constexpr bool kPolishes = std::is_same_v<S, double>;
+  struct NoPolish {};
+  // multipliers of the held rows while polishing (0 elsewhere)
+  std::conditional_t<kPolishes, Vec, NoPolish> polish_lam_;
   // each row while polishing: kFree, kHeld (an equality; a soft row's slack 0) or kPenalised (a
   // violated soft row: its penalty l1 r + 1/2 l2 r^2 of the residual r, exact in one Newton step)
-  StageVector<char, Cap::rows> polish_kind_;
+  std::conditional_t<kPolishes, StageVector<char, Cap::rows>, NoPolish> polish_kind_;
   static constexpr char kFree = 0, kHeld = 1, kPenalised = 2;
 
   // --- residuals ---
@@ -232,10 +245,8 @@ class IpmCore {
   TrajZ rz_;
   VecU rtheta_;
   Vec rin_, rc_, v_, d_;
-  // soft rows: the stationarity residual of sigma (l1 + l2 sigma - lambda - nu), and per Newton
-  // system the row's own barrier weight lambda / s, T = l2 + lambda/s + nu/sigma (sigma's
-  // curvature, which the elimination divides by) and the row's v before elimination
-  VecS rsig_, soft_d_, soft_T_, soft_v_;
+  // soft rows: the stationarity residual of sigma (l1 + l2 sigma - lambda - nu)
+  VecS rsig_;
   S farkas_dual_norm_ = 0;  // ||G' lambda + E' pi||_inf of the current iterate
   S farkas_value_ = 0;      // h' lambda + b' pi of the current iterate
   S quad_value_ = 0;        // 0.5 w'Hw + g'w of the current iterate

@@ -47,6 +47,10 @@ template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::polish_attempt(S delta, S eps_primal, S eps_dual, S eps_mu, bool& retry) {
   using ipm_detail::inf_norm;
   retry = false;
+  if constexpr (!kPolishes) {
+    (void)delta, (void)eps_primal, (void)eps_dual, (void)eps_mu;
+    return false;
+  } else {
   u_ = best_u_;
   pi_ = best_pi_;
   theta_ = best_theta_;
@@ -144,6 +148,7 @@ bool IpmCore<S, NX, NU, Cap>::polish_attempt(S delta, S eps_primal, S eps_dual, 
   info_.dual_residual = dual_residual;
   info_.complementarity = s_.dot(lam_) / S(nt_);
   return true;
+  }
 }
 
 // Guess (rows with lambda > s at the remembered iterate best_*, which the caller has set; of the
@@ -151,6 +156,10 @@ bool IpmCore<S, NX, NU, Cap>::polish_attempt(S delta, S eps_primal, S eps_dual, 
 // row whose multiplier comes out negative is released and the rest re-solved.
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::polish(S eps_primal, S eps_dual, S eps_mu) {
+  if constexpr (!kPolishes) {
+    (void)eps_primal, (void)eps_dual, (void)eps_mu;
+    return false;
+  } else {
   const S delta = S(1) / (kPolishWeight * cost_curvature_);
   if (!(delta > 0) || !std::isfinite(delta)) return false;
   int held = 0;
@@ -175,6 +184,7 @@ bool IpmCore<S, NX, NU, Cap>::polish(S eps_primal, S eps_dual, S eps_mu) {
   for (int attempt = 0; retry && attempt < kPolishAttempts; ++attempt)
     if (polish_attempt(delta, eps_primal, eps_dual, eps_mu, retry)) return true;
   return false;
+  }
 }
 
 }  // namespace lbmpc::detail

@@ -32,16 +32,15 @@ void IpmCore<S, NX, NU, Cap>::apply_sigma(const Vec& sigma_source, Vec& out) con
 // Barrier weights of the soft rows with their slack sigma eliminated (solve_newton): sigma's
 // curvature is T = l2 + d_r + d_b (d_r = lambda / s of the row, d_b = nu / sigma of its bound), and
 // the row's weight in the Riccati recursion becomes d_r (l2 + d_b) / T, between 0 (a violated row
-// of L1 weight only: its multiplier is fixed at l1) and d_r (sigma pinned at 0 by its bound). Its
-// own d_r is kept for the multipliers. The form avoids the cancellation of d_r - d_r^2 / T.
+// of L1 weight only: its multiplier is fixed at l1) and d_r (sigma pinned at 0 by its bound). The
+// row's own d_r = lambda / s is recomputed where the multipliers need it (nothing is stored per
+// soft row). The form avoids the cancellation of d_r - d_r^2 / T.
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::soften_weights() {
   for (int k = 0; k < ns_; ++k) {
     const int r = soft_row_[k];
     const S bound = soft_l2_[k] + d_[nc_ + k];
-    soft_d_[k] = d_[r];
-    soft_T_[k] = bound + d_[r];
-    d_[r] = d_[r] * (bound / soft_T_[k]);
+    d_[r] = d_[r] * (bound / (bound + d_[r]));
   }
 }
 
@@ -215,12 +214,14 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     v_.setZero();
   const bool soft = eliminate_sigma && ns_ > 0;
   // with T sigma's curvature and d_b its bound's weight, the soft row's right-hand side becomes
-  // v_eff = (v_r (l2 + d_b) + d_r (r_sig - v_b)) / T
+  // v_eff = (v_r (l2 + d_b) + d_r (r_sig - v_b)) / T; v_r waits in tmp_c_'s slot of the bound
+  // (free until the end)
   for (int k = 0; soft && k < ns_; ++k) {
     const int r = soft_row_[k], b = nc_ + k;
     const S residual = rsig != nullptr ? (*rsig)[k] : S(0);
-    soft_v_[k] = v_[r];
-    v_[r] = (v_[r] * (soft_l2_[k] + d_[b]) + soft_d_[k] * (residual - v_[b])) / soft_T_[k];
+    const S d_r = lam_[r] / s_[r], bound = soft_l2_[k] + d_[b];
+    tmp_c_[b] = v_[r];
+    v_[r] = (v_[r] * bound + d_r * (residual - v_[b])) / (bound + d_r);
   }
   rut_ = ru;
   rzt_ = rz;
@@ -293,8 +294,9 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
   for (int k = 0; soft && k < ns_; ++k) {
     const int r = soft_row_[k], b = nc_ + k;
     const S residual = rsig != nullptr ? (*rsig)[k] : S(0);
-    const S dsigma = (soft_d_[k] * tmp_c_[r] - residual + soft_v_[k] + v_[b]) / soft_T_[k];
-    v_[r] = soft_v_[k];
+    const S d_r = lam_[r] / s_[r], v_r = tmp_c_[b];
+    const S dsigma = (d_r * tmp_c_[r] - residual + v_r + v_[b]) / (soft_l2_[k] + d_[b] + d_r);
+    v_[r] = v_r;
     tmp_c_[r] -= dsigma;
     tmp_c_[b] = -dsigma;
   }
@@ -307,7 +309,7 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
   // d_ holds the eliminated weight at a soft row: its multiplier takes the row's own
   for (int k = 0; soft && k < ns_; ++k) {
     const int r = soft_row_[k];
-    dir.dlam[r] = soft_d_[k] * tmp_c_[r] + v_[r];
+    dir.dlam[r] = lam_[r] / s_[r] * tmp_c_[r] + v_[r];
   }
 }
 

@@ -129,8 +129,10 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   best_theta_.setZero(m_);
   best_s_.setZero(nt_);
   best_lam_.setZero(nt_);
-  polish_lam_.setZero(nt_);
-  polish_kind_.assign(nc_, 0);
+  if constexpr (kPolishes) {
+    polish_lam_.setZero(nt_);
+    polish_kind_.assign(nc_, 0);
+  }
 
   ru_.setZero(m_, N_);
   rz_.setZero(n2_, N_ + 1);
@@ -140,9 +142,6 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   v_.setZero(nt_);
   d_.setZero(nt_);
   rsig_.setZero(ns_);
-  soft_d_.setZero(ns_);
-  soft_T_.setZero(ns_);
-  soft_v_.setZero(ns_);
 
   // (resize + setZero rather than assign(count, Zero(..)): the latter builds a temporary of the
   // element type on the stack, too large at fixed sizes for small stacks.)
