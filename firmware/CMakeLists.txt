@@ -54,6 +54,8 @@ target_compile_options(lbmpc_core PRIVATE -Wall -Wextra)
 set(_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${_generated})
 set(_headers)
+set(_SOFT "")
+set(_SOFT_NOTE "")
 foreach(_N 5 15 30)
   add_custom_command(OUTPUT ${_generated}/quad_N${_N}.json ${_generated}/reference_N${_N}.hpp
     COMMAND ${LBMPC_FIRMWARE_REFERENCE} ${_N} ${_generated}/quad_N${_N}.json ${_generated}/reference_N${_N}.hpp
@@ -70,6 +72,24 @@ foreach(_N 5 15 30)
   configure_file(auto_instance.cpp.in ${_generated}/auto_N${_N}.cpp @ONLY)
   list(APPEND _solvers ${_generated}/solver_N${_N}.cpp ${_generated}/auto_N${_N}.cpp)
 endforeach()
+# With soft rows at N = 5 (the terminal rows soft, firmware_solvers.hpp): the problem, the host's
+# answers of the loops with the gust, and the cores with room for 30 soft rows.
+add_custom_command(OUTPUT ${_generated}/quad_N5_soft.json ${_generated}/reference_N5_soft.hpp
+  COMMAND ${LBMPC_FIRMWARE_REFERENCE} 5 ${_generated}/quad_N5_soft.json ${_generated}/reference_N5_soft.hpp soft
+  DEPENDS ${LBMPC_FIRMWARE_REFERENCE} ${CMAKE_CURRENT_SOURCE_DIR}/loops.hpp
+  COMMENT "Host answers in double at N = 5, terminal rows soft")
+add_custom_command(OUTPUT ${_generated}/quad_N5_soft.hpp
+  COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_generated}/quad_N5_soft.json
+          -o ${_generated}/quad_N5_soft.hpp --namespace quad_N5_soft --scalar float
+  DEPENDS ${_generated}/quad_N5_soft.json ${_root}/scripts/export_header.py
+  COMMENT "Exporting the soft quadrotor at N = 5 as a float header")
+list(APPEND _headers ${_generated}/quad_N5_soft.hpp ${_generated}/reference_N5_soft.hpp)
+set(_N 5)
+set(_SOFT ", 30")
+set(_SOFT_NOTE " with room for 30 soft rows")
+configure_file(solver_instance.cpp.in ${_generated}/solver_N5_soft.cpp @ONLY)
+configure_file(auto_instance.cpp.in ${_generated}/auto_N5_soft.cpp @ONLY)
+list(APPEND _solvers ${_generated}/solver_N5_soft.cpp ${_generated}/auto_N5_soft.cpp)
 
 # One target owns the generated files (two executables listing them would run the commands twice).
 add_custom_target(lbmpc_firmware_data DEPENDS ${_headers})
@@ -95,10 +115,15 @@ endfunction()
 lbmpc_firmware_program(lbmpc_firmware_tests main.cpp)
 # The smallest firmware with the solver (docs/embedded.md): its size is what the solver costs.
 lbmpc_firmware_program(lbmpc_firmware_example example_controller.cpp)
+# The same controller with the soft variant (the terminal rows soft): what soft rows cost in flash.
+lbmpc_firmware_program(lbmpc_firmware_example_soft example_controller.cpp)
+target_compile_definitions(lbmpc_firmware_example_soft PRIVATE LBMPC_FIRMWARE_SOFT=1)
 
 enable_testing()
 add_test(NAME firmware_example COMMAND lbmpc_firmware_example)
 set_tests_properties(firmware_example PROPERTIES TIMEOUT 120)
+add_test(NAME firmware_example_soft COMMAND lbmpc_firmware_example_soft)
+set_tests_properties(firmware_example_soft PROPERTIES TIMEOUT 120)
 # CMAKE_CROSSCOMPILING_EMULATOR (the toolchain file) runs it under qemu-system-arm. The timeout
 # guards against a program that hangs (a fault handler that does not exit, say).
 add_test(NAME firmware COMMAND lbmpc_firmware_tests)

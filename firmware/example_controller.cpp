@@ -4,20 +4,37 @@
 // when the solve does not end Solved. Here the "plant" is the nominal model and the period loop
 // runs 200 times; on a vehicle it is a timer interrupt or an RTOS task. Its size is what the
 // solver costs a real firmware (scripts/firmware_test.sh prints it).
+// With LBMPC_FIRMWARE_SOFT (lbmpc_firmware_example_soft): the soft variant (the terminal rows
+// soft, docs/problem.md) flies the gust loop of loops.hpp, whose hard problem turns infeasible.
 #include "board.hpp"
 #include "firmware_solvers.hpp"
 #include "loops.hpp"
-#include "quad_N5.hpp"
 #include "semihosting.hpp"
+#if LBMPC_FIRMWARE_SOFT
+#include "quad_N5_soft.hpp"
+namespace quad = quad_N5_soft;
+#else
+#include "quad_N5.hpp"
+namespace quad = quad_N5;
+#endif
 
 namespace {
 
 using Quad = firmware::QuadrotorLoop<float>;
-constexpr int n = quad_N5::n, m = quad_N5::m, N = quad_N5::N;
+constexpr int n = quad::n, m = quad::m, N = quad::N;
+#if LBMPC_FIRMWARE_SOFT
+constexpr firmware::Loop kLoop = firmware::Loop::Gust;
+#else
+constexpr firmware::Loop kLoop = firmware::Loop::Hover;
+#endif
 
 // In static memory, constructed once: nothing is allocated, ever. The automatic solver: the
 // Riccati paths, and the interior point for the steps they hand over.
+#if LBMPC_FIRMWARE_SOFT
+firmware::AutoSoftN5 g_solver;
+#else
 firmware::AutoN5 g_solver;
+#endif
 
 // Step data the estimator and the learning would fill each period.
 float g_x_hat[n], g_L[n * n], g_M[n * m], g_t[n], g_xstar[n * N];
@@ -36,18 +53,19 @@ void safe_input(float* u) {
 int main() {
   lbmpc::embedded::FixedAutoSettings settings = lbmpc::embedded::FixedAutoSettings::single_precision();
   settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // a hand-over starts from the last plan
-  if (const lbmpc::embedded::Check c = g_solver.setup(quad_N5::problem, settings); !c.ok()) {
+  if (const lbmpc::embedded::Check c = g_solver.setup(quad::problem, settings); !c.ok()) {
     firmware::Line line;
     line << "setup: " << c.field << ": " << c.reason;
     line.end();
     return 1;
   }
   int failures = 0;
-  Quad::initial_state(firmware::Loop::Hover, g_x_hat);
+  Quad::initial_state(kLoop, g_x_hat);
   for (int k = 0; k < 200; ++k) {  // one control period
     float target[n];
+    Quad::disturb(kLoop, k, g_x_hat);
     Quad::oracle(1.0, g_L, g_M, g_t);
-    Quad::target(firmware::Loop::Hover, k, target);
+    Quad::target(kLoop, k, target);
     for (int i = 0; i < N; ++i)
       for (int r = 0; r < n; ++r) g_xstar[r + n * i] = target[r];
     float u[m];
@@ -58,14 +76,21 @@ int main() {
       ++failures;
       safe_input(u);
     }
-    Quad::advance(quad_N5::A, quad_N5::B, quad_N5::s, u, g_x_hat);  // the vehicle moves
+    Quad::advance(quad::A, quad::B, quad::s, u, g_x_hat);  // the vehicle moves
   }
   firmware::Line line;
   line << "example controller: 200 periods, " << failures << " failed solves, altitude ";
   line.number(g_x_hat[8], 4);
   line << " m (target -1)";
   line.end();
+#if LBMPC_FIRMWARE_SOFT
+  // The gust pushes the vehicle down to z = -0.17 m at step 80; the way back rings slowly at
+  // N = 5: the host's double loop (the library's AutoSolver on the same problem) is at
+  // z = -1.147 m after 200 periods. With the rows hard, steps 69..75 have no solution.
+  return failures == 0 && g_x_hat[8] > -1.167f && g_x_hat[8] < -1.127f ? 0 : 1;
+#else
   // The descent from 2 m is slow at N = 5: the host's hover loop (lbmpc scenario hover --N 5
   // --steps 200 --solver sparse-ipm) is at z = -1.108 m after 200 periods.
   return failures == 0 && g_x_hat[8] > -1.13f && g_x_hat[8] < -1.09f ? 0 : 1;
+#endif
 }

@@ -19,6 +19,11 @@ using Auto = lbmpc::embedded::FixedAutoSolver<float, 10, 3, N, 20, 6, 36>;
 using AutoN5 = Auto<5>;
 using AutoN15 = Auto<15>;
 using AutoN30 = Auto<30>;
+// With soft rows (docs/problem.md) at N = 5: room for the 30 terminal rows on the state (the
+// firmware's soft variant, reference.cpp), the working set of the hard solver's (N + 1) 3 rows.
+inline constexpr int kSoftRowsN5 = 30;
+using IpmSoftN5 = lbmpc::embedded::FixedIpmSolver<float, 10, 3, 5, 20, 6, 36, kSoftRowsN5>;
+using AutoSoftN5 = lbmpc::embedded::FixedAutoSolver<float, 10, 3, 5, 20, 6, 36, 18, kSoftRowsN5>;
 
 }  // namespace firmware
 
@@ -41,4 +46,10 @@ extern template void lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacit
     const lbmpc::embedded::StepView<float>&);
 extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>, 93>;
 extern template void lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<30, 20, 6, 36>, 93>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
+extern template class lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36, 30>>;
+extern template void lbmpc::detail::IpmCore<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36, 30>>::update<float>(
+    const lbmpc::embedded::StepView<float>&);
+extern template class lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36, 30>, 18>;
+extern template void lbmpc::detail::LqActiveSet<float, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36, 30>, 18>::update<float>(
     const lbmpc::embedded::StepView<float>&);

@@ -8,20 +8,28 @@
 //   hover:          from hover at 2 m to hover at 1 m, constant oracle;
 //   steps:          from hover at 1 m, 1 m left for 80 steps, back for 80, ...; roll saturates;
 //   hover-varying:  hover with the varying oracle (factor 1 + 0.2 sin(2 pi k / 100)): the
-//                   learned model, hence the factorisation, changes every step, as in flight.
-// Plant: x_{k+1} = A x_k + B u_k + s (the nominal model), no noise.
+//                   learned model, hence the factorisation, changes every step, as in flight;
+//   gust:           hover at 1 m, and at step 40 a downdraft adds 2 m/s to vz: on the way back
+//                   the hard problem is infeasible at steps 69..75 (N = 5); the soft variant (the
+//                   terminal rows soft) answers them with slack. Flown by the solvers with soft rows.
+// Plant: x_{k+1} = A x_k + B u_k + s (the nominal model), no noise but the gust.
 #include <cmath>
 
 namespace firmware {
 
-enum class Loop { Hover, Steps, HoverVarying };
+enum class Loop { Hover, Steps, HoverVarying, Gust };
 inline constexpr Loop kLoops[] = {Loop::Hover, Loop::Steps, Loop::HoverVarying};
 inline constexpr int kLoopCount = sizeof(kLoops) / sizeof(kLoops[0]);
 // kLoops lists the loops in the enum's order: tables written in kLoops' order are indexed by Loop.
 static_assert(kLoops[0] == Loop::Hover && kLoops[1] == Loop::Steps && kLoops[2] == Loop::HoverVarying && kLoopCount == 3);
+// The loops of the solvers with soft rows: the three above (their soft answers are the hard ones)
+// and the gust, in the enum's order as well.
+inline constexpr Loop kSoftLoops[] = {Loop::Hover, Loop::Steps, Loop::HoverVarying, Loop::Gust};
+inline constexpr int kSoftLoopCount = sizeof(kSoftLoops) / sizeof(kSoftLoops[0]);
+static_assert(kSoftLoops[3] == Loop::Gust && kSoftLoopCount == 4);
 
 constexpr const char* loop_name(Loop loop) {
-  return loop == Loop::Hover ? "hover" : loop == Loop::Steps ? "steps" : "hover-varying";
+  return loop == Loop::Hover ? "hover" : loop == Loop::Steps ? "steps" : loop == Loop::Gust ? "gust" : "hover-varying";
 }
 
 // Steps flown per loop: hover settles within about 100 steps; steps covers two left-and-back
@@ -30,9 +38,12 @@ constexpr int loop_steps(Loop loop) { return loop == Loop::Steps ? 320 : 120; }
 // The longest loop (sizes the firmware's per-step buffers).
 constexpr int max_loop_steps() {
   int longest = 0;
-  for (Loop loop : kLoops) longest = loop_steps(loop) > longest ? loop_steps(loop) : longest;
+  for (Loop loop : kSoftLoops) longest = loop_steps(loop) > longest ? loop_steps(loop) : longest;
   return longest;
 }
+// The gust: its step and the vz it adds (m/s, north-east-down: down).
+inline constexpr int kGustStep = 40;
+inline constexpr double kGustVz = 2.0;
 inline constexpr int kMaxLoopSteps = max_loop_steps();
 
 template <class S>
@@ -41,10 +52,15 @@ struct QuadrotorLoop {
   static constexpr int kZ = 8, kY = 4;  // state indices of z (down) and y (east)
   static constexpr double kPi = 3.14159265358979323846;
 
+  static constexpr int kVz = 9;          // state index of vz (down)
   // The state the loop starts from.
   static void initial_state(Loop loop, S* x) {
     for (int i = 0; i < n; ++i) x[i] = S(0);
-    x[kZ] = loop == Loop::Steps ? S(-1) : S(-2);
+    x[kZ] = loop == Loop::Steps || loop == Loop::Gust ? S(-1) : S(-2);
+  }
+  // What the loop's weather does to the state before step k is solved (the gust).
+  static void disturb(Loop loop, int k, S* x) {
+    if (loop == Loop::Gust && k == kGustStep) x[kVz] += S(kGustVz);
   }
   // The hover point tracked at step k (every stage of the horizon gets the same one).
   static void target(Loop loop, int k, S* x) {

@@ -29,9 +29,11 @@
 #include "quad_N15.hpp"
 #include "quad_N30.hpp"
 #include "quad_N5.hpp"
+#include "quad_N5_soft.hpp"
 #include "reference_N15.hpp"
 #include "reference_N30.hpp"
 #include "reference_N5.hpp"
+#include "reference_N5_soft.hpp"
 #include "semihosting.hpp"
 
 namespace {
@@ -139,6 +141,7 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
   Quad::initial_state(loop, x);
   figures.steps = firmware::loop_steps(loop);
   for (int k = 0; k < figures.steps; ++k) {
+    Quad::disturb(loop, k, x);
     Quad::oracle(Quad::oracle_factor(loop, k), L, M, t);
     Quad::target(loop, k, target);
     for (int i = 0; i < problem.N; ++i)
@@ -192,10 +195,12 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
   return figures;
 }
 
-// Runs the three loops with a solver of type Solver, built in static storage (no destructor
-// runs: a board's controller lives as long as the program).
+// Runs the loops (kLoops, or kSoftLoops for a solver with soft rows) with a solver of type
+// Solver, built in static storage (no destructor runs: a board's controller lives as long as the
+// program).
 template <class Solver>
-int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, const double* const* reference) {
+int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, const double* const* reference,
+        bool soft = false) {
   alignas(Solver) static unsigned char storage[sizeof(Solver)];
   Solver& solver = *new (storage) Solver;
   int failures = 0;
@@ -208,13 +213,16 @@ int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, co
     line << " | " << f.handed_over << " | " << f.failures << " |";
     line.end();
   };
-  for (Loop loop : firmware::kLoops) {
+  const Loop* loops = soft ? firmware::kSoftLoops : firmware::kLoops;
+  const int count = soft ? firmware::kSoftLoopCount : firmware::kLoopCount;
+  for (int l = 0; l < count; ++l) {
+    const Loop loop = loops[l];
     const LoopFigures f = fly(solver, problem, loop, reference[static_cast<int>(loop)]);
     failures += f.failures;
     stack.widen(f.stack);
     print(name, loop, f);
   }
-  if constexpr (kAutomatic<Solver>) {
+  if (kAutomatic<Solver> && !soft) {
     // The loops above never hand over; the hand-over runs here, so that its answers are checked
     // and its stack (the interior point's solve inside the automatic solver's) is gauged.
     const LoopFigures f = fly(solver, problem, Loop::Steps, reference[static_cast<int>(Loop::Steps)], true);
@@ -260,6 +268,9 @@ int main() {
     failures += run<firmware::IpmN15>("ipm", quad_N15::problem, reference_N15::u0);
     failures += run<firmware::AutoN30>("auto", quad_N30::problem, reference_N30::u0);
     failures += run<firmware::IpmN30>("ipm", quad_N30::problem, reference_N30::u0);
+    // soft rows: the terminal rows soft, the loops with the gust (the hard problem turns infeasible)
+    failures += run<firmware::AutoSoftN5>("auto, soft", quad_N5_soft::problem, reference_N5_soft::u0, true);
+    failures += run<firmware::IpmSoftN5>("ipm, soft", quad_N5_soft::problem, reference_N5_soft::u0, true);
   }
   Line line;
   line << (failures ? "FAILED: " : "passed: ") << failures << " failures";

@@ -6,8 +6,12 @@
 // Before writing, it checks that loops.hpp flies the library's scenarios: its oracle is
 // lbmpc::quadrotor's, and its loops give the same u0 as lbmpc::run_scenario to 1e-9 (hover,
 // steps; hover with the varying oracle). Any disagreement is an error (exit status 1).
+// With `soft` (the firmware's soft solvers, docs/embedded.md): the quadrotor with its terminal rows
+// soft (weight quadrotor::kSoftL1), the loops of kSoftLoops (with the gust), and the checks that the
+// soft answers of the three reference loops are the hard ones (1e-9: the exact penalty) and that
+// the gust loop turns the hard problem infeasible at some of its states.
 //
-//   lbmpc_firmware_reference N PROBLEM.json REFERENCE.hpp
+//   lbmpc_firmware_reference N PROBLEM.json REFERENCE.hpp [soft]
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -33,8 +37,10 @@ using Quad = firmware::QuadrotorLoop<double>;
   std::exit(1);
 }
 
-// The u0 of every step of `loop`, flown as loops.hpp says with the double interior point.
-std::vector<Eigen::Vector3d> fly(const lbmpc::Problem& problem, Loop loop) {
+// The u0 of every step of `loop`, flown as loops.hpp says with the double interior point (and,
+// when `states` is given, every step's data).
+std::vector<Eigen::Vector3d> fly(const lbmpc::Problem& problem, Loop loop,
+                                 std::vector<lbmpc::StepData>* states = nullptr) {
   lbmpc::SparseIpmSolver solver;
   if (lbmpc::Error e = solver.setup(problem); !e.ok()) fail("setup: " + e.message);
   lbmpc::StepData step = lbmpc::StepData::zeros(problem.dims);
@@ -42,6 +48,7 @@ std::vector<Eigen::Vector3d> fly(const lbmpc::Problem& problem, Loop loop) {
   Quad::initial_state(loop, x);
   std::vector<Eigen::Vector3d> u0;
   for (int k = 0; k < firmware::loop_steps(loop); ++k) {
+    Quad::disturb(loop, k, x);
     Quad::oracle(Quad::oracle_factor(loop, k), step.L.data(), step.M.data(), step.t.data());
     Quad::target(loop, k, target);
     step.x_hat = Eigen::Map<const Eigen::VectorXd>(x, Quad::n);
@@ -51,6 +58,7 @@ std::vector<Eigen::Vector3d> fly(const lbmpc::Problem& problem, Loop loop) {
       fail(std::string(firmware::loop_name(loop)) + ": step " + std::to_string(k) + " not solved");
     const Eigen::Vector3d u = solver.solution().u.col(0);
     u0.push_back(u);
+    if (states) states->push_back(step);
     Quad::advance(problem.A.data(), problem.B.data(), problem.s.data(), u.data(), x);
   }
   return u0;
@@ -84,6 +92,39 @@ void check_against_scenario(int N, Loop loop, const std::vector<Eigen::Vector3d>
          std::to_string(largest));
 }
 
+// The soft variant of the firmware: the terminal rows soft (the gust's infeasibility is theirs;
+// softening the 100 state rows as well would take the board's solver past 64 KB of RAM).
+lbmpc::Problem soft_problem(int N) {
+  lbmpc::Problem p = lbmpc::quadrotor::soft_problem(N);
+  for (lbmpc::StageConstraints& st : p.stages) st.soft_x = lbmpc::SoftRows{};
+  return p;
+}
+
+// The soft answers of the hard loops are the hard ones (the penalty is exact there), and some step
+// of the gust loop is infeasible with the rows hard.
+void check_soft(const lbmpc::Problem& soft, Loop loop, const std::vector<Eigen::Vector3d>& u0,
+                const std::vector<lbmpc::StepData>& steps) {
+  if (loop != Loop::Gust) {
+    const std::vector<Eigen::Vector3d> hard = fly(soft.hardened(), loop);
+    double largest = 0;
+    for (std::size_t k = 0; k < u0.size(); ++k) largest = std::max(largest, (hard[k] - u0[k]).cwiseAbs().maxCoeff());
+    if (!(largest <= 1e-9))
+      fail(std::string("soft: loop ") + firmware::loop_name(loop) + ": the soft answers differ from the hard ones by " +
+           std::to_string(largest));
+    return;
+  }
+  lbmpc::SparseIpmSolver hard;
+  if (lbmpc::Error e = hard.setup(soft.hardened()); !e.ok()) fail("setup: " + e.message);
+  int infeasible = 0;
+  for (const lbmpc::StepData& step : steps) {
+    (void)hard.update(step);
+    infeasible += hard.solve() == lbmpc::SolveStatus::PrimalInfeasible;
+  }
+  if (infeasible == 0) fail("soft: the gust loop never makes the hard problem infeasible");
+  std::cerr << "lbmpc_firmware_reference: the gust loop's hard problem is infeasible at " << infeasible << " of "
+            << steps.size() << " steps\n";
+}
+
 std::string literal(double x) {
   char text[40];
   std::snprintf(text, sizeof text, "%.17g", x);
@@ -93,10 +134,11 @@ std::string literal(double x) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 4) fail("usage: lbmpc_firmware_reference N PROBLEM.json REFERENCE.hpp");
+  const bool soft = argc == 5 && std::string(argv[4]) == "soft";
+  if (argc != 4 && !soft) fail("usage: lbmpc_firmware_reference N PROBLEM.json REFERENCE.hpp [soft]");
   const int N = std::atoi(argv[1]);
   if (N < 1 || N > 1000) fail(std::string("N: must be in 1..1000, got ") + argv[1]);
-  const lbmpc::Problem problem = lbmpc::quadrotor::problem(N);
+  const lbmpc::Problem problem = soft ? soft_problem(N) : lbmpc::quadrotor::problem(N);
   check_oracle();
   std::ofstream problem_file(argv[2]);
   problem_file << lbmpc::problem_to_json(problem);
@@ -104,13 +146,22 @@ int main(int argc, char** argv) {
   if (!problem_file) fail(std::string(argv[2]) + ": cannot write");
 
   std::ofstream out(argv[3]);
+  const std::string space = "reference_N" + std::to_string(N) + (soft ? "_soft" : "");
   out << "// Generated by lbmpc_firmware_reference (firmware/reference.cpp): do not edit.\n"
-      << "// u0 of every step of the loops of loops.hpp at N = " << N << ", solved in double on the host.\n"
-      << "#pragma once\n\nnamespace reference_N" << N << " {\n\n";
-  std::string names;  // of the arrays, in the order of kLoops (the firmware indexes u0 by Loop)
-  for (Loop loop : firmware::kLoops) {
-    const std::vector<Eigen::Vector3d> u0 = fly(problem, loop);
-    check_against_scenario(N, loop, u0);
+      << "// u0 of every step of the loops of loops.hpp at N = " << N << ", solved in double on the host"
+      << (soft ? " (the terminal rows soft)" : "") << ".\n"
+      << "#pragma once\n\nnamespace " << space << " {\n\n";
+  std::string names;  // of the arrays, in the order of the loops (the firmware indexes u0 by Loop)
+  int loops = 0;
+  for (Loop loop : soft ? std::vector<Loop>(std::begin(firmware::kSoftLoops), std::end(firmware::kSoftLoops))
+                        : std::vector<Loop>(std::begin(firmware::kLoops), std::end(firmware::kLoops))) {
+    std::vector<lbmpc::StepData> steps;
+    const std::vector<Eigen::Vector3d> u0 = fly(problem, loop, &steps);
+    if (soft)
+      check_soft(problem, loop, u0, steps);
+    else
+      check_against_scenario(N, loop, u0);
+    ++loops;
     std::string name = std::string(firmware::loop_name(loop)) + "_u0";
     std::replace(name.begin(), name.end(), '-', '_');
     names += (names.empty() ? "" : ", ") + name;
@@ -119,8 +170,8 @@ int main(int argc, char** argv) {
       for (int i = 0; i < 3; ++i) out << (k || i ? ", " : "") << literal(u0[k](i));
     out << "};\n";
   }
-  out << "inline constexpr const double* u0[" << firmware::kLoopCount << "] = {" << names << "};\n"
-      << "\n}  // namespace reference_N" << N << "\n";
+  out << "inline constexpr const double* u0[" << loops << "] = {" << names << "};\n"
+      << "\n}  // namespace " << space << "\n";
   out.close();
   if (!out) fail(std::string(argv[3]) + ": cannot write");
   return 0;

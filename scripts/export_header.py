@@ -9,9 +9,9 @@ The input is a problem file of docs/file-formats.md (`lbmpc convert` or `lbmpc d
 or a reference case of tests/data ({"problem", "step", "expected"}). The header defines, in the
 namespace: n, m, N, j, lt; the arrays (column-major, as the views expect); `stages` and `problem`
 (ProblemView<scalar>); with a step, `step` (StepView<scalar>); with an expected solution, `u0`,
-`objective` and `status`. Soft rows (docs/problem.md: a stage's "soft_x", the terminal set's
-"soft") become int arrays of row indices and weight arrays in the views' SoftView. Identical
-stages are written once. Uses only the Python standard library.
+`objective` and `status` (and `max_slack` of a soft case). Soft rows (docs/problem.md: a stage's
+"soft_x", the terminal set's "soft") become int arrays of row indices and weight arrays in the
+views' SoftView. Identical stages are written once. Uses only the Python standard library.
 """
 import argparse
 import json
@@ -203,6 +203,8 @@ def main():
         out += w.lines
         out.append(f"inline constexpr double expected_objective = {repr(float(expected['objective']))};")
         out.append(f"inline constexpr bool expected_solved = {'true' if expected['status'] == 'solved' else 'false'};")
+        if "max_slack" in expected:  # a soft case: the largest slack of its answer
+            out.append(f"inline constexpr double expected_max_slack = {repr(float(expected['max_slack']))};")
     out += ["", f"}}  // namespace {args.namespace}", ""]
     try:
         with open(args.output, "w") as f:

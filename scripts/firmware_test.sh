@@ -2,7 +2,8 @@
 # Cross-builds the bare-metal test program (firmware/) for a Cortex-M4F with Debian's
 # gcc-arm-none-eabi and newlib, and runs it under qemu-system-arm (machine mps2-an386,
 # semihosting, -icount shift=0) through ctest in build-firmware/ (docs/embedded.md). It flies the
-# hover and steps loops in float with the compile-time-sized solvers at N = 5, 15, 30 and checks
+# hover and steps loops in float with the compile-time-sized solvers at N = 5, 15, 30 (and, with
+# the terminal rows soft, the gust loop at N = 5) and checks
 # every u0 against the host's double answers, every status, and that nothing uses the heap. It
 # prints instructions per solve, memory and code size.
 # The host answers come from lbmpc_firmware_reference, a target of the host build in
@@ -29,6 +30,7 @@ awk '/Testing: firmware$/ {on = 1} on && /^Test time/ {exit} on && /^(\||clock:|
   build-firmware/Testing/Temporary/LastTest.log
 echo "== code size (bytes): the test program, the example controller, each solver's core (solver_N*:"
 echo "   the interior point; auto_N*: the Riccati paths, which hand over to it)"
-arm-none-eabi-size build-firmware/lbmpc_firmware_tests.elf build-firmware/lbmpc_firmware_example.elf
+arm-none-eabi-size build-firmware/lbmpc_firmware_tests.elf build-firmware/lbmpc_firmware_example.elf \
+  build-firmware/lbmpc_firmware_example_soft.elf
 find build-firmware -name 'solver_N*.cpp.obj' -o -name 'auto_N*.cpp.obj' | sort | xargs arm-none-eabi-size
 echo "== the bare-metal stage took $((SECONDS - start)) s"

@@ -103,3 +103,8 @@ target_include_directories(lbmpc_firmware_reference PRIVATE ${PROJECT_SOURCE_DIR
 add_test(NAME firmware_reference
   COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
           $<TARGET_FILE:lbmpc_firmware_reference> 5 firmware_quad_N5.json firmware_reference_N5.hpp)
+# the soft variant: its soft answers are the hard ones on the three loops, the gust makes the
+# hard problem infeasible (the program fails otherwise)
+add_test(NAME firmware_reference_soft
+  COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
+          $<TARGET_FILE:lbmpc_firmware_reference> 5 firmware_quad_N5_soft.json firmware_reference_N5_soft.hpp soft)

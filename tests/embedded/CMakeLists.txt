@@ -24,6 +24,13 @@ add_custom_command(OUTPUT ${_generated_dir}/ref_quad_left_N5_float.hpp
   DEPENDS ${PROJECT_SOURCE_DIR}/tests/data/ref_quad_left_N5.json ${PROJECT_SOURCE_DIR}/scripts/export_header.py
   COMMENT "Exporting ref_quad_left_N5 as a float header")
 list(APPEND _headers ${_generated_dir}/ref_quad_left_N5_float.hpp)
+add_custom_command(OUTPUT ${_generated_dir}/soft_quad_too_fast_N5.hpp
+  COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/export_header.py
+          ${PROJECT_SOURCE_DIR}/tests/data/soft_quad_too_fast_N5.json
+          -o ${_generated_dir}/soft_quad_too_fast_N5.hpp --namespace soft_quad_too_fast_N5
+  DEPENDS ${PROJECT_SOURCE_DIR}/tests/data/soft_quad_too_fast_N5.json ${PROJECT_SOURCE_DIR}/scripts/export_header.py
+  COMMENT "Exporting soft_quad_too_fast_N5 as a header")
+list(APPEND _headers ${_generated_dir}/soft_quad_too_fast_N5.hpp)
 file(MAKE_DIRECTORY ${_generated_dir})
 
 # The compile-time-sized cores of the tests, compiled once (a minute each) for the core tests and

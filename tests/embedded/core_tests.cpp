@@ -1,7 +1,7 @@
 // Tests of the embeddable solver core (lbmpc_core and the compile-time-sized solvers), built with
 // -fno-exceptions -fno-rtti and without iostreams like the core itself, and without GoogleTest so
 // that the same program runs cross-built for ARM under qemu-user (scripts/cross_test.sh).
-// The problems are the quadrotor reference cases of tests/data (solutions from CVXOPT), turned
+// The problems are the quadrotor reference cases of tests/data (solutions from CVXOPT; one soft), turned
 // into headers of arrays by scripts/export_header.py at build time. Exit code: number of failures.
 #include <algorithm>
 #include <cmath>
@@ -20,6 +20,7 @@
 #include "ref_quad_left_N30.hpp"
 #include "ref_quad_left_N5.hpp"
 #include "ref_quad_left_N5_float.hpp"
+#include "soft_quad_too_fast_N5.hpp"
 
 namespace {
 
@@ -36,6 +37,8 @@ FixedDouble fixed_double;
 FixedFloat fixed_float;
 lbmpc::test::FixedAutoDouble auto_double;
 lbmpc::test::FixedAutoFloat auto_float;
+lbmpc::test::FixedAutoSoftDouble soft_double;
+lbmpc::test::FixedAutoSoftFloat soft_float;
 using lbmpc::embedded::FixedAutoSettings;
 
 int failures = 0;
@@ -153,6 +156,37 @@ void reference_cases() {
         1e-4);
 }
 
+// A soft case (every state and terminal row soft, the hard problem infeasible: vy beyond its bound)
+// from its generated header: the soft arrays reach the solver, whose answer is CVXOPT's (with the
+// slacks as variables); a solver without soft capacity refuses the problem.
+void soft_reference_case() {
+  namespace ref = soft_quad_too_fast_N5;
+  const char* name = "soft too fast N=5";
+  const Eigen::Map<const Eigen::Vector3d> expected(ref::expected_u0);
+  check(soft_double.setup(ref::problem).ok(), name, "auto double: setup");
+  check(soft_double.update(ref::step).ok(), name, "auto double: update");
+  check(soft_double.solve() == SolveStatus::Solved, name, "auto double: solved");
+  const double du = relative_difference(soft_double.solution().u.col(0), expected);
+  check(du <= 1e-6, name, "auto double: u0 vs CVXOPT", du, 1e-6);
+  const double objective_error =
+      std::abs(soft_double.solution().objective - ref::expected_objective) / (1 + std::abs(ref::expected_objective));
+  check(objective_error <= 1e-7, name, "auto double: objective (penalty included) vs CVXOPT", objective_error, 1e-7);
+  const double slack_error = std::abs(soft_double.info().max_slack - ref::expected_max_slack);
+  check(slack_error <= 1e-6, name, "auto double: largest slack vs CVXOPT", slack_error, 1e-6);
+  check(soft_double.info().softened, name, "auto double: softened");
+
+  check(soft_float.setup(ref::problem, FixedAutoSettings::single_precision()).ok(), name, "auto float: setup");
+  check(soft_float.update(ref::step).ok(), name, "auto float: update");
+  check(soft_float.solve() == SolveStatus::Solved, name, "auto float: solved");
+  const Eigen::Vector3d u0_float = soft_float.solution().u.col(0).cast<double>();
+  const double du_float = relative_difference(u0_float, expected);
+  check(du_float <= 1e-4, name, "auto float: u0 vs CVXOPT", du_float, 1e-4);
+
+  const lbmpc::embedded::Check refused = fixed_double.setup(ref::problem);
+  check(refused.code == ErrorCode::InvalidDimensions && std::string_view(refused.field) == "soft rows", name,
+        "a solver without soft capacity refuses soft rows");
+}
+
 // A closed loop on the nominal model (the left step of the reference, then back, every 40
 // steps), warm-started: float against double, step by step, for the interior point and for the
 // automatic solver (whose double u0 is also checked against the interior point's).
@@ -258,6 +292,7 @@ void bad_input() {
 
 int main() {
   reference_cases();
+  soft_reference_case();
   {
     IpmSettings d_settings, f_settings = IpmSettings::single_precision();
     d_settings.warm_start = f_settings.warm_start = lbmpc::WarmStart::Shifted;

@@ -77,3 +77,56 @@ def test_malformed_inputs_name_the_problem(tmp_path):
 
     proc, _ = export(tmp_path, "--namespace", "9x")
     assert proc.returncode == 1 and "--namespace" in proc.stderr
+
+
+SOFT_CASE = SOURCE / "tests" / "data" / "soft_quad_too_fast_N5.json"
+
+
+def int_array(text, name):
+    match = re.search(rf"inline constexpr int {name}\[(\d+)\] = \{{([^}}]*)\}};", text)
+    assert match, name
+    values = [int(v) for v in match.group(2).split(", ")]
+    assert len(values) == int(match.group(1))
+    return values
+
+
+def test_soft_rows_become_soft_views(tmp_path):
+    proc, text = export(tmp_path, source=SOFT_CASE)
+    assert proc.returncode == 0, proc.stderr
+    case = json.loads(SOFT_CASE.read_text())
+    stage, terminal = case["problem"]["stages"][0]["soft_x"], case["problem"]["terminal"]["soft"]
+    assert int_array(text, "stage0_soft_rows") == stage["rows"]
+    assert array(text, "stage0_soft_l1") == stage["l1"] and array(text, "stage0_soft_l2") == stage["l2"]
+    assert int_array(text, "terminal_soft_rows") == terminal["rows"]
+    assert array(text, "terminal_soft_l1") == terminal["l1"]
+    # every stage's view and the problem's end with their SoftView
+    count = len(stage["rows"])
+    assert text.count(f"stage0_fu, {{{count}, stage0_soft_rows, stage0_soft_l1, stage0_soft_l2}}}}") == 5
+    assert f"f_xTheta, {{{len(terminal['rows'])}, terminal_soft_rows, terminal_soft_l1, terminal_soft_l2}}}};" in text
+    assert re.search(r"expected_max_slack = ([0-9.e-]+);", text).group(1) == repr(case["expected"]["max_slack"])
+    # a hard problem: empty views, written out (no missing initialisers)
+    proc, text = export(tmp_path)
+    assert proc.returncode == 0 and "soft_rows" not in text and "stage0_fu, {}}" in text and "f_xTheta, {}};" in text
+
+
+def test_soft_forms_and_errors(tmp_path):
+    case = json.loads(CASE.read_text())
+    case["problem"]["terminal"]["soft"] = {"rows": "all", "l1": 7}
+    case["problem"]["stages"][0]["soft_x"] = {"rows": [1, 3], "l2": [2, 4]}
+    source = tmp_path / "soft.json"
+    source.write_text(json.dumps(case))
+    proc, text = export(tmp_path, source=source)
+    assert proc.returncode == 0, proc.stderr
+    on_state = [r for r, row in enumerate(case["problem"]["terminal"]["F_xTheta"]) if any(row)]
+    assert int_array(text, "terminal_soft_rows") == on_state  # "all": the rows on the state
+    assert array(text, "terminal_soft_l1") == [7.0] * len(on_state)
+    assert array(text, "stage0_soft_l1") == [0.0, 0.0] and array(text, "stage0_soft_l2") == [2.0, 4.0]
+
+    case["problem"]["stages"][0]["soft_x"] = {"rows": [99], "l1": 1}
+    source.write_text(json.dumps(case))
+    proc, _ = export(tmp_path, source=source)
+    assert proc.returncode == 1 and "problem.stages[0].soft_x.rows" in proc.stderr
+    case["problem"]["stages"][0]["soft_x"] = {"rows": [1]}
+    source.write_text(json.dumps(case))
+    proc, _ = export(tmp_path, source=source)
+    assert proc.returncode == 1 and "problem.stages[0].soft_x: missing" in proc.stderr

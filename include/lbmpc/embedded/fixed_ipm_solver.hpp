@@ -229,6 +229,8 @@ class FixedIpmSolver {
     using Dim = ErrorCode;
     if (soft.count < 0 || soft.count > rows) return {Dim::InvalidDimensions, field, "count must be in 0..rows", stage};
     if (soft.count == 0) return {};
+    // a solver without soft rows refuses any (and its firmware carries none of the checks)
+    if constexpr (MaxSoft == 0) return {Dim::InvalidDimensions, "soft rows", "more than the solver's MaxSoft"};
     if (!soft.rows || !soft.l1 || !soft.l2) return {Dim::InvalidDimensions, field, "a data pointer is null", stage};
     for (int k = 0; k < soft.count; ++k) {
       const int r = soft.rows[k];

@@ -189,8 +189,14 @@ class LqActiveSet {
   [[nodiscard]] double max_violation() const noexcept { return max_violation_; }
   // Soft rows: how many, and of the last solve's answer the rows capped at their L1 weight, the
   // largest slack (absolute) and whether some slack exceeds softened_tolerance (1 + |b|).
-  [[nodiscard]] int soft_count() const noexcept { return soft_count_; }
-  [[nodiscard]] int capped_rows() const noexcept { return static_cast<int>(capped_.size()); }
+  [[nodiscard]] int soft_count() const noexcept {
+    if constexpr (kMayBeSoft) return soft_count_;
+    return 0;
+  }
+  [[nodiscard]] int capped_rows() const noexcept {
+    if constexpr (kMayBeSoft) return static_cast<int>(capped_.size());
+    return 0;
+  }
   [[nodiscard]] double max_slack() const noexcept { return max_slack_; }
   [[nodiscard]] bool softened() const noexcept { return softened_; }
   // The rows' multipliers of the last Solved answer in row order (out: all rows), in the QP's
@@ -278,11 +284,11 @@ class LqActiveSet {
   // The slot of a row among the soft rows, -1 for a hard row: a map of the rows with dynamic
   // capacities, a binary search of the soft rows (increasing) with fixed ones (no RAM per row).
   [[nodiscard]] int soft_slot(int row) const noexcept {
-    if (soft_count_ == 0) return -1;
+    if (soft_count() == 0) return -1;
     if constexpr (!Cap::fixed) {
       return soft_slot_[row];
     } else {
-      const int* end = soft_rows_ + soft_count_;
+      const int* end = soft_rows_ + soft_count();
       const int* at = std::lower_bound(soft_rows_, end, row);
       return at != end && *at == row ? static_cast<int>(at - soft_rows_) : -1;
     }
@@ -305,6 +311,15 @@ class LqActiveSet {
   int n_ = 0, m_ = 0, N_ = 0, j_ = 1, lt_ = 0, total_rows_ = 0, all_rows_ = 0;
   // row states in in_working_
   static constexpr char kOut = 0, kWorking = 1, kCapped = 2;
+  // Capacities that hold no soft row (a hard problem's compile-time-sized solver) make the soft
+  // rows' branches constant-false, so the compiler leaves them out (flash on a board).
+  static constexpr bool kMayBeSoft = !Cap::fixed || Cap::soft_rows > 0;
+  // Whether working row k is past its L1 weight, and whether capped terminal rows moved theta.
+  [[nodiscard]] bool is_beyond(int k) const noexcept { return kMayBeSoft && beyond_[k] != 0; }
+  [[nodiscard]] bool theta_shifted() const noexcept { return kMayBeSoft && theta_shifted_; }
+  [[nodiscard]] bool any_capped(bool previous = false) const noexcept {
+    return kMayBeSoft && !(previous ? previous_capped_ : capped_).empty();
+  }
   LqActiveSetLimits limits_;
   Expired expired_ = nullptr;
   const void* deadline_context_ = nullptr;

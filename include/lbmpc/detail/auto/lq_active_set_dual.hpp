@@ -298,20 +298,20 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
       ++drops_;
       continue;
     }
-    if (soft_count_ == 0) return true;
+    if (soft_count() == 0) return true;
     int fix = -1;
     S excess = 0;
     for (int k = 0; k < q; ++k) {
       const int slot = soft_slot(working_[k]);
       if (slot < 0) continue;
-      const S over = beyond_[k] ? half_l1(slot) - multipliers_(k) : multipliers_(k) - half_l1(slot);
+      const S over = is_beyond(k) ? half_l1(slot) - multipliers_(k) : multipliers_(k) - half_l1(slot);
       if (over > excess) {
         excess = over;
         fix = k;
       }
     }
     if (fix < 0) return true;
-    if (beyond_[fix]) {
+    if (is_beyond(fix)) {
       remove_row(fix);
       ++drops_;
     } else if (half_l2(soft_slot(working_[fix])) > 0) {
@@ -329,7 +329,7 @@ template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
   const int capacity = static_cast<int>(half_normals_.cols());
   const int per_stage = N_ > 0 ? stages_[0].lu + stages_[0].lx : 0;
-  if (!previous_capped_.empty()) {
+  if (any_capped(true)) {
     // the last solve's capped rows, shifted, capped again: their shares l1 H^-1 a leave the
     // unconstrained point, one backward pass each and one forward pass for all; the rows are
     // then evaluated there, where the working rows below are factored
@@ -348,7 +348,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
       capped_.push_back(row);
       if (is_terminal(row)) terminal_active_ = true;
     }
-    if (!capped_.empty()) {
+    if (any_capped()) {
       inverse_hessian(half_step_, direction_);
       v_unc_ -= direction_;
       theta_shifted_ = theta_shifted_ || theta_block(half_step_).cwiseAbs().maxCoeff() > 0;
@@ -429,7 +429,7 @@ template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
   theta_step_.head(m_) = theta_block(v_) - theta_ref_;
   theta_ref_ = theta_block(v_);
-  if (theta_shifted_)  // capped terminal rows hold a share of v_unc's theta: move it along
+  if (theta_shifted())  // capped terminal rows hold a share of v_unc's theta: move it along
     theta_block(v_unc_) += theta_step_.head(m_);
   else
     theta_block(v_unc_) = theta_block(v_);
@@ -489,7 +489,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
       int blocking = -1;
       Event event = Event::Drop;
       bool own_bound = false;  // the step ends at the entering row's own multiplier bound
-      if (soft_count_ == 0) {
+      if (soft_count() == 0) {
         for (int k = 0; k < q; ++k)
           if (r(k) > 0 && multipliers_(k) / r(k) < partial) {
             partial = multipliers_(k) / r(k);
@@ -500,14 +500,14 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
           const S rate = from_cap ? -r(k) : r(k);  // working multiplier k falls at this rate
           const int ks = soft_slot(working_[k]);
           if (rate > 0) {
-            const bool back = ks >= 0 && beyond_[k] && half_l1(ks) > 0;
+            const bool back = ks >= 0 && is_beyond(k) && half_l1(ks) > 0;
             const S t = (multipliers_(k) - (back ? half_l1(ks) : S(0))) / rate;
             if (t < partial) {
               partial = t;
               blocking = k;
               event = back ? Event::BackToWeight : Event::Drop;
             }
-          } else if (rate < 0 && ks >= 0 && !beyond_[k]) {
+          } else if (rate < 0 && ks >= 0 && !is_beyond(k)) {
             const S t = (half_l1(ks) - multipliers_(k)) / -rate;
             if (t < partial) {
               partial = t;
@@ -587,7 +587,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
     const int row = working_[k];
     S residual = residual_rows_(row);
     const S threshold = row_threshold_(row);
-    if (beyond_[k]) {  // a'v - b = (lambda - l1) / l2
+    if (is_beyond(k)) {  // a'v - b = (lambda - l1) / l2
       const int slot = soft_slot(row);
       residual -= (multipliers_(k) - half_l1(slot)) / half_l2(slot);
     }
@@ -606,20 +606,20 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
 template <class S, int NX, int NU, class Cap, int MaxQ>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified_or_resolved() noexcept {
   const RiccatiOutcome first = verified();
-  if (first == RiccatiOutcome::Solved || capped_.empty()) return first;
+  if (first == RiccatiOutcome::Solved || !any_capped()) return first;
   theta_step_.head(m_) = theta_block(v_);  // the theta search's, when the terminal rows are not in it
   v_ = v_unc_;
   evaluate_rows();
   const int q = static_cast<int>(working_.size());
   for (int k = 0; k < q; ++k) {
     const int row = working_[k], slot = soft_slot(row);
-    unconstrained_residuals_(k) = residual_rows_(row) + (beyond_[k] ? half_l1(slot) / half_l2(slot) : S(0));
+    unconstrained_residuals_(k) = residual_rows_(row) + (is_beyond(k) ? half_l1(slot) / half_l2(slot) : S(0));
   }
   if (!equality_multipliers()) return RiccatiOutcome::NotFinite;
   for (int k = 0; k < q; ++k) {
     const int slot = soft_slot(working_[k]);
     const bool within = multipliers_(k) >= S(0) &&
-                        (slot < 0 || (beyond_[k] ? multipliers_(k) >= half_l1(slot) : multipliers_(k) <= half_l1(slot)));
+                        (slot < 0 || (is_beyond(k) ? multipliers_(k) >= half_l1(slot) : multipliers_(k) <= half_l1(slot)));
     if (!within) return RiccatiOutcome::NotFinite;
   }
   move_to_multipliers();

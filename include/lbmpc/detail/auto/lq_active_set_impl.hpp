@@ -414,9 +414,9 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::solve(const VecM* theta) noexc
   capped_.clear();
   terminal_active_ = false;
   RiccatiOutcome outcome = RiccatiOutcome::Solved;
-  if (limits_.hot_start && limits_.max_changes > 0 && (!previous_working_.empty() || !previous_capped_.empty())) {
+  if (limits_.hot_start && limits_.max_changes > 0 && (!previous_working_.empty() || any_capped(true))) {
     if (!hot_start()) outcome = RiccatiOutcome::NotFinite;
-    if (hot_start_rows_ > 0 || !capped_.empty()) evaluate_rows();
+    if (hot_start_rows_ > 0 || any_capped()) evaluate_rows();
   }
   if (outcome == RiccatiOutcome::Solved) outcome = active_set();
   previous_working_.clear();
@@ -550,7 +550,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::finish() noexcept {
     }
   }
   if (!std::isfinite(cost) || !out.c.allFinite() || !out.theta.allFinite()) return RiccatiOutcome::NotFinite;
-  if (soft_count_ == 0) {
+  if (soft_count() == 0) {
     max_violation_ =
         all_rows_ ? static_cast<double>((residual_rows_.array() * row_inverse_scale_.array()).maxCoeff()) : -1.0;
   } else {
