@@ -180,8 +180,9 @@ struct AutoSettings {
   /// Calibrate: timed cold solves per solver and case at setup; their median counts. Default 5,
   /// range [1, 100].
   int calibration_solves = 5;
-  /// Calibrate: the dense solver is not set up when N m exceeds this (its memory grows as
-  /// (N m)^2 and its factorisation as (N m)^3). Default 360, range >= 0.
+  /// Calibrate: the dense solver is not set up when its variables, N m plus one per soft row
+  /// with an L2 weight, exceed this (its memory grows as their square and its factorisation as
+  /// their cube). Default 360, range >= 0.
   int max_dense_variables = 360;
 
   /// Checks ranges; the message names the field.

@@ -71,7 +71,11 @@ Error AutoSolver::setup(const Problem& problem, const SolverOptions& options, co
   dims_ = problem.dims;
   ipm_limit_us_ = options.ipm.time_limit_us;
   active_set_limit_us_ = options.active_set.time_limit_us;
-  const long dense_variables = static_cast<long>(problem.dims.N) * problem.dims.m;
+  // the condensed QP's variables: N m, and a slack per soft row with an L2 weight (docs/dense.md)
+  long dense_variables = static_cast<long>(problem.dims.N) * problem.dims.m;
+  const auto l2_rows = [](const SoftRows& soft) { return static_cast<long>((soft.l2.array() > 0).count()); };
+  for (const StageConstraints& st : problem.stages) dense_variables += l2_rows(st.soft_x);
+  dense_variables += l2_rows(problem.terminal.soft);
   const bool want_dense = settings_.constrained == AutoConstrained::DenseActiveSet ||
                           (settings_.constrained == AutoConstrained::Calibrate &&
                            dense_variables <= settings_.max_dense_variables);

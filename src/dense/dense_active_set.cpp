@@ -1,9 +1,13 @@
 // Dense active-set solver: condensing (condensed_qp.cpp) + Goldfarb-Idnani (goldfarb_idnani.cpp),
 // with proximal rounds on theta, whose Hessian block is zero (see ActiveSetSettings).
 // Soft rows (docs/dense.md): a row with an L1 weight only is a row whose multiplier is bounded by
-// it (GoldfarbIdnani's bounds); a row with an L2 weight gets its slack as a variable of the QP,
-// sigma >= 0 with the cost l1 sigma + 1/2 l2 sigma^2 (positive definite in sigma), appended
-// after (c, theta), with the bound sigma >= 0 as a row appended after the problem's rows.
+// it (GoldfarbIdnani's bounds). A row r with an L2 weight splits its penalty
+// l1 max(r, 0) + 1/2 l2 max(r, 0)^2 in two: the L2 part through a free slack variable sigma
+// (appended after (c, theta), cost 1/2 l2 sigma^2, the row becoming r - sigma <= 0: at the optimum
+// sigma = max(r, 0)), and, when l1 > 0, the L1 part through a copy of the row (appended after the
+// problem's rows) whose multiplier is bounded by l1. The slack's unconstrained optimum is 0, so a
+// cold start adds only the rows that bind, as for hard rows (a bound sigma >= 0 with a linear cost
+// l1 sigma would enter the active set at every soft row).
 #include "lbmpc/dense_active_set.hpp"
 
 #include <algorithm>
@@ -28,16 +32,19 @@ class DenseActiveSetEngine {
   GoldfarbIdnani gi;
   Dimensions dims;
   // nw, nc: the condensed QP's variables and rows; ns2 of its rows soft with an L2 weight, each
-  // with a slack variable (after the nw) and a bound row (after the nc)
-  int nw = 0, nc = 0, m = 0, ns2 = 0;
+  // with a slack variable (after the nw); nl1 of those with an L1 weight too, each with a copy of
+  // its row (after the nc) whose multiplier is bounded by l1
+  int nw = 0, nc = 0, m = 0, ns2 = 0, nl1 = 0;
   Eigen::MatrixXd Gt, H_reg;
   Eigen::VectorXd row_norm, tolerance, g_reg, theta_ref, residual, b_ext, w_primal;
   // soft rows: each one's row in G, L1 and L2 weights; the slack variable of each L2 row
   std::vector<int> soft_row;
   Eigen::VectorXd soft_l1, soft_l2, soft_f;  // soft_f: the row's right-hand side f (the tolerance's scale)
   std::vector<int> slack_variable;  // per soft row: index of its slack variable, or -1 (L1 only)
+  std::vector<int> copy_row;        // per row of G: the row of its L1 copy (>= nc), or -1
+  std::vector<int> original_row;    // per copy (row nc + j): the row of G it copies
   std::vector<char> is_soft_row;    // per row of G'
-  Eigen::VectorXd multiplier_bound;  // per row (with the slacks' bounds): l1 of an L1-only soft row, else +infinity
+  Eigen::VectorXd multiplier_bound;  // per row (with the copies): l1 of an L1-only soft row or a copy, else +infinity
   std::vector<int> previous_capped, warm_capped;
   int num_previous_capped = 0, num_warm_capped = 0;
   StepData step;
@@ -87,22 +94,33 @@ DenseActiveSetEngine::DenseActiveSetEngine(const Problem& problem, const ActiveS
     soft_f = vector(f);
   }
   for (int r : soft_row) is_soft_row[static_cast<std::size_t>(r)] = 1;
-  for (std::size_t k = 0; k < soft_row.size(); ++k)
-    slack_variable.push_back(soft_l2[static_cast<Eigen::Index>(k)] > 0 ? nw + ns2++ : -1);
-  const int nv = nw + ns2, rows = nc + ns2;
+  copy_row.assign(static_cast<std::size_t>(nc), -1);
+  for (std::size_t k = 0; k < soft_row.size(); ++k) {
+    const bool l2 = soft_l2[static_cast<Eigen::Index>(k)] > 0;
+    slack_variable.push_back(l2 ? nw + ns2++ : -1);
+    if (l2 && soft_l1[static_cast<Eigen::Index>(k)] > 0) {
+      copy_row[static_cast<std::size_t>(soft_row[k])] = nc + nl1++;
+      original_row.push_back(soft_row[k]);
+    }
+  }
+  const int nv = nw + ns2, rows = nc + nl1;
   gi.resize(nv, rows);
   Gt.setZero(nv, rows);
   Gt.topLeftCorner(nw, nc) = condenser.G().transpose();
   for (std::size_t k = 0; k < soft_row.size(); ++k) {
-    const int v = slack_variable[k];
+    const int v = slack_variable[k], r = soft_row[k];
     if (v < 0) continue;
-    Gt(v, soft_row[k]) = -1.0;      // G_r w - sigma <= b_r
-    Gt(v, nc + (v - nw)) = -1.0;    // -sigma <= 0
+    Gt(v, r) = -1.0;  // G_r w - sigma <= b_r
+    if (const int copy = copy_row[static_cast<std::size_t>(r)]; copy >= 0)
+      Gt.col(copy).head(nw) = Gt.col(r).head(nw);  // G_r w <= b_r, multiplier <= l1
   }
   if (!soft_row.empty()) {
     multiplier_bound.setConstant(rows, std::numeric_limits<double>::infinity());
-    for (std::size_t k = 0; k < soft_row.size(); ++k)
-      if (slack_variable[k] < 0) multiplier_bound(soft_row[k]) = soft_l1[static_cast<Eigen::Index>(k)];
+    for (std::size_t k = 0; k < soft_row.size(); ++k) {
+      const double l1 = soft_l1[static_cast<Eigen::Index>(k)];
+      if (slack_variable[k] < 0) multiplier_bound(soft_row[k]) = l1;
+      else if (const int copy = copy_row[static_cast<std::size_t>(soft_row[k])]; copy >= 0) multiplier_bound(copy) = l1;
+    }
     gi.set_multiplier_bounds(multiplier_bound);
   }
   row_norm.resize(rows);
@@ -171,14 +189,19 @@ void DenseActiveSetEngine::build_warm_set() {
   if (settings.warm_start == ActiveSetWarmStart::Cold || !have_previous) return;
   const bool shift = settings.warm_start == ActiveSetWarmStart::Shifted && uniform_stages;
   // a row of the last solve's set, moved one stage ahead when shifting (-1: its stage has passed);
-  // the slacks' bound rows (after nc) stay where they are
-  const auto moved = [&](int row) {
-    if (!shift || row >= nc || stage_of_row[row] < 0) return row;
+  // an L1 copy (after nc) moves with its row, to that row's copy (-1 if it has none)
+  const auto moved_row = [&](int row) {
+    if (!shift || stage_of_row[row] < 0) return row;
     const int stage = stage_of_row[row];
     if (stage == 0) return -1;  // that stage has passed
     const int offset = offset_in_stage[row];
     return offset < dims.lu[stage] ? first_row_u[stage - 1] + offset
                                    : first_row_x[stage - 1] + offset - dims.lu[stage];
+  };
+  const auto moved = [&](int row) {
+    if (row < nc) return moved_row(row);
+    const int to = moved_row(original_row[static_cast<std::size_t>(row - nc)]);
+    return to < 0 ? -1 : copy_row[static_cast<std::size_t>(to)];
   };
   for (int k = 0; k < num_previous; ++k)
     if (const int row = moved(previous_active[k]); row >= 0) warm[num_warm++] = row;
@@ -212,9 +235,12 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
     status = SolveStatus::NumericalFailure;
   } else {
     const Eigen::VectorXd& b_rows = condenser.b();
-    if (ns2 > 0) b_ext.head(nc) = b_rows;  // the bounds -sigma <= 0 have 0
+    if (ns2 > 0) {  // the copies' right-hand sides are their rows'
+      b_ext.head(nc) = b_rows;
+      for (int j = 0; j < nl1; ++j) b_ext(nc + j) = b_rows(original_row[static_cast<std::size_t>(j)]);
+    }
     const Eigen::VectorXd& b = ns2 > 0 ? b_ext : b_rows;
-    for (int i = 0; i < nc + ns2; ++i) tolerance(i) = settings.eps_primal * (1.0 + std::abs(b(i)));
+    for (int i = 0; i < nc + nl1; ++i) tolerance(i) = settings.eps_primal * (1.0 + std::abs(b(i)));
     build_warm_set();
     if (have_previous && settings.warm_start != ActiveSetWarmStart::Cold)
       theta_ref = theta_previous;
@@ -223,9 +249,7 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
     if (ns2 == 0) {
       g_reg = condenser.g();
     } else {
-      g_reg.head(nw) = condenser.g();
-      for (std::size_t k = 0; k < soft_row.size(); ++k)
-        if (slack_variable[k] >= 0) g_reg(slack_variable[k]) = soft_l1[static_cast<Eigen::Index>(k)];
+      g_reg.head(nw) = condenser.g();  // the slacks' gradient stays 0 (the L1 part is the copies')
     }
     g_reg.segment(nu_all, m) = -rho * theta_ref;
     double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
@@ -285,13 +309,15 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
       info.softened = softened;
       solution.objective += penalty;
     }
-    // the rows' multipliers: the active rows', the capped rows' bounds (the slacks' bounds left out)
+    // the rows' multipliers: the active rows', the capped rows' bounds; a copy's adds to its row's
+    // (an L2 row's multiplier is l1 + l2 sigma past its L1 weight)
     solution.multipliers.setZero();
+    const auto of_row = [&](int row) { return row < nc ? row : original_row[static_cast<std::size_t>(row - nc)]; };
     for (int k = 0; k < gi.num_active(); ++k)
-      if (gi.active()[static_cast<std::size_t>(k)] < nc) solution.multipliers(gi.active()[static_cast<std::size_t>(k)]) = gi.multipliers()(k);
+      solution.multipliers(of_row(gi.active()[static_cast<std::size_t>(k)])) += gi.multipliers()(k);
     for (int k = 0; k < gi.num_capped(); ++k) {
       const int row = gi.capped()[static_cast<std::size_t>(k)];
-      solution.multipliers(row) = multiplier_bound(row);
+      solution.multipliers(of_row(row)) += multiplier_bound(row);
     }
     if (!solution.u.allFinite()) status = SolveStatus::NumericalFailure;
   }

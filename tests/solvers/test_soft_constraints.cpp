@@ -4,8 +4,13 @@
 // below their multipliers, and the exact penalty (L1 above every multiplier: the hard answer).
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <limits>
 #include <memory>
+#include <random>
 
+#include "lbmpc/io.hpp"
 #include "lbmpc/solver.hpp"
 #include "support/reference_cases.hpp"
 
@@ -96,6 +101,85 @@ TEST_P(SoftCases, AnL1WeightAboveTheMultipliersGivesTheHardAnswer) {
     EXPECT_FALSE(soft->info().softened) << what;
     EXPECT_LT(soft->info().max_slack, 1e-8) << what;
   }
+}
+
+// The exact penalty on every feasible case at hand: the hard references of tests/data (random
+// problems and the quadrotor) and the example systems (examples/systems/*.problem.json, at sampled
+// states), every state and terminal row softened with an L1 weight twice the largest multiplier
+// of the hard answer (+ 1e-3; and once with an L2 weight as well): the soft answer is the hard one
+// to 1e-8, with no slack.
+TEST_P(SoftCases, EveryFeasibleCaseSoftenedAboveItsMultipliersIsTheHardOne) {
+  struct Case {
+    std::string name;
+    Problem problem;
+    StepData step;
+  };
+  std::vector<Case> cases;
+  for (const char* prefix : {"random", "quad"})
+    for (const ReferenceCase& ref : test::load_reference_cases(prefix))
+      if (ref.status == "solved") cases.push_back({ref.name, ref.problem, ref.step});
+  const int references = static_cast<int>(cases.size());
+  std::vector<std::string> systems;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(LBMPC_SOURCE_DIR) + "/examples/systems"))
+    if (entry.path().string().size() > 13 && entry.path().string().ends_with(".problem.json"))
+      systems.push_back(entry.path().string());
+  std::sort(systems.begin(), systems.end());
+  ASSERT_GE(systems.size(), 4u);
+  std::mt19937 gen(35);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  for (const std::string& path : systems) {
+    const Problem p = read_problem_file(path);
+    auto hard = solver_for(p, SolverKind::SparseIpm);
+    // each state's box among stage 0's rows on it alone (its centre and half width; 0 and 1 if open)
+    const Eigen::MatrixXd& Fx = p.stages[0].Fx;
+    const double inf = std::numeric_limits<double>::infinity();
+    Eigen::VectorXd upper = Eigen::VectorXd::Constant(p.dims.n, inf), lower = -upper;
+    for (Eigen::Index r = 0; r < Fx.rows(); ++r) {
+      Eigen::Index i = 0;
+      if ((Fx.row(r).array() != 0).count() != 1) continue;
+      const double a = Fx.row(r).cwiseAbs().maxCoeff(&i), bound = p.stages[0].fx(r) / a;
+      if (Fx(r, i) > 0) upper(i) = std::min(upper(i), bound);
+      else lower(i) = std::max(lower(i), -bound);
+    }
+    const bool boxed = upper.allFinite() && lower.allFinite();
+    const Eigen::VectorXd centre = boxed ? Eigen::VectorXd(0.5 * (upper + lower)) : Eigen::VectorXd::Zero(p.dims.n);
+    const Eigen::VectorXd half = boxed ? Eigen::VectorXd(0.5 * (upper - lower)) : Eigen::VectorXd::Ones(p.dims.n);
+    int kept = 0;
+    for (int k = 0; k < 400 && kept < 6; ++k) {  // random states, further out as k grows
+      StepData step = StepData::zeros(p.dims);
+      const double radius = 0.05 * (1 + k / 10);
+      for (int i = 0; i < p.dims.n; ++i) step.x_hat(i) = centre(i) + radius * half(i) * uni(gen);
+      step.xstar.colwise() = centre + 0.9 * half;  // a target near a corner of the box: rows bind
+      ASSERT_TRUE(hard->update(step).ok());
+      if (hard->solve() != SolveStatus::Solved || hard->solution().multipliers.maxCoeff() < 1e-6) continue;
+      cases.push_back({path.substr(path.rfind('/') + 1) + " #" + std::to_string(k), p, step});
+      ++kept;
+    }
+    EXPECT_GE(kept, 3) << path << ": too few feasible states with a binding row";
+  }
+  ASSERT_GE(references, 30);
+  int checked = 0;
+  for (const Case& c : cases) {
+    auto hard = solver_for(c.problem, GetParam());
+    ASSERT_TRUE(hard->update(c.step).ok());
+    ASSERT_EQ(hard->solve(), SolveStatus::Solved) << c.name;
+    const double l1 = 2 * hard->solution().multipliers.cwiseAbs().maxCoeff() + 1e-3;
+    for (double l2 : {0.0, 1.0}) {
+      const std::string what = c.name + " l2 " + std::to_string(l2) + " (" + std::string(to_string(GetParam())) + ")";
+      const Problem softened = c.problem.softened(l1, l2);
+      ASSERT_GT(softened.soft_row_count(), 0) << what;
+      auto soft = solver_for(softened, GetParam());
+      ASSERT_TRUE(soft->update(c.step).ok());
+      ASSERT_EQ(soft->solve(), SolveStatus::Solved) << what;
+      EXPECT_LT(test::relative_difference(soft->solution().u, hard->solution().u), 1e-8) << what;
+      EXPECT_LT(test::relative_difference(soft->solution().c, hard->solution().c), 1e-8) << what;
+      EXPECT_NEAR(soft->solution().objective, hard->solution().objective,
+                  1e-8 * std::max(1.0, std::abs(hard->solution().objective))) << what;
+      EXPECT_FALSE(soft->info().softened) << what;
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 2 * (references + 12));
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, SoftCases,

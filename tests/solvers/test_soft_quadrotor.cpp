@@ -48,12 +48,12 @@ TEST(SoftQuadrotor, TheDisturbedLoopAtN5NeverFallsBack) {
 }
 
 // The recorded steps of the hard loop at N = 5 (seed 1: 767 of 2000 infeasible): where the hard
-// problem is solved, the soft answer is the hard one to 1e-8 and nothing is softened; where it is
+// problem is solved, the soft answer is the hard one to 1e-8 (all three solvers) and nothing is softened; where it is
 // infeasible, the soft problem is solved with some slack.
 TEST(SoftQuadrotor, TheSoftAnswerIsTheHardOneWhereverTheHardProblemIsFeasible) {
   const int N = 5;
   const std::vector<StepData> steps = test::disturbed_steps(N, 2000, 1);
-  for (SolverKind kind : {SolverKind::Auto, SolverKind::SparseIpm}) {
+  for (SolverKind kind : {SolverKind::Auto, SolverKind::SparseIpm, SolverKind::DenseActiveSet}) {
     SCOPED_TRACE(std::string(to_string(kind)));
     SolverOptions options;
     options.kind = kind;
