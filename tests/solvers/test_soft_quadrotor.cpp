@@ -85,6 +85,39 @@ TEST(SoftQuadrotor, TheSoftAnswerIsTheHardOneWhereverTheHardProblemIsFeasible) {
   }
 }
 
+// The steps the hard loop at N = 5 visits (seeds 2 and 4: its fallback flies 204 and 52 of them, the states
+// drift to where stage 0's position rows, which no input moves, are violated): auto's Riccati
+// active set answers every soft step itself, capping the rows no input moves and uncapping those
+// its hot start shifted onto such a state once they hold, with the dense solver's u0.
+TEST(SoftQuadrotor, TheRiccatiActiveSetAnswersEveryStepOfTheHardLoopsStates) {
+  const int N = 5;
+  const Problem p = quadrotor::soft_problem(N);
+  for (unsigned seed : {2u, 4u}) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const std::vector<StepData> steps = test::disturbed_steps(N, 2000, seed);
+    AutoSolver automatic;
+    ASSERT_TRUE(automatic.setup(p, SolverOptions{}).ok());
+    SolverOptions dense_options;
+    dense_options.kind = SolverKind::DenseActiveSet;
+    std::unique_ptr<QpSolver> dense;
+    ASSERT_TRUE(make_solver(p, dense_options, dense).ok());
+    int handed_over = 0, softened = 0;
+    double worst = 0;
+    for (const StepData& step : steps) {
+      ASSERT_TRUE(automatic.update(step).ok());
+      ASSERT_TRUE(dense->update(step).ok());
+      ASSERT_EQ(automatic.solve(), SolveStatus::Solved);
+      ASSERT_EQ(dense->solve(), SolveStatus::Solved);
+      handed_over += automatic.last_path() != AutoPath::Unconstrained && automatic.last_path() != AutoPath::RiccatiActiveSet;
+      softened += automatic.info().softened;
+      worst = std::max(worst, test::relative_difference(automatic.solution().u0(), dense->solution().u0()));
+    }
+    EXPECT_EQ(handed_over, 0);
+    EXPECT_GT(softened, 10);
+    EXPECT_LT(worst, 1e-6);
+  }
+}
+
 // quadrotor::kSoftL1 is the design's suggestion (ten times the 90th percentile of the sampled
 // multipliers where a state or terminal row binds) for the built-in problem at N = 5, and the
 // penalty it gives is exact on the samples.

@@ -12,8 +12,8 @@ namespace lbmpc::design {
 
 /// How `suggest_soft_weight` samples the hard problem's multipliers.
 struct SoftWeightSettings {
-  /// QPs sampled, >= 1. Default 2000 (on the quadrotor at N = 5 about 7 % of them are feasible,
-  /// and in 1 % of those a state or terminal row binds).
+  /// QPs sampled, >= 1. Default 2000 (on the quadrotor at N = 5, 140 of them are feasible, and
+  /// in 16 of those a state or terminal row binds).
   int samples = 2000;
   /// The suggested L1 weight is this times the 90th percentile of the multipliers of the samples
   /// where a softened row binds, >= 1. Default 10.
@@ -33,8 +33,8 @@ struct SoftWeightSuggestion {
   double largest_multiplier = 0;
   /// The 90th percentile (nearest rank) of the largest multipliers of the samples where such a row
   /// binds (its multiplier above 1e-6 of the largest): most samples bind none, and the largest
-  /// grows with the sample while this stays put (on the quadrotor at N = 5: 1346, 806, 990 for
-  /// 2000, 5000, 20000 samples; the largest 11708 in each).
+  /// grows with the sample while this stays within a factor 1.4 (on the quadrotor at N = 5: 1042,
+  /// 848, 758 for 2000, 5000, 20000 samples; the largest 1365, 5856, 21027).
   double p90_multiplier = 0;
   /// margin x max(p90_multiplier, 1): the suggested L1 weight (with no binding sample, the margin
   /// itself: the weight of a unit multiplier).

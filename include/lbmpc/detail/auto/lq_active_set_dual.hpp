@@ -396,7 +396,12 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::batch_start() noexcept {
     int added = 0;
     for (int r = 0; r < rows && static_cast<int>(working_.size()) < capacity; ++r) {
       if (residual_rows_(r) <= row_threshold_(r) || in_working_[r]) continue;
-      if (!prepare_row(r)) return false;
+      if (!prepare_row(r)) {
+        if (soft_slot(r) < 0 || curvature_ != 0) return false;
+        in_working_[r] = kCapped;  // a soft row no input moves pays its penalty (as in add_rows)
+        capped_.push_back(r);
+        continue;
+      }
       const int q = static_cast<int>(working_.size());
       const S unconstrained = residual_rows_(r) + schur_rhs_.head(q).dot(multipliers_.head(q));
       added += append_row(r, S(0), unconstrained);
@@ -459,7 +464,13 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
     const int slot = soft_slot(p);
     if (!prepare_row(p)) {
       // a soft row that no input moves (its normal is zero: a state one step ahead, say) keeps
-      // its violation whatever the method does; it pays its penalty, its multiplier moves nothing
+      // its violation whatever the method does; it pays its penalty, its multiplier moves nothing.
+      // Capped and satisfied (a row the hot start shifted onto such a state), it leaves its cap.
+      if (slot >= 0 && curvature_ == 0 && in_working_[p] == kCapped) {
+        uncap_prepared_row(p);
+        p = worst_row();
+        continue;
+      }
       if (slot < 0 || curvature_ != 0 || in_working_[p] != kOut) return RiccatiOutcome::NotFinite;
       in_working_[p] = kCapped;
       capped_.push_back(p);
