@@ -142,6 +142,28 @@ def polish(P, q, G, h, z, lam, active):
     return z, lam, False
 
 
+def quad_oracle():
+    """The quadrotor's constant learned oracle L, M, t of the reference cases (small couplings, the
+    thrust offset), as in quadrotor.md."""
+    L, M, t = np.zeros((10, 10)), np.zeros((10, 3)), np.zeros(10)
+    L[3, 2] = L[3, 3] = L[7, 6] = L[7, 7] = 0.01
+    M[3, 0] = M[7, 1] = 0.001
+    M[9, 2] = 1e-5
+    t[[1, 3, 5, 7]] = 1e-3
+    t[8], t[9] = 1e-5, 80 * M[9, 2]
+    return L, M, t
+
+
+def kkt_residuals(viol, obj, obj_qp, P, q, G, h, z, lam):
+    """The relative residuals a reference solution must pass: the rows' violation `viol` (from the
+    simulated trajectories), the objective from its definition `obj` against the QP's `obj_qp`, and
+    the KKT conditions of the QP min 1/2 z'Pz + q'z s.t. G z <= h with multipliers lam."""
+    return {"violation": viol, "objective": abs(obj - obj_qp) / max(1.0, abs(obj)),
+            "stationarity": np.abs(P @ z + q + G.T @ lam).max() / max(1.0, np.abs(q).max()),
+            "complementarity": np.abs(lam * (h - G @ z)).max() / max(1.0, abs(obj)),
+            "negative_dual": max(0.0, -lam.min()) / max(1.0, np.abs(lam).max())}
+
+
 def solve(prob, step):
     """Solves and verifies one instance; returns the "expected" object and diagnostics."""
     N, m = prob["N"], prob["m"]
@@ -165,10 +187,7 @@ def solve(prob, step):
     # definition against the condensed one, and the KKT conditions of the condensed QP.
     viol = max(0.0, -slack.min())
     obj_qp = 0.5 * z @ P @ z + q @ z + const
-    res = {"violation": viol, "objective": abs(obj - obj_qp) / max(1.0, abs(obj)),
-           "stationarity": np.abs(P @ z + q + G.T @ lam).max() / max(1.0, np.abs(q).max()),
-           "complementarity": np.abs(lam * (h - G @ z)).max() / max(1.0, abs(obj)),
-           "negative_dual": max(0.0, -lam.min()) / max(1.0, np.abs(lam).max())}
+    res = kkt_residuals(viol, obj, obj_qp, P, q, G, h, z, lam)
     assert viol < 1e-8 and res["objective"] < 1e-9 and res["stationarity"] < 1e-8, res
     for k, v in res.items():
         worst[k] = max(worst[k], v)
@@ -445,12 +464,7 @@ def quadrotor():
         json.dump(chk, f, separators=(",", ":"))
         f.write("\n")
 
-    L, M, t = np.zeros((10, 10)), np.zeros((10, 3)), np.zeros(10)
-    L[3, 2] = L[3, 3] = L[7, 6] = L[7, 7] = 0.01
-    M[3, 0] = M[7, 1] = 0.001
-    M[9, 2] = 1e-5
-    t[[1, 3, 5, 7]] = 1e-3
-    t[8], t[9] = 1e-5, 80 * M[9, 2]
+    L, M, t = quad_oracle()
     hover = np.array([0, 0, 0, 0, 0, 0, 0, 0, -1.0, 0])
     scenarios = {
         "hover": (np.array([0, 0, 0, 0, 0, 0, 0, 0, -2.0, 0]), hover),

@@ -153,10 +153,7 @@ def solve_soft(prob, step):
     hard[[s[0] for s in soft]] = False
     viol = max(0.0, -slack_rows[hard].min(initial=1.0))
     obj_qp = 0.5 * x @ Pe @ x + qe @ x + const
-    res = {"violation": viol, "objective": abs(obj - obj_qp) / max(1.0, abs(obj)),
-           "stationarity": np.abs(Pe @ x + qe + Ge.T @ lam).max() / max(1.0, np.abs(qe).max()),
-           "complementarity": np.abs(lam * (he - Ge @ x)).max() / max(1.0, abs(obj)),
-           "negative_dual": max(0.0, -lam.min()) / max(1.0, np.abs(lam).max())}
+    res = gr.kkt_residuals(viol, obj, obj_qp, Pe, qe, Ge, he, x, lam)
     assert viol < 1e-8 and res["objective"] < 1e-9 and res["stationarity"] < 1e-8, res
     # the slack variables must equal the rows' violations (else the penalty would not be exact)
     assert np.abs(slack - np.maximum(sigma, 0)).max() < 1e-7 * max(1.0, np.abs(slack).max()), (slack, sigma)
@@ -215,21 +212,10 @@ def load_case(path):
 
 def quad_problem(N):
     d = gr.read_bin(next(p for p in (os.path.join(HERE, "..", "..", "..", "shared", "reference", "quad_N5.bin"),
-                                      "/work/shared/reference/quad_N5.bin",
                                       os.path.join(HERE, "..", "..", "data", "quad_N5.bin")) if os.path.exists(p)))
     return {"n": 10, "m": 3, "N": N, "A": d["A"], "B": d["B"], "s": d["s"], "K": d["K"], "Qt": d["Qt"],
             "Qtf": d["Qtf"], "R": d["R"], "stages": [{k: d[k][0] for k in ("Fx", "fx", "Fu", "fu")}],
             "terminal": {"F_xTheta": d["F_xTheta"], "F_theta": d["F_theta"], "f_xTheta": d["f_xTheta"], "j": 1}}
-
-
-def quad_oracle():
-    L, M, t = np.zeros((10, 10)), np.zeros((10, 3)), np.zeros(10)
-    L[3, 2] = L[3, 3] = L[7, 6] = L[7, 7] = 0.01
-    M[3, 0] = M[7, 1] = 0.001
-    M[9, 2] = 1e-5
-    t[[1, 3, 5, 7]] = 1e-3
-    t[8], t[9] = 1e-5, 80 * M[9, 2]
-    return L, M, t
 
 
 # ------------------------------------------------------------------------------- the cases
@@ -247,7 +233,7 @@ def infeasible_cases():
 def quad_cases():
     """The quadrotor at a speed from which the state box cannot be kept (hard-infeasible), and
     the steps recorded where the disturbed loop at N = 5 became infeasible, softened."""
-    L, M, t = quad_oracle()
+    L, M, t = gr.quad_oracle()
     for N in (5, 30):
         prob = soften(quad_problem(N), "all", "all", 50.0, 0.0)
         x_hat = np.array([0, 0, 0, 0, 0, 4.5, 0, 0, -2.9, -1.2])

@@ -168,6 +168,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
 // exact arithmetic rules out: S stays positive definite without the row's diagonal).
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_diagonal(int k, S delta) noexcept {
+  if constexpr (!kMayBeSoft) return false;  // a hard problem's fixed instance: no row is ever beyond
   const int q = static_cast<int>(working_.size());
   const S sign = delta > 0 ? S(1) : S(-1);
   for (int i = 0; i < q - k; ++i) update_(i) = 0;
@@ -192,6 +193,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_diagonal(int k, S delta) noexcept 
 // equation a'v - b = (lambda - l1) / l2 puts 1/l2 on S's diagonal and l1/l2 on its right-hand side.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::set_beyond(int k, bool beyond) noexcept {
+  if constexpr (!kMayBeSoft) return;
   const int slot = soft_slot(working_[k]);
   const S l1 = half_l1(slot), l2 = half_l2(slot);
   beyond_[k] = beyond ? 1 : 0;
@@ -203,6 +205,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::set_beyond(int k, bool beyond) noexcept 
 // unconstrained point; weight < 0 gives it back). half_step_ and direction_ are scratch here.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_unconstrained(const VecV& half, S weight) noexcept {
+  if constexpr (!kMayBeSoft) return;
   half_step_ = weight * half;
   inverse_hessian(half_step_, direction_);
   v_unc_ -= direction_;
@@ -214,6 +217,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_unconstrained(const VecV& half, S 
 // share moves into v_unc), the point and the other multipliers stay as they are.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_working_row(int k) noexcept {
+  if constexpr (!kMayBeSoft) return false;
   const int row = working_[k], q = static_cast<int>(working_.size());
   const S l1 = half_l1(soft_slot(row));
   const auto column = half_normals_.col(k);
@@ -235,6 +239,7 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_working_row(int k) noexcept {
 // capped at its L1 weight, or (uncap) its cap is given back before it rejoins from it.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_prepared_row(int row) noexcept {
+  if constexpr (!kMayBeSoft) return;
   const S l1 = half_l1(soft_slot(row));
   const int q = static_cast<int>(working_.size());
   unconstrained_residuals_.head(q) -= l1 * schur_rhs_.head(q);
@@ -245,6 +250,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_prepared_row(int row) noexcept {
 
 template <class S, int NX, int NU, class Cap, int MaxQ>
 void LqActiveSet<S, NX, NU, Cap, MaxQ>::uncap_prepared_row(int row) noexcept {
+  if constexpr (!kMayBeSoft) return;
   const S l1 = half_l1(soft_slot(row));
   const int q = static_cast<int>(working_.size());
   unconstrained_residuals_.head(q) += l1 * schur_rhs_.head(q);
@@ -616,6 +622,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
 // its bounds and pass verified() again, else the step is handed over.
 template <class S, int NX, int NU, class Cap, int MaxQ>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified_or_resolved() noexcept {
+  if constexpr (!kMayBeSoft) return verified();  // no row can be capped
   const RiccatiOutcome first = verified();
   if (first == RiccatiOutcome::Solved || !any_capped()) return first;
   theta_step_.head(m_) = theta_block(v_);  // the theta search's, when the terminal rows are not in it
