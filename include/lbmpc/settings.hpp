@@ -108,9 +108,11 @@ enum class ActiveSetWarmStart {
 
 /// Settings of `DenseActiveSetSolver` (Goldfarb-Idnani on the condensed QP).
 struct ActiveSetSettings {
-  /// Cap on working-set changes (rows added plus rows dropped) per solve; `solve()` returns
-  /// MaxIterations when reached. Default 1000, range >= 1.
-  int max_iterations = 1000;
+  /// Cap on working-set changes (rows added plus rows dropped, soft rows capped or uncapped) per
+  /// solve; `solve()` returns MaxIterations when reached. Default 10000, range >= 1. (Soft QPs
+  /// far outside their feasible set took up to 2187 on the example systems, and 54 of 240 of the
+  /// mass chain's and the quadrotor's ran past the earlier default of 1000: docs/dense.md.)
+  int max_iterations = 10000;
   /// Wall-clock budget of one `solve()` in microseconds, including condensing and factoring,
   /// checked after every working-set change; on expiry `solve()` returns TimeLimit with the last
   /// iterate (dual feasible, not yet primal feasible). 0 (default): no limit.

@@ -252,8 +252,12 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
       g_reg.head(nw) = condenser.g();  // the slacks' gradient stays 0 (the L1 part is the copies')
     }
     g_reg.segment(nu_all, m) = -rho * theta_ref;
-    double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
-    if (!soft_row.empty()) dual_scale = std::max(dual_scale, 1.0 + soft_l1.cwiseAbs().maxCoeff());
+    // theta's stationarity error relative to the gradient; with soft rows, a capped row's term
+    // l1 G_r' is part of the gradient too, so once the rounds are spent an error relative to the
+    // largest L1 weight is accepted (the strict test first: l1 = 1e4 would cost u0 six digits)
+    const double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
+    const double dual_scale_soft =
+        soft_row.empty() ? dual_scale : std::max(dual_scale, 1.0 + soft_l1.cwiseAbs().maxCoeff());
     gi.start(g_reg, Gt, b, warm, num_warm, &warm_capped, num_warm_capped);
     const auto deadline =
         settings.time_limit_us > 0
@@ -266,7 +270,7 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
       dual_residual = rho * (gi.w().segment(nu_all, m) - theta_ref).cwiseAbs().maxCoeff();
       if (dual_residual <= settings.eps_dual * dual_scale) break;
       if (round + 1 >= settings.max_theta_rounds) {
-        status = SolveStatus::MaxIterations;
+        if (dual_residual > settings.eps_dual * dual_scale_soft) status = SolveStatus::MaxIterations;
         break;
       }
       if (std::chrono::steady_clock::now() >= deadline) {

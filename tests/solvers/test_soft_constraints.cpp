@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 #include <memory>
@@ -180,6 +181,68 @@ TEST_P(SoftCases, EveryFeasibleCaseSoftenedAboveItsMultipliersIsTheHardOne) {
     }
   }
   EXPECT_GE(checked, 2 * (references + 12));
+}
+
+// Far outside the feasible set: the example systems softened (l1 = 1e4; l2 0, and 5 where that is
+// cheap) at states
+// drawn at up to 1.5 times their state box's half widths, so that many rows are violated and
+// capped. Every solver, with its default settings, answers every one (on such states the dense
+// solver takes up to about 2200 working-set changes, past the 1000 of its earlier default:
+// docs/dense.md), and the three agree: the objective to 1e-9, u0 to 1e-5 relative.
+TEST(SoftFarStates, TheExampleSystemsAreAnsweredAlikeByEverySolver) {
+  std::vector<std::string> systems;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(LBMPC_SOURCE_DIR) + "/examples/systems"))
+    if (entry.path().string().ends_with(".problem.json")) systems.push_back(entry.path().string());
+  std::sort(systems.begin(), systems.end());
+  ASSERT_GE(systems.size(), 4u);
+  std::mt19937 gen(36);
+  std::uniform_real_distribution<double> uni(-1, 1);
+  int softened = 0, solved = 0, most_changes = 0;
+  for (const std::string& path : systems) {
+    const Problem hard = read_problem_file(path);
+    const Eigen::MatrixXd& Fx = hard.stages[0].Fx;
+    Eigen::VectorXd upper = Eigen::VectorXd::Constant(hard.dims.n, 1.0), lower = -upper;
+    for (Eigen::Index r = 0; r < Fx.rows(); ++r) {  // the box of stage 0's rows on one state each
+      Eigen::Index i = 0;
+      if ((Fx.row(r).array() != 0).count() != 1) continue;
+      const double a = Fx.row(r).cwiseAbs().maxCoeff(&i), bound = hard.stages[0].fx(r) / a;
+      if (Fx(r, i) > 0) upper(i) = bound;
+      else lower(i) = -bound;
+    }
+    const Eigen::VectorXd centre = 0.5 * (upper + lower), half = 0.5 * (upper - lower);
+    for (double l2 : {0.0, 5.0}) {
+      const Problem p = hard.softened(1e4, l2);
+      // the dense solver's L2 rows are variables: with a thousand of them (the mass chain, the
+      // quadrotor) a solve takes half a second, so those run L1 only
+      if (l2 > 0 && p.soft_row_count() > 400) continue;
+      std::vector<std::unique_ptr<QpSolver>> solvers;
+      for (SolverKind kind : kAllSolverKinds) solvers.push_back(solver_for(p, kind));
+      for (int k = 0; k < 10; ++k) {
+        StepData step = StepData::zeros(p.dims);
+        for (int i = 0; i < p.dims.n; ++i) step.x_hat(i) = centre(i) + 1.5 * half(i) * uni(gen);
+        Eigen::VectorXd target(p.dims.n);
+        for (int i = 0; i < p.dims.n; ++i) target(i) = centre(i) + 0.5 * half(i) * uni(gen);
+        step.set_constant_reference(target);
+        const std::string what = path.substr(path.rfind('/') + 1) + " l2 " + std::to_string(l2) + " #" + std::to_string(k);
+        for (auto& s : solvers) {
+          ASSERT_TRUE(s->update(step).ok()) << what;
+          ASSERT_EQ(s->solve(), SolveStatus::Solved) << what << " (" << to_string(s->kind()) << ")";
+        }
+        const Solution& ipm = solvers[0]->solution();
+        for (std::size_t j = 1; j < solvers.size(); ++j) {
+          const Solution& other = solvers[j]->solution();
+          EXPECT_LT(test::relative_difference(other.u0(), ipm.u0()), 1e-5) << what << " (" << to_string(solvers[j]->kind()) << ")";
+          EXPECT_NEAR(other.objective, ipm.objective, 1e-9 * std::max(1.0, std::abs(ipm.objective))) << what;
+        }
+        softened += solvers[0]->info().softened;
+        most_changes = std::max(most_changes, solvers[1]->info().iterations);
+        ++solved;
+      }
+    }
+  }
+  EXPECT_GE(softened, solved / 2);  // most of them give rows up: the states are far out
+  EXPECT_GT(most_changes, 1000) << "no state far enough out to need more than the old default";
+  std::printf("%d states, %d softened, the dense solver's most working-set changes %d\n", solved, softened, most_changes);
 }
 
 INSTANTIATE_TEST_SUITE_P(Solvers, SoftCases,
