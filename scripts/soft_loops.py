@@ -13,7 +13,7 @@ Usage: scripts/soft_loops.py BUILD/lbmpc --out DIR [--seeds 1,2,3,4,5] [--flight
    and soft: flights with fallbacks and their steps, flights whose true state left a state
    constraint and those steps (and the worst violation), softened steps, the mean tracking cost.
 
-It writes DIR/soft_loops.json and DIR/soft_loops.md (the tables of docs/soft-constraints.md).
+It writes DIR/soft_loops.json and DIR/soft_loops.md (the tables of docs/reliability.md, "Soft rows").
 """
 import argparse
 import json
