@@ -254,7 +254,8 @@ SolveStatus DenseActiveSetEngine::solve() noexcept {
     g_reg.segment(nu_all, m) = -rho * theta_ref;
     // theta's stationarity error relative to the gradient; with soft rows, a capped row's term
     // l1 G_r' is part of the gradient too, so once the rounds are spent an error relative to the
-    // largest L1 weight is accepted (the strict test first: l1 = 1e4 would cost u0 six digits)
+    // largest L1 weight is accepted (the strict test first: at l1 = 1e4 the loose one alone left u0
+    // 1e-6 off, docs/dense.md)
     const double dual_scale = 1.0 + condenser.g().cwiseAbs().maxCoeff();
     const double dual_scale_soft =
         soft_row.empty() ? dual_scale : std::max(dual_scale, 1.0 + soft_l1.cwiseAbs().maxCoeff());
