@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <random>
+#include <utility>
 
 #include "lbmpc/io.hpp"
 #include "lbmpc/solver.hpp"
@@ -27,6 +28,23 @@ std::unique_ptr<QpSolver> solver_for(const Problem& problem, SolverKind kind) {
   const Error e = make_solver(problem, options, solver);
   EXPECT_TRUE(e.ok()) << e.message;
   return solver;
+}
+
+// Each state's box among stage 0's rows on it alone: its centre and half width (0 and 1 for
+// every state when some side is open).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> state_box(const Problem& p) {
+  const Eigen::MatrixXd& Fx = p.stages[0].Fx;
+  const double inf = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd upper = Eigen::VectorXd::Constant(p.dims.n, inf), lower = -upper;
+  for (Eigen::Index r = 0; r < Fx.rows(); ++r) {
+    Eigen::Index i = 0;
+    if ((Fx.row(r).array() != 0).count() != 1) continue;
+    const double a = Fx.row(r).cwiseAbs().maxCoeff(&i), bound = p.stages[0].fx(r) / a;
+    if (Fx(r, i) > 0) upper(i) = std::min(upper(i), bound);
+    else lower(i) = std::max(lower(i), -bound);
+  }
+  if (!upper.allFinite() || !lower.allFinite()) return {Eigen::VectorXd::Zero(p.dims.n), Eigen::VectorXd::Ones(p.dims.n)};
+  return {0.5 * (upper + lower), 0.5 * (upper - lower)};
 }
 
 // The solver's answer against the reference: u0, c and the objective (penalty included) to 1e-6
@@ -131,20 +149,7 @@ TEST_P(SoftCases, EveryFeasibleCaseSoftenedAboveItsMultipliersIsTheHardOne) {
   for (const std::string& path : systems) {
     const Problem p = read_problem_file(path);
     auto hard = solver_for(p, SolverKind::SparseIpm);
-    // each state's box among stage 0's rows on it alone (its centre and half width; 0 and 1 if open)
-    const Eigen::MatrixXd& Fx = p.stages[0].Fx;
-    const double inf = std::numeric_limits<double>::infinity();
-    Eigen::VectorXd upper = Eigen::VectorXd::Constant(p.dims.n, inf), lower = -upper;
-    for (Eigen::Index r = 0; r < Fx.rows(); ++r) {
-      Eigen::Index i = 0;
-      if ((Fx.row(r).array() != 0).count() != 1) continue;
-      const double a = Fx.row(r).cwiseAbs().maxCoeff(&i), bound = p.stages[0].fx(r) / a;
-      if (Fx(r, i) > 0) upper(i) = std::min(upper(i), bound);
-      else lower(i) = std::max(lower(i), -bound);
-    }
-    const bool boxed = upper.allFinite() && lower.allFinite();
-    const Eigen::VectorXd centre = boxed ? Eigen::VectorXd(0.5 * (upper + lower)) : Eigen::VectorXd::Zero(p.dims.n);
-    const Eigen::VectorXd half = boxed ? Eigen::VectorXd(0.5 * (upper - lower)) : Eigen::VectorXd::Ones(p.dims.n);
+    const auto [centre, half] = state_box(p);
     int kept = 0;
     for (int k = 0; k < 400 && kept < 6; ++k) {  // random states, further out as k grows
       StepData step = StepData::zeros(p.dims);
@@ -200,16 +205,7 @@ TEST(SoftFarStates, TheExampleSystemsAreAnsweredAlikeByEverySolver) {
   int softened = 0, solved = 0, most_changes = 0;
   for (const std::string& path : systems) {
     const Problem hard = read_problem_file(path);
-    const Eigen::MatrixXd& Fx = hard.stages[0].Fx;
-    Eigen::VectorXd upper = Eigen::VectorXd::Constant(hard.dims.n, 1.0), lower = -upper;
-    for (Eigen::Index r = 0; r < Fx.rows(); ++r) {  // the box of stage 0's rows on one state each
-      Eigen::Index i = 0;
-      if ((Fx.row(r).array() != 0).count() != 1) continue;
-      const double a = Fx.row(r).cwiseAbs().maxCoeff(&i), bound = hard.stages[0].fx(r) / a;
-      if (Fx(r, i) > 0) upper(i) = bound;
-      else lower(i) = -bound;
-    }
-    const Eigen::VectorXd centre = 0.5 * (upper + lower), half = 0.5 * (upper - lower);
+    const auto [centre, half] = state_box(hard);
     for (double l2 : {0.0, 5.0}) {
       const Problem p = hard.softened(1e4, l2);
       // the dense solver's L2 rows are variables: with a thousand of them (the mass chain, the
