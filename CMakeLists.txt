@@ -113,6 +113,7 @@ if(LBMPC_BUILD_CLI)
     apps/cli/cmd_tune.cpp
     apps/cli/cmd_soak.cpp
     apps/cli/cmd_simulate.cpp
+    apps/cli/system_commands.cpp
     apps/cli/cmd_design.cpp
     apps/cli/cmd_campaign.cpp
     apps/cli/solver_flags.cpp

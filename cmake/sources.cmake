@@ -49,6 +49,9 @@ set(LBMPC_TOOL_SOURCES
   ${_lbmpc_src}/sim/kalman_estimator.cpp
   ${_lbmpc_src}/sim/flight.cpp
   ${_lbmpc_src}/sim/flight_json.cpp
+  ${_lbmpc_src}/sim/system.cpp
+  ${_lbmpc_src}/sim/system_json.cpp
+  ${_lbmpc_src}/sim/system_plant.cpp
   ${_lbmpc_src}/design/lp.cpp
   ${_lbmpc_src}/design/row_lp.cpp
   ${_lbmpc_src}/design/polytope.cpp

@@ -6,6 +6,11 @@ Reads DIR/summary.json and the log_<solver>.csv files it lists, and writes into 
   differences.png  position difference of each flight against the first (compare, >= 2 flights)
   solve_times.png  solve-time histogram per flight with the deadline (the paper's 25 ms)
   parameters.png   learned parameters over time with their bounds; M_9_2 against its true value
+A `simulate --system` directory (summary.json "kind": "system", docs/systems.md) gets instead:
+  states.png       every state with its reference and the state box X, over time
+  inputs.png       every input with the input box U
+  solve_times.png  as above
+  parameters.png   learned parameters with their bounds and, for linear plants, their true values
 Usage: python3 plot_sim.py DIR   (Debian's /usr/bin/python3 with python3-matplotlib)
 """
 import csv
@@ -34,6 +39,92 @@ def read_log(path):
     return columns
 
 
+def plot_solve_times(out, logs, labels, deadline):
+    fig, axes = plt.subplots(len(logs), 1, figsize=(9, 3 * len(logs)), squeeze=False)
+    for axis, log, label in zip(axes[:, 0], logs, labels):
+        times = [t / 1000.0 for t in log["solve_us"]]
+        axis.hist(times, bins=60, color="tab:blue")
+        axis.axvline(deadline / 1000.0, color="red", linestyle="--", label=f"deadline {deadline / 1000:g} ms")
+        axis.set_yscale("log")
+        axis.set_xlabel("solve time (ms)")
+        axis.set_ylabel("solves")
+        axis.set_title(label)
+        axis.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "solve_times.png"), dpi=110)
+    plt.close(fig)
+    return "solve_times.png"
+
+
+def plot_signals(out, file, title, logs, labels, prefix, names, box, reference=False):
+    """One subplot per signal over time, the box's finite bounds dotted."""
+    cols = min(3, len(names))
+    rows = (len(names) + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 2.4 * rows), squeeze=False, sharex=True)
+    hours = logs[0]["time"][-1] > 7200  # a building's days read better in hours
+    unit, scale = ("h", 1 / 3600.0) if hours else ("s", 1.0)
+    for i, name in enumerate(names):
+        axis = axes[i // cols][i % cols]
+        for log, label in zip(logs, labels):
+            axis.plot([t * scale for t in log["time"]], log[prefix + name], linewidth=1, label=label)
+        if reference:
+            axis.plot([t * scale for t in logs[0]["time"]], logs[0]["ref_" + name], "k--", linewidth=0.8, label="reference")
+        for bound in (box["lower"][i], box["upper"][i]):
+            if bound is not None:
+                axis.axhline(bound, color="gray", linestyle=":", linewidth=0.8)
+        axis.set_title(name, fontsize=9)
+        axis.tick_params(labelsize=7)
+        axis.grid(True, alpha=0.3)
+    for j in range(len(names), rows * cols):
+        axes[j // cols][j % cols].axis("off")
+    axes[0][0].legend(fontsize=6)
+    for axis in axes[-1]:
+        axis.set_xlabel(f"time ({unit})", fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, file), dpi=110)
+    plt.close(fig)
+    return file
+
+
+def plot_system(summary, out, logs, labels, deadline):
+    flights = summary["flights"]
+    name = summary.get("system") or summary.get("file", "system")
+    written = [
+        plot_signals(out, "states.png", f"{name}: states, references (dashed) and the box X (dotted), N = {summary['N']}",
+                     logs, labels, "x_", summary["state_names"], summary["state_box"], reference=True),
+        plot_signals(out, "inputs.png", f"{name}: inputs and the box U (dotted)", logs, labels, "u_",
+                     summary["input_names"], summary["input_box"]),
+        plot_solve_times(out, logs, labels, deadline),
+    ]
+    names = flights[0]["parameter_names"]
+    if names:
+        cols = min(4, len(names))
+        rows = (len(names) + cols - 1) // cols
+        fig, axes = plt.subplots(rows, cols, figsize=(3.2 * cols, 2.2 * rows), squeeze=False, sharex=True)
+        truth = flights[0].get("true_parameters")
+        for i, pname in enumerate(names):
+            axis = axes[i // cols][i % cols]
+            for log, label in zip(logs, labels):
+                axis.plot(log["time"], log["p_" + pname], linewidth=1, label=label)
+            axis.axhline(flights[0]["parameter_lower"][i], color="gray", linestyle=":", linewidth=0.8)
+            axis.axhline(flights[0]["parameter_upper"][i], color="gray", linestyle=":", linewidth=0.8)
+            if truth:
+                axis.axhline(truth[i], color="red", linestyle="--", linewidth=0.8, label="true (mismatch)")
+            axis.set_title(pname, fontsize=9)
+            axis.tick_params(labelsize=7)
+        for j in range(len(names), rows * cols):
+            axes[j // cols][j % cols].axis("off")
+        axes[0][0].legend(fontsize=6)
+        fig.suptitle("learned parameters (dotted: bounds)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "parameters.png"), dpi=110)
+        plt.close(fig)
+        written.append("parameters.png")
+    print("wrote " + ", ".join(os.path.join(out, w) for w in written))
+    return 0
+
+
 def main(argv):
     if len(argv) != 2:
         print(__doc__, file=sys.stderr)
@@ -45,6 +136,8 @@ def main(argv):
     logs = [read_log(os.path.join(out, fl["csv"])) for fl in flights]
     labels = [f'{fl["solver"]} ({fl["oracle"]})' for fl in flights]
     deadline = float(summary.get("deadline_us", 25000))
+    if summary.get("kind") == "system":
+        return plot_system(summary, out, logs, labels, deadline)
     written = []
 
     fig, axes = plt.subplots(3, 1, figsize=(9, 7), sharex=True)
@@ -80,20 +173,7 @@ def main(argv):
         plt.close(fig)
         written.append("differences.png")
 
-    fig, axes = plt.subplots(len(logs), 1, figsize=(9, 3 * len(logs)), squeeze=False)
-    for axis, log, label in zip(axes[:, 0], logs, labels):
-        times = [t / 1000.0 for t in log["solve_us"]]
-        axis.hist(times, bins=60, color="tab:blue")
-        axis.axvline(deadline / 1000.0, color="red", linestyle="--", label=f"deadline {deadline / 1000:g} ms")
-        axis.set_yscale("log")
-        axis.set_xlabel("solve time (ms)")
-        axis.set_ylabel("solves")
-        axis.set_title(label)
-        axis.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "solve_times.png"), dpi=110)
-    plt.close(fig)
-    written.append("solve_times.png")
+    written.append(plot_solve_times(out, logs, labels, deadline))
 
     names = flights[0]["parameter_names"]
     if names:

@@ -77,6 +77,7 @@ endif()
 # Online learning and the closed-loop simulation (docs/simulation.md).
 lbmpc_add_test(test_oracles learning/test_oracles.cpp)
 lbmpc_add_test(test_simulation sim/test_simulation.cpp)
+lbmpc_add_test(test_system sim/test_system.cpp)
 if(LBMPC_BUILD_CLI)
   lbmpc_add_cli_pytest(cli_simulate cli/test_cli_simulate.py)
 endif()

@@ -15,6 +15,7 @@
 #include "lbmpc/quadrotor.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
+#include "system_commands.hpp"
 
 namespace lbmpc::cli {
 
@@ -29,6 +30,9 @@ struct BenchOptions {
   double skip_above_us = 50000, deadline_us = 25000;
   bool no_plot = false, quiet = false, soft = false;
   SolverFlags flags;
+  SystemOptions system;
+  CLI::Option* horizons_option = nullptr;
+  CLI::Option* steps_option = nullptr;
 };
 
 // Created once the input is known to be good, so a bad option leaves nothing behind.
@@ -142,6 +146,57 @@ int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kin
   return write_reports(o, meta, results, skipped);
 }
 
+// bench --system: at each horizon, the file's closed loop flown once by the first solver and its
+// recorded steps solved by every solver (bench_system), so all see the same QPs.
+int run_system_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds) {
+  SystemSpec system = load_system(o.system);
+  if (o.steps_option->count() > 0) system.steps = o.steps;
+  system.soft = system.soft || o.soft;
+  std::vector<int> horizons;
+  if (o.horizons_option->count() > 0) {
+    horizons = parse_positive_list(o.horizons, "--horizons");
+    std::sort(horizons.begin(), horizons.end());
+    horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
+  } else {
+    horizons = {system_problem(system).dims.N};  // the file's horizon
+  }
+  std::vector<Problem> problems;  // designed before anything is written: a bad file leaves nothing
+  for (int N : horizons) {
+    system.N = N;
+    problems.push_back(system_problem(system));
+  }
+  make_out_dir(o.out);
+  BenchMeta meta{"system " + (system.name.empty() ? o.system.file : system.name), std::string(to_string(system.oracle)),
+                 system.steps, o.deadline_us, {}};
+  std::vector<ScenarioResult> results;
+  std::vector<Skipped> skipped;
+  std::vector<SolverKind> running = kinds;
+  for (std::size_t h = 0; h < horizons.size() && !running.empty(); ++h) {
+    system.N = horizons[h];
+    std::ostringstream label;
+    label << "N = " << std::setw(4) << horizons[h] << " (" << h + 1 << "/" << horizons.size() << ")";
+    const SystemBench bench =
+        bench_system(system, problems[h], solver_list(running, o.flags), progress_bar(o, label.str(), system.steps));
+    if (!o.quiet) std::cerr << "\n";
+    std::vector<SolverKind> still;
+    for (ScenarioResult r : bench.results) {
+      r.tracking_cost = bench.flight.metrics.tracking_cost;  // of the loop all of them solved
+      results.push_back(r);
+      print_summary_line(r);
+      if (r.median_us <= o.skip_above_us) {
+        still.push_back(r.solver);
+      } else {
+        std::ostringstream why;
+        why << "median " << std::fixed << std::setprecision(0) << r.median_us << " us above " << o.skip_above_us
+            << " us at N = " << horizons[h];
+        for (std::size_t later = h + 1; later < horizons.size(); ++later) skipped.push_back({r.solver, horizons[later], why.str()});
+      }
+    }
+    running = still;
+  }
+  return write_reports(o, meta, results, skipped);
+}
+
 // The problem a record is replayed on: --problem's file, else the built-in quadrotor at --N or at
 // the recorded horizon. Both given must agree on N.
 Problem replay_problem(const BenchOptions& o) {
@@ -193,9 +248,11 @@ Action add_bench(CLI::App& app) {
   app.add_option("--oracle", o->oracle, "constant or varying; ignored with --replay")
       ->check(CLI::IsMember({"constant", "varying"}));
   app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
-  app.add_option("--horizons", o->horizons, "comma-separated horizons N; ignored with --replay");
-  app.add_option("--steps", o->steps, "closed-loop steps per horizon; ignored with --replay")
-      ->check(CLI::Range(1, 100000000));
+  o->horizons_option = app.add_option("--horizons", o->horizons,
+                                      "comma-separated horizons N; ignored with --replay (--system: default the file's N)");
+  o->steps_option = app.add_option("--steps", o->steps,
+                                   "closed-loop steps per horizon; ignored with --replay (--system: default the file's)")
+                        ->check(CLI::Range(1, 100000000));
   app.add_option("--out", o->out, "output directory (created)")->required();
   app.add_option("--replay", o->replay,
                  "instead of a scenario, solve the steps of this record (lbmpc scenario|soak|simulate --record) "
@@ -218,8 +275,12 @@ Action add_bench(CLI::App& app) {
   app.add_flag("--quiet", o->quiet, "no progress bar");
   add_disturbed_flags(app, o->seed, o->hold, o->disturbance);
   add_solver_flags(app, o->flags);
+  add_system_options(app, o->system);
+  for (const char* name : {"--scenario", "--oracle", "--replay", "--problem", "--N", "--seed", "--hold", "--disturbance"})
+    o->system.quadrotor_only.push_back(app.get_option(name));
   return [o]() {
     const std::vector<SolverKind> kinds = parse_solver_list(o->solvers);
+    if (o->system.given()) return run_system_bench(*o, kinds);
     if (o->replay.empty() && !o->problem.empty())
       throw InputError("--problem: only with --replay (scenario benches fly the built-in quadrotor)");
     if (o->replay.empty() && o->N > 0) throw InputError("--N: only with --replay (scenario benches use --horizons)");

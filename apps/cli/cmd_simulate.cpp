@@ -16,6 +16,7 @@
 #include "record.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
+#include "system_commands.hpp"
 
 namespace lbmpc::cli {
 
@@ -71,49 +72,90 @@ Action add_simulate(CLI::App& app) {
     double ekf_initial = EkfSettings{}.initial_std_fraction, ekf_walk = EkfSettings{}.random_walk_fraction;
     double ekf_noise = EkfSettings{}.measurement_std_default;
     bool nominal_plant = false, no_ground_effect = false, no_noise = false, no_plot = false, json = false;
-    bool soft = false;
+    bool soft = false, no_learning = false;
+    SystemOptions system;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("--scenario", o->scenario,
+  std::vector<CLI::Option*>& quadrotor_only = o->system.quadrotor_only;
+  const auto only_quadrotor = [&](CLI::Option* opt) { quadrotor_only.push_back(opt); };
+  only_quadrotor(app.add_option("--scenario", o->scenario,
                  "hover (2 m -> 1 m, ground effect), steps (1 m left/right x 10), random (random targets) or "
                  "compare (steps per solver)")
-      ->check(CLI::IsMember({"hover", "steps", "random", "compare"}));
-  app.add_option("--oracle", o->oracle, "none, constant, rls or ekf")->check(CLI::IsMember({"none", "constant", "rls", "ekf"}));
+      ->check(CLI::IsMember({"hover", "steps", "random", "compare"})));
+  CLI::Option* oracle = app.add_option("--oracle", o->oracle, "none, constant, rls or ekf (--system: default the file's)")
+                           ->check(CLI::IsMember({"none", "constant", "rls", "ekf"}));
   app.add_option("--solver", o->solver, "solver flying hover and steps: " + solver_names() + " (default auto)");
-  app.add_option("--estimator", o->estimator, "none (x_hat = noisy full-state measurement) or kalman (from x, pitch, y, roll, z)")
-      ->check(CLI::IsMember({"none", "kalman"}));
-  app.add_option("--solvers", o->solvers, "compare: comma-separated solvers, or all");
-  app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 10000));
-  app.add_option("--steps", o->steps, "periods to fly (0: the scenario's default)")->check(CLI::Range(0, 10000000));
-  app.add_option("--seed", o->seed, "seed of the plant's noise");
-  app.add_option("--reference-seed", o->reference_seed, "seed of the random scenario's targets");
-  app.add_option("--thrust-efficiency", o->thrust_efficiency, "true thrust efficiency (the model assumes 0.91)")
-      ->check(CLI::PositiveNumber & kFinite);
-  app.add_option("--drag", o->drag, "linear drag on the velocities, 1/s")->check(CLI::NonNegativeNumber & kFinite);
-  app.add_option("--mass", o->mass, "true mass, kg (the model assumes 1.3)")->check(CLI::PositiveNumber & kFinite);
-  app.add_option("--ground-effect-radius", o->ground_effect_radius, "rotor radius of the ground-effect model, m (0: off)")
-      ->check(CLI::NonNegativeNumber & kFinite);
-  app.add_option("--disturbance", o->disturbance, "process noise, a multiple of the default")
-      ->check(CLI::NonNegativeNumber & kFinite);
-  app.add_option("--measurement-noise", o->measurement_noise, "measurement noise, a multiple of the default")
-      ->check(CLI::NonNegativeNumber & kFinite);
-  app.add_option("--rls-forgetting", o->rls_forgetting, "RLS forgetting factor in (0, 1]")->check(kFinite);
-  app.add_option("--rls-prior-weight", o->rls_prior, "RLS prior weight (> 0)")->check(kFinite);
-  app.add_option("--ekf-initial-std", o->ekf_initial, "EKF initial std, fraction of each parameter's half range")->check(kFinite);
-  app.add_option("--ekf-random-walk", o->ekf_walk, "EKF random walk std per step, fraction of the half range")->check(kFinite);
-  app.add_option("--ekf-noise", o->ekf_noise, "EKF one-step residual noise std per state")->check(kFinite);
-  app.add_flag("--nominal-plant", o->nominal_plant, "fly the nominal model without noise (the reference scenarios' plant)");
+  only_quadrotor(app.add_option("--estimator", o->estimator, "none (x_hat = noisy full-state measurement) or kalman (from x, pitch, y, roll, z)")
+      ->check(CLI::IsMember({"none", "kalman"})));
+  only_quadrotor(app.add_option("--solvers", o->solvers, "compare: comma-separated solvers, or all"));
+  CLI::Option* horizon = app.add_option("--N", o->N, "horizon (--system: default the file's)")->check(CLI::Range(1, 10000));
+  CLI::Option* steps = app.add_option("--steps", o->steps, "periods to fly (0: the scenario's or the file's default)")
+                           ->check(CLI::Range(0, 10000000));
+  CLI::Option* seed = app.add_option("--seed", o->seed, "seed of the plant's noise (--system: default the file's)");
+  only_quadrotor(app.add_option("--reference-seed", o->reference_seed, "seed of the random scenario's targets"));
+  only_quadrotor(app.add_option("--thrust-efficiency", o->thrust_efficiency, "true thrust efficiency (the model assumes 0.91)")
+      ->check(CLI::PositiveNumber & kFinite));
+  only_quadrotor(app.add_option("--drag", o->drag, "linear drag on the velocities, 1/s")->check(CLI::NonNegativeNumber & kFinite));
+  only_quadrotor(app.add_option("--mass", o->mass, "true mass, kg (the model assumes 1.3)")->check(CLI::PositiveNumber & kFinite));
+  only_quadrotor(app.add_option("--ground-effect-radius", o->ground_effect_radius, "rotor radius of the ground-effect model, m (0: off)")
+      ->check(CLI::NonNegativeNumber & kFinite));
+  only_quadrotor(app.add_option("--disturbance", o->disturbance, "process noise, a multiple of the default")
+      ->check(CLI::NonNegativeNumber & kFinite));
+  only_quadrotor(app.add_option("--measurement-noise", o->measurement_noise, "measurement noise, a multiple of the default")
+      ->check(CLI::NonNegativeNumber & kFinite));
+  CLI::Option* rls_forgetting = app.add_option("--rls-forgetting", o->rls_forgetting, "RLS forgetting factor in (0, 1]")->check(kFinite);
+  CLI::Option* rls_prior = app.add_option("--rls-prior-weight", o->rls_prior, "RLS prior weight (> 0)")->check(kFinite);
+  CLI::Option* ekf_initial = app.add_option("--ekf-initial-std", o->ekf_initial, "EKF initial std, fraction of each parameter's half range")->check(kFinite);
+  CLI::Option* ekf_walk = app.add_option("--ekf-random-walk", o->ekf_walk, "EKF random walk std per step, fraction of the half range")->check(kFinite);
+  CLI::Option* ekf_noise = app.add_option("--ekf-noise", o->ekf_noise, "EKF one-step residual noise std per state")->check(kFinite);
+  app.add_flag("--nominal-plant", o->nominal_plant,
+               "fly the nominal model without noise (the reference scenarios' plant; --system: without mismatch, "
+               "schedule or noise)");
+  app.add_flag("--no-learning", o->no_learning, "--system: the oracle keeps its priors (learning.enabled false)");
   app.add_flag("--soft", o->soft,
                "fly the quadrotor's soft variant: soft state and terminal rows, answered with slack where the hard "
                "problem has no solution (docs/problem.md)");
-  app.add_flag("--no-ground-effect", o->no_ground_effect, "turn the ground effect off");
+  only_quadrotor(app.add_flag("--no-ground-effect", o->no_ground_effect, "turn the ground effect off"));
   app.add_flag("--no-noise", o->no_noise, "no process or measurement noise");
   app.add_option("--out", o->out, "output directory (log_<solver>.csv, summary.json, PNGs)")->required();
   app.add_flag("--no-plot", o->no_plot, "skip the PNG plots");
   app.add_flag("--json", o->json, "print summary.json to stdout instead of the text summary");
   add_solver_flags(app, o->flags);
   add_record_option(app, o->record);
-  return [o]() {
+  add_system_options(app, o->system);
+  return [o, oracle, horizon, steps, seed, rls_forgetting, rls_prior, ekf_initial, ekf_walk, ekf_noise]() {
+    if (o->no_learning && !o->system.given()) throw InputError("--no-learning: only with --system (or --oracle none)");
+    if (o->system.given()) {
+      SystemSpec system = load_system(o->system);
+      if (oracle->count() > 0) system.oracle = *oracle_kind_from_string(o->oracle);
+      if (horizon->count() > 0) system.N = o->N;
+      if (steps->count() > 0 && o->steps > 0) system.steps = o->steps;
+      if (seed->count() > 0) system.seed = o->seed;
+      if (o->soft) system.soft = true;
+      if (o->no_learning) system.learning = false;
+      if (o->nominal_plant) {
+        system.mismatch_scale = 0;
+        system.disturbances.clear();
+      }
+      if (o->nominal_plant || o->no_noise) {
+        system.noise_scale = 0;
+        system.measurement_noise_scale = 0;
+        system.quadrotor.noise = false;
+      }
+      if (rls_forgetting->count() > 0) system.rls.forgetting_factor = o->rls_forgetting;
+      if (rls_prior->count() > 0) system.rls.prior_weight = o->rls_prior;
+      if (ekf_initial->count() > 0) system.ekf.initial_std_fraction = o->ekf_initial;
+      if (ekf_walk->count() > 0) system.ekf.random_walk_fraction = o->ekf_walk;
+      if (ekf_noise->count() > 0) system.ekf.measurement_std_default = o->ekf_noise;
+      throw_if_error(system.validate());
+      SystemSimulateArgs args;
+      args.out = o->out;
+      args.record = o->record;
+      args.solver = solver_options(parse_solver(o->solver), o->flags);
+      args.json = o->json;
+      args.no_plot = o->no_plot;
+      return simulate_system(system, args);
+    }
     FlightSettings s;
     s.scenario = *flight_scenario_from_string(o->scenario);
     s.oracle = *oracle_kind_from_string(o->oracle);

@@ -9,6 +9,7 @@
 #include "record.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
+#include "system_commands.hpp"
 
 namespace lbmpc::cli {
 
@@ -20,23 +21,49 @@ Action add_soak(CLI::App& app) {
     double disturbance = 0.5;
     bool json = false, quiet = false, soft = false;
     SolverFlags flags;
+    SystemOptions system;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("--N", o->N, "horizon")->check(CLI::Range(1, 100000));
+  CLI::Option* horizon = app.add_option("--N", o->N, "horizon (--system: default the file's)")->check(CLI::Range(1, 100000));
   app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
   app.add_option("--solver", o->solver, solver_names() + " (default auto)");
   app.add_option("--fallback", o->fallback, "shifted-plan or nominal-feedback")
       ->check(CLI::IsMember({"shifted-plan", "nominal-feedback"}));
-  app.add_option("--disturbance", o->disturbance, "plant noise bound as a fraction of the box W of quadrotor.md")
+  CLI::Option* disturbance = app.add_option("--disturbance", o->disturbance, "plant noise bound as a fraction of the box W of quadrotor.md")
       ->check(kFinite)->check(CLI::Range(0.0, 1.0));
-  app.add_option("--hold", o->hold, "steps between random reference jumps")->check(CLI::Range(1, 100000000));
-  app.add_option("--seed", o->seed, "seed of references and noise");
+  CLI::Option* hold = app.add_option("--hold", o->hold, "steps between random reference jumps")->check(CLI::Range(1, 100000000));
+  CLI::Option* seed = app.add_option("--seed", o->seed, "seed of references and noise (--system: of the noise; default the file's)");
   app.add_flag("--soft", o->soft, "fly the quadrotor's soft variant (soft state and terminal rows, docs/problem.md)");
   app.add_flag("--json", o->json, "print the figures as one JSON object");
   app.add_flag("--quiet", o->quiet, "no progress on stderr");
   add_solver_flags(app, o->flags);
   add_record_option(app, o->record);
-  return [o]() {
+  add_system_options(app, o->system);
+  o->system.quadrotor_only = {disturbance, hold};
+  return [o, horizon, seed]() {
+    ScenarioResult r;
+    if (o->system.given()) {
+      // The file's whole loop (true plant, learning, references), run long.
+      SystemSpec system = load_system(o->system);
+      if (horizon->count() > 0) system.N = o->N;
+      if (seed->count() > 0) system.seed = o->seed;
+      system.steps = o->steps;
+      system.soft = system.soft || o->soft;
+      system.safety.policy = *fallback_policy_from_string(o->fallback);
+      SystemFlightSettings settings;
+      settings.solver = solver_options(parse_solver(o->solver), o->flags);
+      if (!o->quiet) {
+        const int stride = std::max(1, o->steps / 100);
+        settings.on_step = [o, stride](int done) {
+          if (done % stride == 0 || done == o->steps)
+            std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
+        };
+      }
+      const auto recorder = open_recorder(o->record);
+      settings.on_step_data = record_hook(recorder);
+      r = scenario_result(fly_system(system, settings));
+      finish_recording(recorder);
+    }
     SoakSettings s;
     s.N = o->N;
     s.soft = o->soft;
@@ -53,14 +80,17 @@ Action add_soak(CLI::App& app) {
           std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
       };
     }
-    const auto recorder = open_recorder(o->record);
-    s.on_step_data = record_hook(recorder);
-    const ScenarioResult r = run_soak(s);
-    finish_recording(recorder);
+    if (!o->system.given()) {
+      const auto recorder = open_recorder(o->record);
+      s.on_step_data = record_hook(recorder);
+      r = run_soak(s);
+      finish_recording(recorder);
+    }
     std::map<std::string, int> statuses;
     for (SolveStatus st : r.status) ++statuses[std::string(to_string(st))];
     if (o->json) {
       nlohmann::ordered_json j = result_json(r);
+      if (o->system.given()) j["system"] = o->system.file;
       j["fallback"] = o->fallback;
       j["soft"] = o->soft;
       j["disturbance"] = o->disturbance;
@@ -73,7 +103,12 @@ Action add_soak(CLI::App& app) {
       return kExitOk;
     }
     std::cout << std::fixed << std::setprecision(1) << "soak: " << r.steps << " steps, solver " << o->solver
-              << ", N = " << r.N << ", fallback " << o->fallback << ", disturbance " << o->disturbance << " W\n"
+              << ", N = " << r.N << ", fallback " << o->fallback;
+    if (o->system.given())
+      std::cout << ", system " << o->system.file << " (its plant, learning and references)\n";
+    else
+      std::cout << ", disturbance " << o->disturbance << " W\n";
+    std::cout
               << "failed solves " << r.failures << ", fallback inputs " << r.fallbacks << ", projected inputs "
               << r.projections << ", input-constraint violations " << r.input_violations << "\n"
               << soft_text(r)

@@ -8,6 +8,7 @@
 #include "lbmpc/io.hpp"
 #include "report.hpp"
 #include "solver_flags.hpp"
+#include "system_commands.hpp"
 
 namespace lbmpc::cli {
 
@@ -19,28 +20,50 @@ Action add_tune(CLI::App& app) {
     double deadline_us = 25000, disturbance = 0;
     bool json = false;
     SolverFlags flags;
+    SystemOptions system;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md)")->required();
-  app.add_option("--step", o->step, "step file (JSON) with the start state, oracle and references (default: zeros)");
+  app.add_option("PROBLEM", o->problem, "problem file (JSON, docs/file-formats.md); or --system");
+  CLI::Option* step_option = app.add_option("--step", o->step, "step file (JSON) with the start state, oracle and references (default: zeros)");
   app.add_option("--deadline-us", o->deadline_us, "solve-time budget per step, microseconds")->check(kFinite)->check(CLI::PositiveNumber);
-  app.add_option("--steps", o->steps, "closed-loop steps")->check(CLI::Range(1, 100000000));
-  app.add_option("--disturbance", o->disturbance, "std. deviation of additive plant noise per state (excites the constraints)")
+  CLI::Option* steps = app.add_option("--steps", o->steps, "closed-loop steps (--system: default the file's)")
+                           ->check(CLI::Range(1, 100000000));
+  CLI::Option* disturbance = app.add_option("--disturbance", o->disturbance, "std. deviation of additive plant noise per state (excites the constraints)")
       ->check(kFinite)->check(CLI::Range(0.0, 1e3));
-  app.add_option("--seed", o->seed, "seed of the plant noise");
+  CLI::Option* seed = app.add_option("--seed", o->seed, "seed of the plant noise (--system: default the file's)");
   app.add_option("--solvers", o->solvers, "comma-separated solvers (" + solver_names() + "), or all");
   app.add_flag("--json", o->json, "print the figures and the choice as one JSON object");
   add_solver_flags(app, o->flags);
-  return [o]() {
-    const Problem problem = read_problem_file(o->problem);
-    const StepData step = o->step.empty() ? StepData::zeros(problem.dims) : read_step_file(o->step, problem.dims);
+  add_system_options(app, o->system);
+  o->system.quadrotor_only = {step_option, disturbance};  // the problem-file loop's options
+  return [o, steps, seed]() {
     std::vector<SolverOptions> solvers;
     for (SolverKind kind : parse_solver_list(o->solvers)) solvers.push_back(solver_options(kind, o->flags));
-    ClosedLoopSettings loop;
-    loop.steps = o->steps;
-    loop.disturbance = o->disturbance;
-    loop.seed = o->seed;
-    const std::vector<ScenarioResult> results = run_closed_loop(problem, step, loop, solvers);
+    std::vector<ScenarioResult> results;
+    std::string label = o->problem;
+    int N = 0, loop_steps = o->steps;
+    if (o->system.given()) {
+      if (!o->problem.empty()) throw InputError("PROBLEM: give a problem file or --system, not both");
+      // Every solver on the file's own closed loop (its plant, learning and references).
+      SystemSpec system = load_system(o->system);
+      if (steps->count() > 0) system.steps = o->steps;
+      if (seed->count() > 0) system.seed = o->seed;
+      const Problem problem = system_problem(system);
+      results = bench_system(system, problem, solvers).results;
+      label = system.source;
+      N = problem.dims.N;
+      loop_steps = system.steps;
+    } else {
+      if (o->problem.empty()) throw InputError("PROBLEM: a problem file is needed (or --system FILE)");
+      const Problem problem = read_problem_file(o->problem);
+      const StepData step = o->step.empty() ? StepData::zeros(problem.dims) : read_step_file(o->step, problem.dims);
+      ClosedLoopSettings loop;
+      loop.steps = o->steps;
+      loop.disturbance = o->disturbance;
+      loop.seed = o->seed;
+      results = run_closed_loop(problem, step, loop, solvers);
+      N = problem.dims.N;
+    }
 
     // Fastest at the median (among solvers without failures), and fastest at p99 among those
     // whose p99 meets the deadline.
@@ -53,9 +76,9 @@ Action add_tune(CLI::App& app) {
     }
     if (o->json) {
       nlohmann::ordered_json j;
-      j["problem"] = o->problem;
-      j["N"] = problem.dims.N;
-      j["steps"] = o->steps;
+      j[o->system.given() ? "system" : "problem"] = label;
+      j["N"] = N;
+      j["steps"] = loop_steps;
       j["deadline_us"] = o->deadline_us;
       j["results"] = nlohmann::ordered_json::array();
       for (const auto& r : results) {
@@ -71,7 +94,7 @@ Action add_tune(CLI::App& app) {
       std::cout << j.dump() << "\n";
       return kExitOk;
     }
-    std::cout << "closed loop of " << o->steps << " steps on " << o->problem << " (N = " << problem.dims.N
+    std::cout << "closed loop of " << loop_steps << " steps on " << label << " (N = " << N
               << "), deadline " << o->deadline_us << " us\n";
     std::cout << std::left << std::setw(18) << "solver" << std::right << std::setw(12) << "median us" << std::setw(12)
               << "p99 us" << std::setw(12) << "max us" << std::setw(10) << "mean it." << std::setw(10) << "failures"

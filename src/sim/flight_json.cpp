@@ -4,6 +4,7 @@
 #include "lbmpc/sim/flight_json.hpp"
 
 #include <algorithm>
+#include <filesystem>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <vector>
@@ -54,11 +55,43 @@ const std::vector<std::string>& flight_keys() {
       "batch_start",
       "soft", "nominal_plant", "noise", "disturbance", "measurement_noise", "mass", "thrust_efficiency",
       "ground_effect_radius", "drag", "rls_forgetting", "rls_prior_weight", "ekf_initial_std", "ekf_random_walk",
-      "ekf_noise", "deadline_us"};
+      "ekf_noise", "deadline_us", "system", "mismatch_scale", "noise_scale", "measurement_noise_scale"};
   return keys;
 }
 
-FlightSettings flight_settings_from_json(const std::string& input, double* deadline_us) {
+namespace {
+
+// The solver of a flight: the CLI's flags, one mapping (solver_flags.hpp). auto's calibration
+// times the machine, so its choice (and the flight) could differ between two runs: a campaign
+// fixes it unless the flight asks for "calibrate".
+SolverOptions read_solver(const json& root) {
+  const auto get = [&](const char* key) { return optional(root, key); };
+  SolverKind kind = SolverKind::Auto;
+  if (const json* v = get("solver")) {
+    const std::string name = text(*v, "solver");
+    const auto k = solver_kind_from_string(name);
+    if (!k) fail(path("solver") + ": expected sparse-ipm, dense-active-set or auto, got '" + name + "'");
+    kind = *k;
+  }
+  SolverFlags flags;
+  flags.auto_constrained = "sparse-ipm";
+  if (const json* v = get("warm_start")) flags.warm_start = text(*v, "warm_start");
+  if (const json* v = get("max_iterations")) flags.max_iterations = static_cast<int>(integer(*v, "max_iterations", 1, 100000));
+  if (const json* v = get("eps")) flags.eps = number_at_least(*v, "eps", 0, true);
+  if (const json* v = get("time_limit_us")) flags.time_limit_us = number_at_least(*v, "time_limit_us", 0, false);
+  if (const json* v = get("precision")) flags.precision = text(*v, "precision");
+  if (const json* v = get("auto_constrained")) flags.auto_constrained = text(*v, "auto_constrained");
+  if (const json* v = get("unconstrained_first")) flags.no_unconstrained_first = !boolean(*v, "unconstrained_first");
+  if (const json* v = get("hot_start")) flags.no_hot_start = !boolean(*v, "hot_start");
+  if (const json* v = get("batch_start")) flags.no_batch_start = !boolean(*v, "batch_start");
+  try {
+    return solver_options(kind, flags);
+  } catch (const InputError& e) {
+    fail(path(e.what()));
+  }
+}
+
+json parse_flight(const std::string& input) {
   json root;
   try {
     root = json::parse(input);
@@ -73,6 +106,80 @@ FlightSettings flight_settings_from_json(const std::string& input, double* deadl
       fail(path(key) + ": unknown key (known: " + known + ")");
     }
   }
+  return root;
+}
+
+// The keys of a quadrotor flight that a system flight takes from its file instead.
+constexpr const char* kQuadrotorOnlyKeys[] = {"scenario", "reference_seed", "estimator", "nominal_plant", "noise",
+                                              "disturbance", "measurement_noise", "mass", "thrust_efficiency",
+                                              "ground_effect_radius", "drag"};
+
+}  // namespace
+
+bool is_system_flight(const std::string& text) {
+  try {
+    const json root = json::parse(text);
+    return root.is_object() && root.contains("system");
+  } catch (const json::exception&) {
+    return false;
+  }
+}
+
+SystemFlightJob system_flight_from_json(const std::string& input, const std::string& base_dir) {
+  const json root = parse_flight(input);
+  const auto get = [&](const char* key) { return optional(root, key); };
+  for (const char* key : kQuadrotorOnlyKeys)
+    if (root.contains(key))
+      fail(path(key) + ": a key of the built-in quadrotor's flights; a system flight takes its plant and references "
+                       "from the system file (axes: N, steps, seed, oracle, soft, mismatch_scale, noise_scale, "
+                       "measurement_noise_scale, the solver's keys)");
+  SystemFlightJob job;
+  const json& system = require(root, "system", "flight");
+  try {
+    if (system.is_string()) {
+      const std::filesystem::path file(system.get<std::string>());
+      job.system = read_system_file(file.is_absolute() ? file.string() : (std::filesystem::path(base_dir) / file).string());
+    } else {
+      require_object(system, path("system"));
+      job.system = system_from_json(system.dump(), base_dir);
+    }
+  } catch (const InputError& e) {
+    fail(path("system") + ": " + e.what());
+  }
+  SystemSpec& s = job.system;
+  if (const json* v = get("N")) s.N = static_cast<int>(integer(*v, "N", 1, 100000));
+  if (const json* v = get("steps")) s.steps = static_cast<int>(integer(*v, "steps", 1, 10000000));
+  if (const json* v = get("seed")) s.seed = static_cast<unsigned>(integer(*v, "seed", 0, 2147483647LL));
+  if (const json* v = get("oracle")) {
+    const std::string name = text(*v, "oracle");
+    const auto kind = oracle_kind_from_string(name);
+    if (!kind) fail(path("oracle") + ": expected none, constant, rls or ekf, got '" + name + "'");
+    s.oracle = *kind;
+  }
+  if (const json* v = get("soft")) s.soft = boolean(*v, "soft");
+  if (const json* v = get("mismatch_scale")) s.mismatch_scale = number_at_least(*v, "mismatch_scale", 0, false);
+  if (const json* v = get("noise_scale")) s.noise_scale = number_at_least(*v, "noise_scale", 0, false);
+  if (const json* v = get("measurement_noise_scale"))
+    s.measurement_noise_scale = number_at_least(*v, "measurement_noise_scale", 0, false);
+  if (const json* v = get("rls_forgetting")) s.rls.forgetting_factor = read_number(*v, path("rls_forgetting"));
+  if (const json* v = get("rls_prior_weight")) s.rls.prior_weight = read_number(*v, path("rls_prior_weight"));
+  if (const json* v = get("ekf_initial_std")) s.ekf.initial_std_fraction = read_number(*v, path("ekf_initial_std"));
+  if (const json* v = get("ekf_random_walk")) s.ekf.random_walk_fraction = read_number(*v, path("ekf_random_walk"));
+  if (const json* v = get("ekf_noise")) s.ekf.measurement_std_default = read_number(*v, path("ekf_noise"));
+  if (const json* v = get("deadline_us")) job.deadline_us = number_at_least(*v, "deadline_us", 0, true);
+  job.solver = read_solver(root);
+  if (Error e = s.validate(); !e.ok()) fail(path(e.message));
+  return job;
+}
+
+FlightSettings flight_settings_from_json(const std::string& input, double* deadline_us) {
+  const json root = parse_flight(input);
+  if (root.contains("system"))
+    fail(path("system") + ": a system flight (system_flight_from_json), not one of the built-in quadrotor");
+  for (const char* key : {"mismatch_scale", "noise_scale", "measurement_noise_scale"})
+    if (root.contains(key))
+      fail(path(key) + ": a key of system flights (with \"system\"); the quadrotor's are thrust_efficiency, mass, "
+                       "disturbance, measurement_noise");
   FlightSettings s;
   s.scenario = FlightScenario::Steps;
   s.solvers.clear();
@@ -102,32 +209,7 @@ FlightSettings flight_settings_from_json(const std::string& input, double* deadl
     s.estimator = *kind;
   }
 
-  // Solver: the CLI's flags, one mapping (solver_flags.hpp). auto's calibration times the machine,
-  // so its choice (and the flight) could differ between two runs: a campaign fixes it unless the
-  // flight asks for "calibrate".
-  SolverKind kind = SolverKind::Auto;
-  if (const json* v = get("solver")) {
-    const std::string name = text(*v, "solver");
-    const auto k = solver_kind_from_string(name);
-    if (!k) fail(path("solver") + ": expected sparse-ipm, dense-active-set or auto, got '" + name + "'");
-    kind = *k;
-  }
-  SolverFlags flags;
-  flags.auto_constrained = "sparse-ipm";
-  if (const json* v = get("warm_start")) flags.warm_start = text(*v, "warm_start");
-  if (const json* v = get("max_iterations")) flags.max_iterations = static_cast<int>(integer(*v, "max_iterations", 1, 100000));
-  if (const json* v = get("eps")) flags.eps = number_at_least(*v, "eps", 0, true);
-  if (const json* v = get("time_limit_us")) flags.time_limit_us = number_at_least(*v, "time_limit_us", 0, false);
-  if (const json* v = get("precision")) flags.precision = text(*v, "precision");
-  if (const json* v = get("auto_constrained")) flags.auto_constrained = text(*v, "auto_constrained");
-  if (const json* v = get("unconstrained_first")) flags.no_unconstrained_first = !boolean(*v, "unconstrained_first");
-  if (const json* v = get("hot_start")) flags.no_hot_start = !boolean(*v, "hot_start");
-  if (const json* v = get("batch_start")) flags.no_batch_start = !boolean(*v, "batch_start");
-  try {
-    s.solvers.push_back(solver_options(kind, flags));
-  } catch (const InputError& e) {
-    fail(path(e.what()));
-  }
+  s.solvers.push_back(read_solver(root));
 
   if (const json* v = get("soft")) s.soft = boolean(*v, "soft");
   // The plant.
@@ -203,6 +285,12 @@ std::string flight_figures_to_json(const SimulationLog& log, const FlightMetrics
 }
 
 std::string fly_json(const std::string& text) {
+  if (is_system_flight(text)) {
+    const SystemFlightJob job = system_flight_from_json(text);
+    SystemFlightSettings settings;
+    settings.solver = job.solver;
+    return system_figures_to_json(job.system, fly_system(job.system, settings), job.deadline_us);
+  }
   double deadline_us = 25000;
   const FlightSettings settings = flight_settings_from_json(text, &deadline_us);
   const FlightResult result = fly(settings);

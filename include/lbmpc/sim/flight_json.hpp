@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "lbmpc/sim/flight.hpp"
+#include "lbmpc/sim/system.hpp"
 
 namespace lbmpc {
 
@@ -25,7 +26,22 @@ FlightSettings flight_settings_from_json(const std::string& text, double* deadli
 /// than `deadline_us`), and the tracking figures of FlightMetrics.
 std::string flight_figures_to_json(const SimulationLog& log, const FlightMetrics& metrics, double deadline_us);
 
-/// flight_settings_from_json, fly, flight_figures_to_json: the figures of the flight `text`.
+/// A flight of a system file (a flight with the key "system": a path, relative to `base_dir`, or
+/// the system's object): the system with the flight's N, steps, seed, oracle, soft,
+/// mismatch_scale, noise_scale, measurement_noise_scale and RLS/EKF keys applied, and its solver.
+struct SystemFlightJob {
+  SystemSpec system;           ///< the system, overrides applied
+  SolverOptions solver;        ///< the flight's solver keys
+  double deadline_us = 25000;  ///< deadline_us (default 25 000)
+};
+/// Whether `text` is a JSON object with the key "system".
+bool is_system_flight(const std::string& text);
+/// Parses a system flight; throws InputError naming the key (a quadrotor-only key such as "mass"
+/// is an error: the plant is the file's).
+SystemFlightJob system_flight_from_json(const std::string& text, const std::string& base_dir = ".");
+
+/// flight_settings_from_json, fly, flight_figures_to_json: the figures of the flight `text`; a
+/// system flight (key "system") is flown by fly_system and reported by system_figures_to_json.
 std::string fly_json(const std::string& text);
 
 }  // namespace lbmpc
