@@ -3,6 +3,7 @@
 # and the in-tree package (<build>/python) when the Python module is built.
 set(_lbmpc_examples 01_single_solve 02_closed_loop 03_files)
 set(_lbmpc_cpp_only_examples 04_own_plant_and_oracle)  # no Python twin
+set(_lbmpc_python_only_examples 05_own_oracle_numpy)  # a Python learner (docs/systems.md)
 
 foreach(example ${_lbmpc_examples} ${_lbmpc_cpp_only_examples})
   add_executable(example_${example} ${example}.cpp)
@@ -16,7 +17,7 @@ if(TARGET lbmpc_python)
   if(TARGET lbmpc_cli)
     list(APPEND _lbmpc_example_env "LBMPC_CLI=$<TARGET_FILE:lbmpc_cli>")
   endif()
-  foreach(example ${_lbmpc_examples})
+  foreach(example ${_lbmpc_examples} ${_lbmpc_python_only_examples})
     add_test(NAME example_${example}_py COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${example}.py)
     set_tests_properties(example_${example}_py PROPERTIES ENVIRONMENT "${_lbmpc_example_env}")
   endforeach()

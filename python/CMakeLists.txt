@@ -13,7 +13,8 @@ pybind11_add_module(lbmpc_python NO_EXTRAS
   src/module.cpp
   src/bind_problem.cpp
   src/bind_solvers.cpp
-  src/bind_tools.cpp)
+  src/bind_tools.cpp
+    src/bind_system.cpp)
 target_link_libraries(lbmpc_python PRIVATE lbmpc)
 set_target_properties(lbmpc_python PROPERTIES
   OUTPUT_NAME _lbmpc
@@ -24,7 +25,7 @@ target_compile_options(lbmpc_python PRIVATE -Wall -Wextra)
 # (scripts/make_stubs.py writes them; py.typed tells type checkers to use them).
 set(_lbmpc_campaign_files campaign/__init__.py campaign/__main__.py campaign/spec.py campaign/runner.py
     campaign/table.py campaign/plots.py)
-set(_lbmpc_py_files __init__.py __init__.pyi py.typed _lbmpc/__init__.pyi _lbmpc/quadrotor.pyi ${_lbmpc_campaign_files})
+set(_lbmpc_py_files __init__.py __init__.pyi system.py py.typed _lbmpc/__init__.pyi _lbmpc/quadrotor.pyi ${_lbmpc_campaign_files})
 foreach(f ${_lbmpc_py_files})
   configure_file(lbmpc/${f} ${CMAKE_BINARY_DIR}/python/lbmpc/${f} COPYONLY)
 endforeach()
@@ -32,7 +33,7 @@ endforeach()
 set(LBMPC_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages"
     CACHE STRING "Where `cmake --install` puts the Python package, relative to the prefix")
 install(TARGETS lbmpc_python LIBRARY DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
-install(FILES lbmpc/__init__.py lbmpc/__init__.pyi lbmpc/py.typed DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
+install(FILES lbmpc/__init__.py lbmpc/__init__.pyi lbmpc/system.py lbmpc/py.typed DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc)
 install(FILES lbmpc/_lbmpc/__init__.pyi lbmpc/_lbmpc/quadrotor.pyi DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc/_lbmpc)
 list(TRANSFORM _lbmpc_campaign_files PREPEND lbmpc/)
 install(FILES ${_lbmpc_campaign_files} DESTINATION ${LBMPC_PYTHON_INSTALL_DIR}/lbmpc/campaign)

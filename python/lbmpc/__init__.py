@@ -13,6 +13,9 @@ The C++ toolkit's names, as in the C++ headers (docs/api.md, docs/python.md):
 - tools: quadrotor (problem, set_constant_oracle, hover_state), run_scenario, run_scenario_with,
   run_closed_loop, run_soak and their settings, replay_steps (recorded steps through every
   solver), Condenser, build_info
+- systems (docs/systems.md): System (a system file or dict: design, true plant, learning,
+  references), simulate (its closed loop with the library's or your own Python oracle and plant),
+  ParameterStructure, LearnedParameter, RlsOracle, EkfOracle, ConstantOracle, Plant
 - flights and campaigns: fly (one simulated flight, a dict of flight keys -> its figures),
   check_flight, and the module lbmpc.campaign (many flights on Dask, docs/campaigns.md)
 
@@ -23,13 +26,15 @@ update. solve() releases the GIL.
 """
 from ._lbmpc import *  # noqa: F401,F403
 from ._lbmpc import __version__, quadrotor  # noqa: F401
+from .system import System, simulate  # noqa: F401
 
 
 def fly(flight):
-    """Flies one simulated quadrotor flight and returns its figures (what `lbmpc simulate` reports).
+    """Flies one simulated flight and returns its figures (what `lbmpc simulate` reports).
 
     `flight` is a dict of the flight keys of docs/campaigns.md, e.g. ``{"scenario": "steps",
-    "oracle": "rls", "seed": 3, "thrust_efficiency": 0.85}``; ValueError names a bad key."""
+    "oracle": "rls", "seed": 3, "thrust_efficiency": 0.85}``, or a system flight ``{"system":
+    "building.system.json", "seed": 3, "mismatch_scale": 1.5}``; ValueError names a bad key."""
     import json
     from ._lbmpc import fly_json
     return json.loads(fly_json(json.dumps(flight)))

@@ -1,5 +1,6 @@
 from ._lbmpc import *
 from ._lbmpc import quadrotor as quadrotor
+from .system import System as System, simulate as simulate
 
 def fly(flight): ...
 def check_flight(flight) -> None: ...

@@ -22,5 +22,6 @@ void raise_if_error(const Error& error);
 void bind_problem(py::module_& m);
 void bind_solvers(py::module_& m);
 void bind_tools(py::module_& m);
+void bind_system(py::module_& m);
 
 }  // namespace lbmpc::python

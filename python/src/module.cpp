@@ -25,4 +25,5 @@ PYBIND11_MODULE(_lbmpc, m) {
   lbmpc::python::bind_problem(m);
   lbmpc::python::bind_solvers(m);
   lbmpc::python::bind_tools(m);
+  lbmpc::python::bind_system(m);
 }
