@@ -80,6 +80,8 @@ lbmpc_add_test(test_simulation sim/test_simulation.cpp)
 lbmpc_add_test(test_system sim/test_system.cpp)
 if(LBMPC_BUILD_CLI)
   lbmpc_add_cli_pytest(cli_simulate cli/test_cli_simulate.py)
+  # --system FILE on every command (docs/systems.md).
+  lbmpc_add_cli_pytest(cli_system cli/test_cli_system.py)
 endif()
 
 # Recorded loops (--record, step records) replayed through every solver (issue 16).

@@ -133,11 +133,8 @@ Action add_simulate(CLI::App& app) {
       if (seed->count() > 0) system.seed = o->seed;
       if (o->soft) system.soft = true;
       if (o->no_learning) system.learning = false;
-      if (o->nominal_plant) {
-        system.mismatch_scale = 0;
-        system.disturbances.clear();
-      }
-      if (o->nominal_plant || o->no_noise) {
+      if (o->nominal_plant) use_nominal_plant(system);
+      if (o->no_noise) {
         system.noise_scale = 0;
         system.measurement_noise_scale = 0;
         system.quadrotor.noise = false;

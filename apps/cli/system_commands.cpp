@@ -56,11 +56,13 @@ void add_system_options(CLI::App& app, SystemOptions& options) {
                          ->check(CLI::NonNegativeNumber);
   options.noise = app.add_option("--noise-scale", options.noise_scale, "--system: multiply the plant's process noise")
                       ->check(CLI::NonNegativeNumber);
+  options.schedule = app.add_option("--schedule-scale", options.schedule_scale,
+                                    "--system: multiply the offsets of the plant's disturbance schedule (0: none)")
+                         ->check(CLI::NonNegativeNumber);
+  for (CLI::Option* opt : {options.mismatch, options.noise, options.schedule}) opt->needs(options.system);
 }
 
 SystemSpec load_system(const SystemOptions& options) {
-  for (const CLI::Option* opt : {options.mismatch, options.noise})
-    if (opt != nullptr && opt->count() > 0 && !options.given()) throw InputError(opt->get_name() + ": only with --system");
   for (const CLI::Option* opt : options.quadrotor_only)
     if (opt->count() > 0)
       throw InputError(opt->get_name() + ": an option of the built-in quadrotor's loops; with --system the plant, "
@@ -68,15 +70,12 @@ SystemSpec load_system(const SystemOptions& options) {
   SystemSpec system = read_system_file(options.file);
   if (options.mismatch->count() > 0) system.mismatch_scale = options.mismatch_scale;
   if (options.noise->count() > 0) system.noise_scale = options.noise_scale;
+  if (options.schedule->count() > 0) system.schedule_scale = options.schedule_scale;
   return system;
 }
 
 void make_reference_loop(SystemSpec& system) {
-  system.mismatch_scale = 0;
-  system.disturbances.clear();
-  system.noise_scale = 0;
-  system.measurement_noise_scale = 0;
-  system.quadrotor.noise = false;
+  use_nominal_plant(system);
   system.learning = false;
   if (system.oracle != OracleKind::None) system.oracle = OracleKind::Constant;
 }

@@ -15,7 +15,9 @@ struct SystemOptions {
   std::string file;           ///< --system
   double mismatch_scale = 1;  ///< --mismatch-scale (set only when given)
   double noise_scale = 1;     ///< --noise-scale
+  double schedule_scale = 1;  ///< --schedule-scale
   CLI::Option* system = nullptr;
+  CLI::Option* schedule = nullptr;
   CLI::Option* mismatch = nullptr;
   CLI::Option* noise = nullptr;
   /// Options of the built-in quadrotor's loops that a system run does not take.
@@ -23,7 +25,7 @@ struct SystemOptions {
   [[nodiscard]] bool given() const { return system != nullptr && system->count() > 0; }
 };
 
-/// Registers --system, --mismatch-scale and --noise-scale on `app`.
+/// Registers --system, --mismatch-scale, --noise-scale and --schedule-scale on `app`.
 void add_system_options(CLI::App& app, SystemOptions& options);
 /// Reads the file and applies the overrides; throws InputError naming an option that does not
 /// apply to a system run ("--thrust-efficiency: an option of the built-in quadrotor; ...").

@@ -21,7 +21,8 @@ import os
 
 from . import _lbmpc
 
-_OVERRIDES = ("N", "steps", "seed", "soft", "learning", "mismatch_scale", "noise_scale", "measurement_noise_scale")
+_OVERRIDES = ("N", "steps", "seed", "soft", "learning", "mismatch_scale", "noise_scale", "measurement_noise_scale",
+              "schedule_scale")
 
 
 class System:
@@ -111,7 +112,7 @@ def simulate(system, oracle=None, plant=None, solver="auto", **overrides):
     - plant: None (the file's plant), a C++ Plant, or your object with step(u) and measure();
     - solver: "auto", "sparse-ipm", "dense-active-set" or a SolverOptions;
     - overrides of the file: N, steps, seed, soft, learning, mismatch_scale, noise_scale,
-      measurement_noise_scale.
+      measurement_noise_scale, schedule_scale.
 
     Returns a dict: x_true, x_hat, reference (steps x n), u (steps x m), parameters (steps x
     learned entries), time, solve_us, iterations (per step), status and source (lists of names),

@@ -329,6 +329,7 @@ void bind_system(py::module_& m) {
       .def_readwrite("mismatch_scale", &SystemSpec::mismatch_scale)
       .def_readwrite("noise_scale", &SystemSpec::noise_scale)
       .def_readwrite("measurement_noise_scale", &SystemSpec::measurement_noise_scale)
+      .def_readwrite("schedule_scale", &SystemSpec::schedule_scale)
       .def_readwrite("period", &SystemSpec::period)
       .def_property(
           "oracle", [](const SystemSpec& s) { return std::string(to_string(s.oracle)); },

@@ -35,7 +35,13 @@ void bind_tools(py::module_& m) {
         "figures as JSON text; ValueError naming the key on bad input. lbmpc.fly(dict) wraps it.");
   m.def("flight_keys", &flight_keys, "every key a flight's JSON may have (docs/campaigns.md)");
   m.def(
-      "check_flight_json", [](const std::string& text) { (void)flight_settings_from_json(text); },
+      "check_flight_json",
+      [](const std::string& text) {
+        if (is_system_flight(text))
+          (void)system_flight_from_json(text);
+        else
+          (void)flight_settings_from_json(text);
+      },
       py::arg("flight_json"), "raises ValueError naming the key if the flight's JSON is not a valid flight");
   m.def(
       "design",

@@ -55,7 +55,8 @@ const std::vector<std::string>& flight_keys() {
       "batch_start",
       "soft", "nominal_plant", "noise", "disturbance", "measurement_noise", "mass", "thrust_efficiency",
       "ground_effect_radius", "drag", "rls_forgetting", "rls_prior_weight", "ekf_initial_std", "ekf_random_walk",
-      "ekf_noise", "deadline_us", "system", "mismatch_scale", "noise_scale", "measurement_noise_scale"};
+      "ekf_noise", "deadline_us", "system", "mismatch_scale", "noise_scale", "measurement_noise_scale",
+      "schedule_scale"};
   return keys;
 }
 
@@ -132,7 +133,7 @@ SystemFlightJob system_flight_from_json(const std::string& input, const std::str
     if (root.contains(key))
       fail(path(key) + ": a key of the built-in quadrotor's flights; a system flight takes its plant and references "
                        "from the system file (axes: N, steps, seed, oracle, soft, mismatch_scale, noise_scale, "
-                       "measurement_noise_scale, the solver's keys)");
+                       "measurement_noise_scale, schedule_scale, the solver's keys)");
   SystemFlightJob job;
   const json& system = require(root, "system", "flight");
   try {
@@ -161,6 +162,7 @@ SystemFlightJob system_flight_from_json(const std::string& input, const std::str
   if (const json* v = get("noise_scale")) s.noise_scale = number_at_least(*v, "noise_scale", 0, false);
   if (const json* v = get("measurement_noise_scale"))
     s.measurement_noise_scale = number_at_least(*v, "measurement_noise_scale", 0, false);
+  if (const json* v = get("schedule_scale")) s.schedule_scale = number_at_least(*v, "schedule_scale", 0, false);
   if (const json* v = get("rls_forgetting")) s.rls.forgetting_factor = read_number(*v, path("rls_forgetting"));
   if (const json* v = get("rls_prior_weight")) s.rls.prior_weight = read_number(*v, path("rls_prior_weight"));
   if (const json* v = get("ekf_initial_std")) s.ekf.initial_std_fraction = read_number(*v, path("ekf_initial_std"));
@@ -176,7 +178,7 @@ FlightSettings flight_settings_from_json(const std::string& input, double* deadl
   const json root = parse_flight(input);
   if (root.contains("system"))
     fail(path("system") + ": a system flight (system_flight_from_json), not one of the built-in quadrotor");
-  for (const char* key : {"mismatch_scale", "noise_scale", "measurement_noise_scale"})
+  for (const char* key : {"mismatch_scale", "noise_scale", "measurement_noise_scale", "schedule_scale"})
     if (root.contains(key))
       fail(path(key) + ": a key of system flights (with \"system\"); the quadrotor's are thrust_efficiency, mass, "
                        "disturbance, measurement_noise");

@@ -34,7 +34,8 @@ Error SystemSpec::validate() const {
   if (Error e = detail::check_matrix("plant.B", plant_dB, n, m); !e.ok()) return e;
   if (Error e = detail::check_vector("plant.s", plant_ds, n); !e.ok()) return e;
   for (const auto& [name, value] : {std::pair{"plant.mismatch_scale", mismatch_scale}, std::pair{"plant.noise_scale", noise_scale},
-                                    std::pair{"plant.measurement_noise_scale", measurement_noise_scale}})
+                                    std::pair{"plant.measurement_noise_scale", measurement_noise_scale},
+                                    std::pair{"plant.schedule_scale", schedule_scale}})
     if (!(std::isfinite(value) && value >= 0)) return Error::settings(std::string(name) + ": must be >= 0");
   if (plant_kind == SystemPlantKind::Quadrotor) {
     if (n != quadrotor::kStates || m != quadrotor::kInputs)
@@ -137,6 +138,14 @@ Problem system_problem(const SystemSpec& system, design::DesignReport* report) {
   return system.soft ? quadrotor::soft_problem(N) : quadrotor::problem(N);
 }
 
+void use_nominal_plant(SystemSpec& system) {
+  system.plant_kind = SystemPlantKind::Linear;
+  system.mismatch_scale = 0;
+  system.disturbances.clear();
+  system.process_noise = NoiseSpec{};
+  system.measurement_noise = NoiseSpec{};
+}
+
 std::unique_ptr<Oracle> make_system_oracle(const SystemSpec& system, const Problem& problem) {
   ParameterStructure structure = system.structure;
   switch (system.oracle) {
@@ -169,8 +178,10 @@ std::unique_ptr<Plant> make_system_plant(const SystemSpec& system, const Problem
   process.upper *= system.noise_scale;
   measurement.std *= system.measurement_noise_scale;
   const double scale = system.mismatch_scale;
+  std::vector<DisturbanceEvent> schedule = system.disturbances;
+  for (DisturbanceEvent& event : schedule) event.offset *= system.schedule_scale;
   return std::make_unique<SystemPlant>(problem.A + scale * system.plant_dA, problem.B + scale * system.plant_dB,
-                                       problem.s + scale * system.plant_ds, process, measurement, system.disturbances,
+                                       problem.s + scale * system.plant_ds, process, measurement, std::move(schedule),
                                        system.seed);
 }
 
@@ -246,7 +257,7 @@ SystemFlight fly_system(const SystemSpec& system, const SystemFlightSettings& se
   }
   metrics.tracking_cost = total / log.steps;
   metrics.settled_tracking_cost = settled / std::max(1, settled_steps);
-  for (int k = 0; k < log.steps; ++k)
+  for (int k = 0; k < log.steps && system.schedule_scale != 0; ++k)
     metrics.disturbed_steps += std::any_of(system.disturbances.begin(), system.disturbances.end(),
                                            [k](const DisturbanceEvent& e) { return e.active(k); });
   if (system.plant_kind == SystemPlantKind::Linear && settings.plant == nullptr) {

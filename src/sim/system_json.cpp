@@ -170,7 +170,7 @@ void read_plant(const json& v, const NominalModel& model, SystemSpec& system) {
   }
   if (kind != "linear") fail("plant.kind: expected linear or quadrotor, got " + v["kind"].dump());
   known_keys(v, "plant", {"kind", "A", "B", "s", "mismatch", "mismatch_scale", "process_noise", "noise_scale",
-                          "measurement_noise", "measurement_noise_scale", "schedule"});
+                          "measurement_noise", "measurement_noise_scale", "schedule", "schedule_scale"});
   // A plant of another size is a wrong shape of plant.A/B/s: the reader names the entry.
   if (const json* x = optional(v, "A")) system.plant_dA = read_matrix(*x, "plant.A", n, n) - model.A;
   if (const json* x = optional(v, "B")) system.plant_dB = read_matrix(*x, "plant.B", n, m) - model.B;
@@ -183,6 +183,7 @@ void read_plant(const json& v, const NominalModel& model, SystemSpec& system) {
     system.measurement_noise = read_noise(*x, "plant.measurement_noise", n, system, true);
   if (const json* x = optional(v, "measurement_noise_scale"))
     system.measurement_noise_scale = read_at_least(*x, "plant.measurement_noise_scale", 0, false);
+  if (const json* x = optional(v, "schedule_scale")) system.schedule_scale = read_at_least(*x, "plant.schedule_scale", 0, false);
   if (const json* x = optional(v, "schedule")) {
     require_array(*x, "plant.schedule", "an array of disturbances");
     for (std::size_t i = 0; i < x->size(); ++i) {

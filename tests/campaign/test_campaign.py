@@ -6,6 +6,7 @@ Environment (ctest sets it): LBMPC_CLI, the lbmpc binary; PYTHONPATH, the build'
 import json
 import os
 import signal
+import re
 import subprocess
 import sys
 import threading
@@ -340,3 +341,55 @@ def test_a_failing_flight_is_tried_twice_then_recorded_with_its_error(tmp_path, 
     result = campaign.run(spec, tmp_path / "out-die", workers=2, plot=False, task=flaky_tasks.kill_worker_on_seed_3)
     assert errors(result)[3].startswith("KilledWorker") and [errors(result)[s] for s in (1, 2, 4)] == ["", "", ""]
     assert attempts("die")[3] == 2
+
+
+SYSTEMS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "systems")
+
+
+def test_a_system_campaign_flies_the_files_with_their_axes(tmp_path):
+    # The spec in another directory: its relative system paths are relative to the spec's own.
+    spec_dir = tmp_path / "specs"
+    spec_dir.mkdir()
+    relative = os.path.relpath(os.path.join(SYSTEMS, "double_integrator.system.json"), spec_dir)
+    spec = {"name": "systems", "base": {"system": relative, "steps": 300, "solver": "auto"},
+            "grid": {"oracle": ["none", "rls"], "mismatch_scale": [0, 1], "seed": {"from": 1, "to": 2}},
+            "group_by": ["oracle", "mismatch_scale"], "baseline": {"oracle": "none"}}
+    out = str(tmp_path / "out")
+    result = run_cli(write_spec(spec_dir / "systems.json", spec), "--out", out, "--workers", "1", "--no-plot")
+    assert result.returncode == 0, result.stderr
+    frame = pd.read_csv(os.path.join(out, "table.csv"))
+    assert len(frame) == 8 and (frame["failures"] == 0).all() and (frame["state_violations"] == 0).all()
+    # each row is the file's flight with its axes, as lbmpc.fly flies it
+    for _, r in frame.iterrows():
+        direct = lbmpc.fly({"system": os.path.join(SYSTEMS, "double_integrator.system.json"), "steps": 300,
+                            "solver": "auto", "oracle": r["oracle"], "mismatch_scale": float(r["mismatch_scale"]),
+                            "seed": int(r["seed"])})
+        assert r["tracking_cost"] == pytest.approx(direct["tracking_cost"], rel=1e-12)
+        assert r["final_parameter_error"] == pytest.approx(direct["final_parameter_error"], rel=1e-12)
+    learned = frame[(frame["oracle"] == "rls") & (frame["mismatch_scale"] == 1)]
+    assert (learned["settled_tracking_cost_vs_baseline"] < 0.5).all()  # learning removes the steady-state error
+    assert "settled_tracking_cost_vs_baseline_median" in pd.read_csv(os.path.join(out, "summary.csv"))
+
+
+@pytest.mark.parametrize("spec, message", [
+    ({"base": {"system": "no_such.system.json"}, "grid": {"seed": [1, 2]}}, "base.system: .*no_such.system.json: cannot open"),
+    ({"base": {"system": os.path.join(SYSTEMS, "building.system.json"), "mass": 1.2}, "grid": {"seed": [1, 2]}},
+     "base.mass: a key of the built-in quadrotor's flights"),
+    ({"base": {"system": os.path.join(SYSTEMS, "building.system.json")}, "grid": {"mismatch_scale": [1, -1]}},
+     r"grid.mismatch_scale\[1\]: must be >= 0"),
+    ({"grid": {"schedule_scale": [1, 2]}}, "grid.schedule_scale\\[0\\]: a key of system flights"),
+])
+def test_bad_system_specs_fail_at_once_naming_the_field(tmp_path, spec, message):
+    result = run_cli(write_spec(tmp_path / "spec.json", spec), "--out", str(tmp_path / "out"))
+    assert result.returncode == 1
+    assert re.search(message, result.stderr), result.stderr
+    assert not os.path.exists(tmp_path / "out")
+
+
+def test_the_example_system_campaigns_are_valid_specs():
+    folder = os.path.join(os.path.dirname(__file__), "..", "..", "examples", "campaigns")
+    systems = campaign.load(os.path.join(folder, "systems_learning.json"))
+    assert len(systems.flights) == 4 * 3 * 20
+    assert all(os.path.isabs(f["system"]) and os.path.exists(f["system"]) for f in systems.flights)
+    building = campaign.load(os.path.join(folder, "building_cold_snap.json"))
+    assert len(building.flights) == 3 * 2 * 2 * 10

@@ -28,7 +28,8 @@ std::string flight_figures_to_json(const SimulationLog& log, const FlightMetrics
 
 /// A flight of a system file (a flight with the key "system": a path, relative to `base_dir`, or
 /// the system's object): the system with the flight's N, steps, seed, oracle, soft,
-/// mismatch_scale, noise_scale, measurement_noise_scale and RLS/EKF keys applied, and its solver.
+/// mismatch_scale, noise_scale, measurement_noise_scale, schedule_scale and RLS/EKF keys applied,
+/// and its solver.
 struct SystemFlightJob {
   SystemSpec system;           ///< the system, overrides applied
   SolverOptions solver;        ///< the flight's solver keys

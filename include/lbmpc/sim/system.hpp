@@ -101,6 +101,7 @@ struct SystemSpec {
   double noise_scale = 1;                 ///< plant.noise_scale: multiplies the process noise, >= 0
   double measurement_noise_scale = 1;     ///< plant.measurement_noise_scale, >= 0
   std::vector<DisturbanceEvent> disturbances;  ///< plant.schedule
+  double schedule_scale = 1;              ///< plant.schedule_scale: multiplies every schedule offset, >= 0 (campaign axis)
   QuadrotorPlantSettings quadrotor;       ///< plant kind "quadrotor": the vehicle (plant.* flight keys)
   double period = 1;                      ///< period, seconds per step, > 0
 
@@ -143,6 +144,10 @@ struct NominalModel {
   Eigen::VectorXd s;
 };
 NominalModel system_model(const SystemSpec& system);
+
+/// Makes the system's plant its nominal model: linear (also for a quadrotor file), no mismatch,
+/// schedule, process or measurement noise (`--nominal-plant`, `scenario --system`).
+void use_nominal_plant(SystemSpec& system);
 
 /// The library's oracle of the system (learning.oracle), on `problem`'s nominal model.
 std::unique_ptr<Oracle> make_system_oracle(const SystemSpec& system, const Problem& problem);

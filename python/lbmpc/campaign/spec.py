@@ -5,6 +5,7 @@ Every defect is a SpecError with one line naming the field (``grid.thrust_effici
 import hashlib
 import itertools
 import json
+import os
 import re
 
 from .. import _lbmpc
@@ -52,6 +53,15 @@ def _flight_object(value, where):
     return dict(value)
 
 
+def _resolve_system(flight, base_dir):
+    """A system file given by a relative path is relative to the spec's directory (as the paths in a
+    system file are to its own): the flights hold it absolute, so any worker finds it."""
+    system = flight.get("system")
+    if isinstance(system, str) and base_dir is not None and not os.path.isabs(system):
+        flight = {**flight, "system": os.path.normpath(os.path.join(os.path.abspath(base_dir), system))}
+    return flight
+
+
 def _axis_values(axis, values):
     where = f"grid.{axis}"
     if isinstance(values, dict):
@@ -87,7 +97,7 @@ class Campaign:
     (the keys that vary between flights, grid order first), group_by (the default grouping of the
     summary), flights (list of dicts of flight keys), ids (flight_id of each)."""
 
-    def __init__(self, spec):
+    def __init__(self, spec, base_dir=None):
         if not isinstance(spec, dict):
             raise SpecError(f"spec: expected a JSON object, got {type(spec).__name__}")
         for key in spec:
@@ -101,7 +111,7 @@ class Campaign:
         self.name = spec.get("name", "campaign")
         if not isinstance(self.name, str):
             raise SpecError("name: expected a string")
-        self.base = _flight_object(spec.get("base", {}), "base")
+        self.base = _resolve_system(_flight_object(spec.get("base", {}), "base"), base_dir)
         _check_flight(self.base, {"": "base", **{k: f"base.{k}" for k in self.base}})
 
         grid = spec.get("grid", {})
@@ -113,6 +123,8 @@ class Campaign:
             if axis not in known:
                 raise SpecError(f"grid.{axis}: unknown axis (known: {', '.join(known)})")
             grid_values[axis] = _axis_values(axis, values)
+            if axis == "system":
+                grid_values[axis] = [_resolve_system({"system": v}, base_dir)["system"] for v in grid_values[axis]]
             for i, v in enumerate(grid_values[axis]):
                 _check_flight({**self.base, axis: v}, {axis: f"grid.{axis}[{i}]", "": f"grid.{axis}[{i}]"})
 
@@ -125,7 +137,7 @@ class Campaign:
                 raise SpecError("flights: empty list: the campaign has no flights")
             entries = []
             for i, entry in enumerate(listed):
-                entry = _flight_object(entry, f"flights[{i}]")
+                entry = _resolve_system(_flight_object(entry, f"flights[{i}]"), base_dir)
                 overlap = sorted(set(entry) & set(grid_values))
                 if overlap:
                     raise SpecError(f"flights[{i}].{overlap[0]}: also a grid axis; give it in one place")
@@ -211,4 +223,4 @@ def load(path):
         spec = json.loads(text)
     except json.JSONDecodeError as e:
         raise SpecError(f"{path}: invalid JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
-    return Campaign(spec)
+    return Campaign(spec, base_dir=os.path.dirname(path) or ".")

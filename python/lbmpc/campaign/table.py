@@ -11,17 +11,21 @@ TIMING_COLUMNS = ["solve_us_median", "solve_us_mean", "solve_us_p99", "solve_us_
                   "wall_s", "worker"]
 
 # The flight's figures (lbmpc.fly) copied into the table under their own names.
+# A system flight (docs/systems.md) has the generic ones and its own (settled tracking cost, the
+# learned entries' final error); the quadrotor's have the altitude and thrust figures.
 FIGURES = ["failures", "fallbacks", "softened_steps", "max_slack", "input_violations", "state_violations",
-           "max_state_violation", "prediction_violations", "tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m", "segments_reached",
-           "true_hover_thrust_N", "learned_hover_thrust_N"]
+           "max_state_violation", "prediction_violations", "tracking_cost", "settled_tracking_cost",
+           "final_parameter_error", "disturbed_steps", "steady_state_altitude_error_m", "max_altitude_deviation_m",
+           "segments_reached", "true_hover_thrust_N", "learned_hover_thrust_N"]
 # The columns after the axes, in the table's order (a failed flight has only the last three).
 FIGURE_COLUMNS = (["steps"] + FIGURES + ["segment_end_error_max_m", "segment_end_error_mean_m", "auto_unconstrained",
                                          "auto_riccati_active_set", "auto_handed_over", "solve_us_median",
                                          "solve_us_mean", "solve_us_p99", "solve_us_max", "deadline_misses"])
 # Compared with the baseline flight (same axes but the baseline's): the ratio flight / baseline.
-COMPARED = ["tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m"]
+COMPARED = ["tracking_cost", "settled_tracking_cost", "steady_state_altitude_error_m", "max_altitude_deviation_m"]
 # Summary: per group, percentiles across flights (seeds) of these; counts of flights with any of the events.
-SUMMARY_FIGURES = ["tracking_cost", "max_state_violation", "max_slack", "steady_state_altitude_error_m",
+SUMMARY_FIGURES = ["tracking_cost", "settled_tracking_cost", "final_parameter_error", "max_state_violation",
+                   "max_slack", "steady_state_altitude_error_m",
                    "max_altitude_deviation_m",
                    "segment_end_error_max_m", "solve_us_median", "solve_us_p99", "solve_us_max"]
 EVENTS = ["failures", "fallbacks", "softened_steps", "state_violations", "prediction_violations", "deadline_misses"]
@@ -40,7 +44,8 @@ def row(campaign, record):
     if figures:
         r.setdefault("steps", figures["steps"])  # an axis keeps the spec's value (0: the default)
         for name in FIGURES:
-            r[name] = figures[name]
+            if name in figures:
+                r[name] = figures[name]
         ends = figures.get("segment_end_error_m") or []
         r["segment_end_error_max_m"] = max(ends) if ends else math.nan
         r["segment_end_error_mean_m"] = sum(ends) / len(ends) if ends else math.nan
@@ -124,6 +129,7 @@ def text(summary_frame, group_by):
         "flights_with_state_violations", "max_state_violation_p95", "flights_with_deadline_misses",
         "tracking_cost_median", "tracking_cost_p95",
         "flights_better_than_baseline", "tracking_cost_vs_baseline_median", "tracking_cost_vs_baseline_p95",
+        "settled_tracking_cost_vs_baseline_median", "final_parameter_error_median",
         "steady_state_altitude_error_m_median", "solve_us_p99_median", "solve_us_max_p95") if c in summary_frame]
     return summary_frame[columns].to_string(index=False, float_format=lambda v: f"{v:.4g}")
 
