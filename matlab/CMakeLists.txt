@@ -13,7 +13,7 @@ endif()
 set(_out ${CMAKE_BINARY_DIR}/matlab)
 set(_mex ${_out}/lbmpc_mex.mex)
 set(_sources ${CMAKE_CURRENT_SOURCE_DIR}/src/gateway.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/convert.cpp
-             ${CMAKE_CURRENT_SOURCE_DIR}/src/types.cpp)
+             ${CMAKE_CURRENT_SOURCE_DIR}/src/types.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/system_command.cpp)
 get_filename_component(_glpk_dir ${GLPK_LIBRARY} DIRECTORY)  # mkoctfile takes -L/-l, not a .so path
 get_target_property(_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
 set(_includes -I${PROJECT_SOURCE_DIR}/include)
@@ -32,7 +32,7 @@ add_custom_command(OUTPUT ${_mex}
   COMMAND ${CMAKE_COMMAND} -E env "CXXFLAGS=${_mex_flags}"
           ${LBMPC_MKOCTFILE} --mex -o ${_mex} ${_includes} ${_sources} $<TARGET_FILE:lbmpc> -L${_glpk_dir} -lglpk
   WORKING_DIRECTORY ${_out}/obj
-  DEPENDS ${_sources} ${CMAKE_CURRENT_SOURCE_DIR}/src/convert.hpp lbmpc
+  DEPENDS ${_sources} ${CMAKE_CURRENT_SOURCE_DIR}/src/convert.hpp ${CMAKE_CURRENT_SOURCE_DIR}/src/system_command.hpp lbmpc
   IMPLICIT_DEPENDS CXX ${_sources}
   COMMENT "mkoctfile --mex lbmpc_mex"
   VERBATIM)

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "convert.hpp"
+#include "system_command.hpp"
 #include "lbmpc/auto_solver.hpp"
 #include "lbmpc/build_info.hpp"
 #include "lbmpc/design/design.hpp"
@@ -73,6 +74,7 @@ constexpr Arity kArities[] = {
     {"write_problem", 2, 2, 0},  {"read_step", 2, 2, 1},     {"quadrotor", 1, 2, 1},
     {"quadrotor_step", 1, 2, 1}, {"hover_state", 1, 1, 1},   {"design", 1, 2, 2},
     {"scenario", 1, -1, 1},      {"build_info", 0, 0, 1},    {"live_handles", 0, 0, 1},
+    {"simulate", 1, -1, 1},
 };
 
 void check_arity(const std::string& command, int inputs, int outputs) {
@@ -374,6 +376,8 @@ void run(int nlhs, mxArray* plhs[], int nrhs, const mxArray* prhs[]) {
     if (nlhs > 1) plhs[1] = array_from_json(nlohmann::json::parse(design::design_report_to_json(report)));
   } else if (command == "scenario") {
     plhs[0] = run_scenario_command(a);
+  } else if (command == "simulate") {
+    plhs[0] = run_simulate_command(a.count, a.v);
   } else if (command == "build_info") {
     const BuildInfo b = build_info();
     mxArray* s = new_struct({"version", "compiler", "flags", "build_type"});

@@ -8,7 +8,8 @@ function run_tests(source_dir, cli)
            @test_steps_loop_with_a_varying_oracle_matches_the_cpp_scenario, ...
            @test_design_from_a_struct_matches_the_cli, @test_bin_file_is_the_built_in_quadrotor, ...
            @test_bad_input_raises_lbmpc_badInput_naming_the_field, @test_handles_are_freed_and_checked, ...
-           @test_example_flies_the_hover_loop_and_plots_z, @test_soft_rows_agree_with_cvxopt_and_name_bad_weights};
+           @test_example_flies_the_hover_loop_and_plots_z, @test_soft_rows_agree_with_cvxopt_and_name_bad_weights, ...
+           @test_simulate_a_system_file_as_the_cli_does, @test_simulate_names_bad_systems_and_options};
   failed = {};
   for i = 1:numel(tests)
     name = func2str(tests{i});
@@ -388,6 +389,62 @@ function test_soft_rows_agree_with_cvxopt_and_name_bad_weights(src, ~)
   bad = q;
   bad.terminal.soft = struct('rows', 15, 'l1', 1);
   expect_bad_input(@() lbmpc.Solver(bad), 'theta alone');
+end
+
+function test_simulate_a_system_file_as_the_cli_does(src, cli)
+  % The quadrotor's file flies the built-in steps experiment: the CLI's figures exactly.
+  tmp = tempname();
+  mkdir(tmp);
+  cleanup = onCleanup(@() rmdir(tmp, 's'));
+  file = fullfile(src, 'examples', 'systems', 'quadrotor_steps.system.json');
+  r = lbmpc.simulate(file, 'steps', 400);
+  [status, out] = system(sprintf('"%s" simulate --scenario steps --steps 400 --out "%s/q" --no-plot --json', cli, tmp));
+  assert(status == 0, 'lbmpc simulate failed: %s', out);
+  q = jsondecode(out);
+  assert(r.tracking_cost == q.flights.tracking_cost, 'tracking cost %.17g vs the CLI''s %.17g', r.tracking_cost, q.flights.tracking_cost);
+  assert(r.failures == 0 && r.steps == 400 && isequal(size(r.x_true), [400 10]) && isequal(size(r.u), [400 3]));
+  assert(strcmp(r.state_names{9}, 'z') && strcmp(r.status{1}, 'solved'));
+  % the building through a struct of its contents (jsondecode: plant.schedule's "end" is xEnd), against
+  % `simulate --system`'s log
+  building = fullfile(src, 'examples', 'systems', 'building.system.json');
+  s = jsondecode(fileread(building));
+  s.design = fullfile(src, 'examples', 'systems', s.design);
+  b = lbmpc.simulate(s, 'oracle', 'none', 'seed', 2);
+  [status, out] = system(sprintf('"%s" simulate --system "%s" --oracle none --seed 2 --out "%s/b" --no-plot --json', cli, building, tmp));
+  assert(status == 0, 'lbmpc simulate --system failed: %s', out);
+  c = jsondecode(out);
+  assert(b.tracking_cost == c.flights.tracking_cost && b.state_violations == c.flights.state_violations, ...
+         'the building in Octave differs from the CLI');
+  logged = csvread(fullfile(tmp, 'b', 'log_auto.csv'), 1, 0);  % step, time, x_<6 states>, ...
+  assert_close(b.x_true, logged(:, 3:8), 1e-9, 'x_true against log_auto.csv');
+  assert(all(b.parameters(:) == 0), 'oracle none learned something');
+  % learning on the same plant lowers the tracking cost
+  l = lbmpc.simulate(s, 'seed', 2);
+  assert(l.tracking_cost < 0.5 * b.tracking_cost, 'learning did not halve the tracking cost');
+end
+
+function test_simulate_names_bad_systems_and_options(src, ~)
+  file = fullfile(src, 'examples', 'systems', 'double_integrator.system.json');
+  s = jsondecode(fileread(file));
+  s.design = fullfile(src, 'examples', 'systems', s.design);
+  expect_bad_input(@() lbmpc.simulate(file, 'stepz', 3), 'simulate: unknown option ''stepz''.*mismatch_scale.*max_iterations');
+  expect_bad_input(@() lbmpc.simulate(file, 'oracle', 'lms'), 'simulate\.oracle: expected');
+  expect_bad_input(@() lbmpc.simulate(file, 'mismatch_scale', -1), 'simulate\.mismatch_scale: must be >= 0');
+  expect_bad_input(@() lbmpc.simulate(fullfile(src, 'no_such.system.json')), 'no_such\.system\.json: cannot open');
+  bad = s;
+  bad.plant.noize = 1;
+  expect_bad_input(@() lbmpc.simulate(bad), 'simulate: plant\.noize: unknown key');
+  bad = s;
+  if iscell(bad.learning.parameters)  % jsondecode: a cell when the entries' fields differ (t has no col)
+    bad.learning.parameters{1}.prior = 0.5;
+  else
+    bad.learning.parameters(1).prior = 0.5;
+  end
+  expect_bad_input(@() lbmpc.simulate(bad), 'learning\.parameters\[0\]\.prior: 0\.5 is outside the bounds');
+  bad = s;
+  bad.initial_state = [0; 0; 0];
+  expect_bad_input(@() lbmpc.simulate(bad), 'initial_state: expected 2 entries');
+  expect_bad_input(@() lbmpc.simulate(42), 'system: expected the path of a system file or a struct');
 end
 
 function [x, y] = two_outputs_of_quadrotor()
