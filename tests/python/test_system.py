@@ -224,3 +224,56 @@ def test_overrides_and_unknown_overrides():
     assert di.steps == 1500 and di.oracle == "rls"  # the System itself is unchanged
     with pytest.raises(TypeError, match="unknown override 'stepz'"):
         lbmpc.simulate(di, stepz=3)
+
+
+def random_system(seed, n=3, m=2):
+    """A system no example has: a random unstable plant with box limits, designed by the library,
+    a random mismatch of 3 % on A and B, noise uniform in W, random references."""
+    rng = np.random.default_rng(seed)
+    A = np.eye(n) + 0.1 * rng.normal(size=(n, n))
+    B = 0.1 * rng.normal(size=(n, m))
+    design = {
+        "format": "lbmpc-design", "version": 1,
+        "model": {"A": A.tolist(), "B": B.tolist()},
+        "weights": {"Q": [1.0] * n, "R": [1.0] * m},
+        "constraints": {"state": {"lower": [-5.0] * n, "upper": [5.0] * n},
+                        "input": {"lower": [-2.0] * m, "upper": [2.0] * m},
+                        "disturbance": {"lower": [-0.01] * n, "upper": [0.01] * n}},
+        "horizon": 10, "terminal": {"stage": 1, "set": "maximal"},
+    }
+    mismatch = [{"matrix": "A", "row": int(i), "col": int(j), "scale": 1.03} for i in range(n) for j in range(n)]
+    return {
+        "format": "lbmpc-system", "version": 1, "name": f"random-{seed}",
+        "design": design, "period": 0.05,
+        "plant": {"mismatch": mismatch, "process_noise": {"kind": "uniform", "box": "W", "fraction": 0.3}},
+        "learning": {"oracle": "rls", "parameters": [
+            {"matrix": "L", "row": i, "col": i, "lower": -0.1, "upper": 0.1} for i in range(n)]},
+        "references": {"kind": "random", "lower": [-1.0] * n, "upper": [1.0] * n, "every": 40, "seed": seed},
+        "initial_state": [0.0] * n, "steps": 400,
+    }
+
+
+def test_a_system_no_example_has_flies_end_to_end(tmp_path):
+    spec = random_system(7)
+    sys_ = lbmpc.System(spec)
+    report = sys_.design_report()
+    assert report["invariant"] is True
+    for solver in ("auto", "sparse-ipm", "dense-active-set"):
+        log = lbmpc.simulate(sys_, solver=solver)
+        f = log["figures"]
+        assert f["failures"] == 0 and f["input_violations"] == 0 and f["prediction_violations"] == 0, (solver, f)
+        assert log["x_true"].shape == (400, 3) and log["u"].shape == (400, 2)
+    # no mismatch, noise inside W: the design's guarantee, on the true plant, over seeds
+    for seed in range(1, 6):
+        f = lbmpc.simulate(sys_, mismatch_scale=0, seed=seed)["figures"]
+        assert (f["failures"], f["state_violations"], f["fallbacks"]) == (0, 0, 0), (seed, f)
+    # the same system by a problem file: a design the user ran once
+    problem_path = tmp_path / "random.problem.json"
+    lbmpc.save_problem_file(sys_.problem(), str(problem_path))
+    by_file = dict(spec, problem=str(problem_path))
+    del by_file["design"]
+    by_file["plant"] = {"mismatch": spec["plant"]["mismatch"],
+                        "process_noise": {"kind": "uniform", "lower": [-0.003] * 3, "upper": [0.003] * 3}}
+    designed = lbmpc.simulate(dict(spec, plant=by_file["plant"]))
+    flown = lbmpc.simulate(by_file)
+    assert_same_logs(designed, flown)
