@@ -392,4 +392,4 @@ def test_the_example_system_campaigns_are_valid_specs():
     assert len(systems.flights) == 4 * 3 * 20
     assert all(os.path.isabs(f["system"]) and os.path.exists(f["system"]) for f in systems.flights)
     building = campaign.load(os.path.join(folder, "building_cold_snap.json"))
-    assert len(building.flights) == 3 * 2 * 2 * 10
+    assert len(building.flights) == 3 * 3 * 10
