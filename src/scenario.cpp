@@ -207,7 +207,8 @@ std::vector<ScenarioResult> run_scenario_with(const ScenarioSettings& settings,
   if (settings.soft && !problem.has_soft_rows()) problem = problem.softened(quadrotor::kSoftL1, quadrotor::kSoftL2);
   if (problem.dims.n != quadrotor::kStates || problem.dims.m != quadrotor::kInputs)
     throw InputError("problem: the scenarios fly the quadrotor and need n = 10, m = 3 (got n = " +
-                     std::to_string(problem.dims.n) + ", m = " + std::to_string(problem.dims.m) + ")");
+                     std::to_string(problem.dims.n) + ", m = " + std::to_string(problem.dims.m) +
+                     "); another system flies from a system file: --system FILE (docs/systems.md)");
   StepData step = StepData::zeros(problem.dims);
   quadrotor::set_constant_oracle(step);
   const bool steps_scenario = settings.scenario == Scenario::Steps;

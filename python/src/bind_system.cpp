@@ -227,11 +227,11 @@ void bind_system(py::module_& m) {
       .value("Offset", ParameterKind::Offset, "an entry t(row)");
   py::class_<LearnedParameter>(m, "LearnedParameter", "one learned entry of [L M t] and its bounds")
       .def(py::init<>())
-      .def(py::init([](ParameterKind kind, int row, int col, double lower, double upper, double prior, std::string name) {
+      .def(py::init([](ParameterKind kind, int row, double lower, double upper, int col, double prior, std::string name) {
              return LearnedParameter{kind, row, col, lower, upper, prior, std::move(name)};
            }),
-           py::arg("kind"), py::arg("row"), py::arg("col") = 0, py::arg("lower"), py::arg("upper"), py::arg("prior") = 0.0,
-           py::arg("name") = "")
+           py::arg("kind"), py::arg("row"), py::arg("lower"), py::arg("upper"), py::arg("col") = 0, py::arg("prior") = 0.0,
+           py::arg("name") = "", "an entry and its bounds: LearnedParameter(ParameterKind.B, 1, -0.03, 0.01, col=0)")
       .def_readwrite("kind", &LearnedParameter::kind)
       .def_readwrite("row", &LearnedParameter::row)
       .def_readwrite("col", &LearnedParameter::col)

@@ -277,3 +277,14 @@ def test_a_system_no_example_has_flies_end_to_end(tmp_path):
     designed = lbmpc.simulate(dict(spec, plant=by_file["plant"]))
     flown = lbmpc.simulate(by_file)
     assert_same_logs(designed, flown)
+
+
+def test_the_quadrotor_files_fly_the_built_in_flights():
+    for scenario in ("hover", "steps"):
+        for oracle in ("rls", "none"):
+            log = lbmpc.simulate(system("quadrotor_" + scenario), oracle=oracle, steps=400)
+            built_in = lbmpc.fly({"scenario": scenario, "oracle": oracle, "steps": 400, "auto_constrained": "calibrate"})
+            f = log["figures"]
+            assert f["tracking_cost"] == built_in["tracking_cost"], (scenario, oracle)
+            assert f["parameter_names"] == built_in["parameter_names"]
+            assert (f["failures"], f["state_violations"]) == (built_in["failures"], built_in["state_violations"])

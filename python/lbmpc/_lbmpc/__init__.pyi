@@ -274,7 +274,7 @@ class LearnedParameter:
     @overload
     def __init__(self) -> None: ...
     @overload
-    def __init__(self, kind: ParameterKind, row: int, col: int = ..., lower: float, upper: float, prior: float = ..., name: str = ...) -> None: ...
+    def __init__(self, kind: ParameterKind, row: int, lower: float, upper: float, col: int = ..., prior: float = ..., name: str = ...) -> None: ...
 
 class Oracle:
     def __init__(self, *args, **kwargs) -> None: ...
@@ -773,6 +773,7 @@ class SystemSpec:
     oracle: str
     period: float
     rls: RlsSettings
+    schedule_scale: float
     seed: int
     soft: bool
     state_names: List[str]
