@@ -339,6 +339,7 @@ void bind_system(py::module_& m) {
             s.oracle = *kind;
           })
       .def_readwrite("learning", &SystemSpec::learning)
+      .def_property_readonly("estimator", [](const SystemSpec& s) { return std::string(to_string(s.estimator)); })
       .def_readwrite("structure", &SystemSpec::structure)
       .def_readwrite("rls", &SystemSpec::rls)
       .def_readwrite("ekf", &SystemSpec::ekf)

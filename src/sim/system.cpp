@@ -79,6 +79,11 @@ Error SystemSpec::validate() const {
       break;
   }
   if (Error e = detail::check_vector("initial_state", x0, n); !e.ok()) return e;
+  if (estimator == EstimatorKind::Kalman) {
+    if (Error e = kalman.validate(n); !e.ok()) return Error::settings("estimator." + e.message);
+    if (initial_estimate.size() > 0)
+      if (Error e = detail::check_vector("estimator.initial_estimate", initial_estimate, n); !e.ok()) return e;
+  }
   return safety.validate();
 }
 
@@ -233,6 +238,17 @@ SystemFlight fly_system(const SystemSpec& system, const SystemFlightSettings& se
   sim.on_step = settings.on_step;
   sim.on_step_data = settings.on_step_data;
 
+  std::unique_ptr<KalmanEstimator> filter;
+  if (system.estimator == EstimatorKind::Kalman) {
+    filter = std::make_unique<KalmanEstimator>(problem, oracle, system.kalman);
+    if (system.initial_estimate.size() > 0) filter->reset(system.initial_estimate);
+    KalmanEstimator* f = filter.get();
+    sim.estimator = [f](int, const Eigen::VectorXd& y, const Eigen::VectorXd& u_prev, Eigen::VectorXd& x_hat) {
+      f->update(u_prev, y);
+      x_hat = f->estimate();
+    };
+  }
+
   SystemFlight flight;
   flight.log = simulate(problem, plant, oracle, initial, system.x0, settings.solver, sim);
   if (settings.oracle == nullptr) flight.log.oracle = std::string(to_string(system.oracle));
@@ -337,6 +353,7 @@ std::string system_figures_to_json(const SystemSpec& system, const SystemFlight&
   j["solver"] = std::string(to_string(log.solver));
   j["oracle"] = log.oracle;
   j["learning"] = system.learning && log.oracle != "none" && log.oracle != "constant";
+  j["estimator"] = std::string(to_string(system.estimator));
   j["N"] = log.N;
   j["steps"] = log.steps;
   j["period_s"] = log.period;

@@ -275,6 +275,51 @@ void read_learning(const json& v, SystemSpec& system) {
   }
 }
 
+// estimator: {"kind": "none"} or {"kind": "kalman", "measured": [indices], "process_std",
+// "measurement_std" (per state; default the plant's Gaussian measurement noise, at least 1e-6),
+// "initial_std", "initial_estimate"}.
+void read_estimator(const json& v, SystemSpec& system) {
+  require_object(v, "estimator");
+  const long n = system.num_states();
+  const std::string kind = read_string(require(v, "kind", "estimator"), "estimator.kind");
+  if (kind == "none") {
+    known_keys(v, "estimator", {"kind"});
+    system.estimator = EstimatorKind::None;
+    return;
+  }
+  if (kind != "kalman") fail("estimator.kind: expected none or kalman, got " + v["kind"].dump());
+  known_keys(v, "estimator", {"kind", "measured", "process_std", "measurement_std", "initial_std", "initial_estimate"});
+  system.estimator = EstimatorKind::Kalman;
+  KalmanSettings& k = system.kalman;
+  if (const json* x = optional(v, "measured")) {
+    require_array(*x, "estimator.measured", "an array of state indices");
+    for (std::size_t i = 0; i < x->size(); ++i) {
+      const int index = read_int((*x)[i], index_path("estimator.measured", i), -1000000, 1000000);
+      if (index < 0 || index >= n)
+        fail(index_path("estimator.measured", i) + ": " + std::to_string(index) + " is outside the model's " +
+             std::to_string(n) + " states");
+      if (std::find(k.measured.begin(), k.measured.end(), index) != k.measured.end())
+        fail(index_path("estimator.measured", i) + ": state " + std::to_string(index) + " is listed twice");
+      k.measured.push_back(index);
+    }
+  }
+  k.process_std = read_per_state(require(v, "process_std", "estimator"), "estimator.process_std", n);
+  if (const json* x = optional(v, "measurement_std")) {
+    k.measurement_std = read_per_state(*x, "estimator.measurement_std", n);
+  } else {
+    // what the plant's measurement noise is, as the built-in quadrotor flights' filter takes it
+    const NoiseSpec& noise = system.measurement_noise;
+    const QuadrotorPlantSettings& q = system.quadrotor;
+    const Eigen::VectorXd plant_std =
+        system.plant_kind == SystemPlantKind::Quadrotor
+            ? (q.measurement_noise_std.size() ? q.measurement_noise_std : QuadrotorPlantSettings::default_measurement_noise_std())
+            : noise.kind == NoiseKind::Gaussian ? noise.std : Eigen::VectorXd::Zero(n);
+    k.measurement_std = plant_std.cwiseMax(1e-6);
+  }
+  if (const json* x = optional(v, "initial_std")) k.initial_std = read_at_least(*x, "estimator.initial_std", 0, true);
+  if (const json* x = optional(v, "initial_estimate")) system.initial_estimate = read_vector(*x, "estimator.initial_estimate", n);
+}
+
 void read_references(const json& v, SystemSpec& system) {
   require_object(v, "references");
   const long n = system.num_states();
@@ -325,7 +370,7 @@ SystemSpec system_from_json(const std::string& text, const std::string& base_dir
   }
   require_object(root, "system");
   known_keys(root, "", {"format", "version", "name", "note", "names", "design", "problem", "N", "soft", "period",
-                        "plant", "learning", "references", "initial_state", "steps", "seed"});
+                        "plant", "learning", "estimator", "references", "initial_state", "steps", "seed"});
   if (const json* f = optional(root, "format"); f == nullptr || !f->is_string() || *f != "lbmpc-system")
     fail("format: expected \"lbmpc-system\"");
   if (const json* v = optional(root, "version"); v != nullptr && read_int(*v, "version", 0, 1000000) != 1)
@@ -390,6 +435,7 @@ SystemSpec system_from_json(const std::string& text, const std::string& base_dir
     system.oracle = OracleKind::Rls;
     read_learning(*v, system);
   }
+  if (const json* v = optional(root, "estimator")) read_estimator(*v, system);
   read_references(require(root, "references", "system"), system);
   system.x0 = read_vector(require(root, "initial_state", "system"), "initial_state", n);
   if (const json* v = optional(root, "steps")) system.steps = read_int(*v, "steps", 1, 100000000);

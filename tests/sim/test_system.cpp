@@ -92,6 +92,73 @@ std::string refusal(const nlohmann::json& system) {
   return "";
 }
 
+TEST(SystemFile, AKalmanEstimatorInTheFileIsTheBuiltInFlightsFilter) {
+  // --estimator kalman of the built-in flights: x, pitch, y, roll, z measured
+  FlightSettings flight;
+  flight.scenario = FlightScenario::Steps;
+  flight.estimator = EstimatorKind::Kalman;
+  flight.oracle = OracleKind::Ekf;
+  flight.steps = 400;
+  const FlightResult built_in = fly(flight);
+
+  nlohmann::json j = nlohmann::json::parse(read_text_file(kSystems + "quadrotor_steps.system.json"));
+  j["estimator"] = {{"kind", "kalman"},
+                    {"measured", {0, 2, 4, 6, 8}},
+                    {"process_std", {1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2, 1e-3, 1e-2}}};
+  SystemSpec system = system_from_json(j.dump(), kSystems);
+  system.oracle = OracleKind::Ekf;
+  system.steps = 400;
+  ASSERT_EQ(system.estimator, EstimatorKind::Kalman);
+  SystemFlightSettings settings;
+  settings.solver.kind = SolverKind::SparseIpm;
+  flight.solvers = {settings.solver};
+  expect_same_logs(fly_system(system, settings).log, fly(flight).logs.front(), "kalman, sparse-ipm");
+  settings.solver.kind = SolverKind::Auto;
+  expect_same_logs(fly_system(system, settings).log, built_in.logs.front(), "kalman, auto");
+}
+
+TEST(SystemFile, TheBuildingFliesOnItsAirTemperaturesAlone) {
+  nlohmann::json j = nlohmann::json::parse(read_text_file(kSystems + "building.system.json"));
+  j["estimator"] = {{"kind", "kalman"}, {"measured", {0, 1, 2}}, {"process_std", {0.05, 0.05, 0.05, 0.02, 0.02, 0.02}},
+                    {"initial_estimate", {20, 20, 20, 19, 19, 19}}};
+  const SystemSpec system = system_from_json(j.dump(), kSystems);
+  SystemFlightSettings settings;
+  settings.solver.kind = SolverKind::Auto;
+  const SystemFlight flight = fly_system(system, settings);
+  EXPECT_EQ(flight.log.failures, 0);
+  // The air is measured (0.02 K noise): its estimate is close (0.11 K at the snap's first step).
+  // The slabs never are, and the cold snap cools them in a way the model does not know: their
+  // estimate drifts by up to about 0.8 K, and the air still tracks as well as with every state
+  // measured.
+  double air = 0, slab = 0;
+  for (int k = 48; k < flight.log.steps; ++k)
+    for (int i = 0; i < 6; ++i) {
+      const double e = std::abs(flight.log.x_hat(i, k) - flight.log.x_true(i, k));
+      (i < 3 ? air : slab) = std::max(i < 3 ? air : slab, e);
+    }
+  EXPECT_LT(air, 0.2);
+  EXPECT_GT(slab, 0.05);  // not measured, so not exact
+  EXPECT_LT(slab, 1.5);
+  const SystemSpec full = read_system_file(kSystems + "building.system.json");
+  EXPECT_LT(flight.metrics.tracking_cost, 1.2 * fly_system(full, settings).metrics.tracking_cost);
+
+  for (const auto& [edit, field] : std::vector<std::pair<nlohmann::json, std::string>>{
+           {{{"kind", "kalman"}, {"measured", {0, 6}}, {"process_std", 0.1}}, "estimator.measured[1]: 6 is outside the model's 6 states"},
+           {{{"kind", "kalman"}, {"measured", {1, 1}}, {"process_std", 0.1}}, "estimator.measured[1]: state 1 is listed twice"},
+           {{{"kind", "kalman"}, {"measured", {0}}}, "estimator: missing key \"process_std\""},
+           {{{"kind", "luenberger"}}, "estimator.kind: expected none or kalman"},
+           {{{"kind", "kalman"}, {"process_std", 0.1}, {"gain", 1}}, "estimator.gain: unknown key"}}) {
+    nlohmann::json bad = j;
+    bad["estimator"] = edit;
+    try {
+      (void)system_from_json(bad.dump(), kSystems);
+      ADD_FAILURE() << field << ": accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SystemFile, BadFilesAreRefusedWithOneLineNamingTheField) {
   ASSERT_EQ(refusal(minimal_system()), "");
   struct Case {

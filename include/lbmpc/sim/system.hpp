@@ -17,6 +17,7 @@
 #include "lbmpc/learning/ekf_oracle.hpp"
 #include "lbmpc/learning/rls_oracle.hpp"
 #include "lbmpc/sim/flight.hpp"
+#include "lbmpc/sim/kalman_estimator.hpp"
 #include "lbmpc/sim/quadrotor_plant.hpp"
 #include "lbmpc/sim/simulation.hpp"
 
@@ -111,6 +112,14 @@ struct SystemSpec {
   ParameterStructure structure;           ///< learning.parameters: learned entries, bounds, priors
   RlsSettings rls;                        ///< learning.rls
   EkfSettings ekf;                        ///< learning.ekf
+
+  /// estimator.kind: "none" (x_hat = the measurement, default) or "kalman" (KalmanEstimator on
+  /// the learned model, from the `kalman.measured` states only).
+  EstimatorKind estimator = EstimatorKind::None;
+  KalmanSettings kalman;                  ///< estimator.measured, process_std, measurement_std, initial_std
+  /// estimator.initial_estimate (n): the filter starts there; empty: from the first measurement,
+  /// unmeasured states 0.
+  Eigen::VectorXd initial_estimate;
 
   ReferenceSpec references;               ///< references
   Eigen::VectorXd x0;                     ///< initial_state (n)
