@@ -98,6 +98,38 @@ int write_reports(const BenchOptions& o, const BenchMeta& meta, const std::vecto
   return kExitOk;
 }
 
+// Runs `at_N(N, solvers, progress label)` at each horizon in increasing order, prints each result,
+// leaves a solver out of the longer horizons once its median exceeds --skip-above-us, and writes
+// the reports.
+using RunAtHorizon = std::function<std::vector<ScenarioResult>(int N, const std::vector<SolverOptions>&, const std::string&)>;
+int bench_horizons(const BenchOptions& o, const BenchMeta& meta, const std::vector<int>& horizons,
+                   const std::vector<SolverKind>& kinds, const RunAtHorizon& at_N) {
+  std::vector<ScenarioResult> results;
+  std::vector<Skipped> skipped;
+  std::vector<SolverKind> running = kinds;
+  for (std::size_t h = 0; h < horizons.size() && !running.empty(); ++h) {
+    std::ostringstream label;
+    label << "N = " << std::setw(4) << horizons[h] << " (" << h + 1 << "/" << horizons.size() << ")";
+    const std::vector<ScenarioResult> found = at_N(horizons[h], solver_list(running, o.flags), label.str());
+    if (!o.quiet) std::cerr << "\n";
+    std::vector<SolverKind> still;
+    for (const ScenarioResult& r : found) {
+      results.push_back(r);
+      print_summary_line(r);
+      if (r.median_us <= o.skip_above_us) {
+        still.push_back(r.solver);
+      } else {
+        std::ostringstream why;
+        why << "median " << std::fixed << std::setprecision(0) << r.median_us << " us above " << o.skip_above_us
+            << " us at N = " << horizons[h];
+        for (std::size_t later = h + 1; later < horizons.size(); ++later) skipped.push_back({r.solver, horizons[later], why.str()});
+      }
+    }
+    running = still;
+  }
+  return write_reports(o, meta, results, skipped);
+}
+
 int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds) {
   std::vector<int> horizons = parse_positive_list(o.horizons, "--horizons");
   for (int N : horizons)
@@ -107,12 +139,7 @@ int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kin
   make_out_dir(o.out);
 
   BenchMeta meta{o.scenario, o.oracle, o.steps, o.deadline_us, {}};
-  std::vector<ScenarioResult> results;
-  std::vector<Skipped> skipped;
-  std::vector<SolverKind> running = kinds;
-  for (std::size_t h = 0; h < horizons.size(); ++h) {
-    const int N = horizons[h];
-    if (running.empty()) break;
+  return bench_horizons(o, meta, horizons, kinds, [&](int N, const std::vector<SolverOptions>& solvers, const std::string& label) {
     ScenarioSettings s;
     s.scenario = *scenario_from_string(o.scenario);
     s.oracle = *oracle_mode_from_string(o.oracle);
@@ -122,28 +149,9 @@ int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kin
     s.hold_steps = o.hold;
     s.disturbance_fraction = o.disturbance;
     s.soft = o.soft;
-    std::ostringstream label;
-    label << "N = " << std::setw(4) << N << " (" << h + 1 << "/" << horizons.size() << ")";
-    s.on_step = progress_bar(o, label.str(), o.steps);
-    const std::vector<ScenarioResult> at_N = run_scenario_with(s, solver_list(running, o.flags));
-    if (!o.quiet) std::cerr << "\n";
-    std::vector<SolverKind> still;
-    for (const ScenarioResult& r : at_N) {
-      results.push_back(r);
-      print_summary_line(r);
-      if (r.median_us <= o.skip_above_us) {
-        still.push_back(r.solver);
-      } else {
-        std::ostringstream why;
-        why << "median " << std::fixed << std::setprecision(0) << r.median_us << " us above " << o.skip_above_us
-            << " us at N = " << N;
-        for (std::size_t later = h + 1; later < horizons.size(); ++later)
-          skipped.push_back({r.solver, horizons[later], why.str()});
-      }
-    }
-    running = still;
-  }
-  return write_reports(o, meta, results, skipped);
+    s.on_step = progress_bar(o, label, o.steps);
+    return run_scenario_with(s, solvers);
+  });
 }
 
 // bench --system: at each horizon, the file's closed loop flown once by the first solver and its
@@ -168,33 +176,14 @@ int run_system_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds
   make_out_dir(o.out);
   BenchMeta meta{"system " + (system.name.empty() ? o.system.file : system.name), std::string(to_string(system.oracle)),
                  system.steps, o.deadline_us, {}};
-  std::vector<ScenarioResult> results;
-  std::vector<Skipped> skipped;
-  std::vector<SolverKind> running = kinds;
-  for (std::size_t h = 0; h < horizons.size() && !running.empty(); ++h) {
-    system.N = horizons[h];
-    std::ostringstream label;
-    label << "N = " << std::setw(4) << horizons[h] << " (" << h + 1 << "/" << horizons.size() << ")";
-    const SystemBench bench =
-        bench_system(system, problems[h], solver_list(running, o.flags), progress_bar(o, label.str(), system.steps));
-    if (!o.quiet) std::cerr << "\n";
-    std::vector<SolverKind> still;
-    for (ScenarioResult r : bench.results) {
-      r.tracking_cost = bench.flight.metrics.tracking_cost;  // of the loop all of them solved
-      results.push_back(r);
-      print_summary_line(r);
-      if (r.median_us <= o.skip_above_us) {
-        still.push_back(r.solver);
-      } else {
-        std::ostringstream why;
-        why << "median " << std::fixed << std::setprecision(0) << r.median_us << " us above " << o.skip_above_us
-            << " us at N = " << horizons[h];
-        for (std::size_t later = h + 1; later < horizons.size(); ++later) skipped.push_back({r.solver, horizons[later], why.str()});
-      }
-    }
-    running = still;
-  }
-  return write_reports(o, meta, results, skipped);
+  std::size_t h = 0;
+  return bench_horizons(o, meta, horizons, kinds, [&](int N, const std::vector<SolverOptions>& solvers, const std::string& label) {
+    while (horizons[h] != N) ++h;
+    system.N = N;
+    SystemBench bench = bench_system(system, problems[h], solvers, progress_bar(o, label, system.steps));
+    for (ScenarioResult& r : bench.results) r.tracking_cost = bench.flight.metrics.tracking_cost;  // of the loop all solved
+    return bench.results;
+  });
 }
 
 // The problem a record is replayed on: --problem's file, else the built-in quadrotor at --N or at

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "detail/json_fields.hpp"
+#include "detail/log_json.hpp"
 #include "lbmpc/solver_flags.hpp"
 
 namespace lbmpc {
@@ -254,22 +255,7 @@ std::string flight_figures_to_json(const SimulationLog& log, const FlightMetrics
   j["oracle"] = log.oracle;
   j["N"] = log.N;
   j["steps"] = log.steps;
-  j["failures"] = log.failures;
-  j["fallbacks"] = log.fallbacks;
-  j["softened_steps"] = log.softened_steps;
-  j["max_slack"] = log.max_slack;
-  j["max_state_violation"] = log.max_state_violation;
-  j["input_violations"] = log.input_violations;
-  j["state_violations"] = log.state_violations;
-  j["prediction_violations"] = log.prediction_violations;
-  if (log.solver == SolverKind::Auto)
-    j["auto_paths"] = {{"unconstrained", log.unconstrained_steps},
-                       {"riccati_active_set", log.riccati_active_set_steps},
-                       {"handed_over", log.handed_over_steps}};
-  j["solve_us"] = {{"median", log.timing.median}, {"mean", log.timing.mean}, {"p99", log.timing.p99},
-                   {"max", log.timing.max}};
-  j["deadline_us"] = deadline_us;
-  j["deadline_misses"] = std::count_if(log.solve_us.begin(), log.solve_us.end(), [&](double t) { return t > deadline_us; });
+  detail::log_figures_to_json(log, deadline_us, j);
   j["steady_state_altitude_error_m"] = m.steady_state_altitude_error;
   j["tracking_cost"] = m.tracking_cost;
   j["segment_end_error_m"] = m.segment_end_error;

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "detail/checks.hpp"
+#include "detail/log_json.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/scenario.hpp"
 #include "lbmpc/sim/system_plant.hpp"
@@ -357,21 +358,7 @@ std::string system_figures_to_json(const SystemSpec& system, const SystemFlight&
   j["N"] = log.N;
   j["steps"] = log.steps;
   j["period_s"] = log.period;
-  j["failures"] = log.failures;
-  j["fallbacks"] = log.fallbacks;
-  j["softened_steps"] = log.softened_steps;
-  j["max_slack"] = log.max_slack;
-  j["input_violations"] = log.input_violations;
-  j["state_violations"] = log.state_violations;
-  j["max_state_violation"] = log.max_state_violation;
-  j["prediction_violations"] = log.prediction_violations;
-  if (log.solver == SolverKind::Auto)
-    j["auto_paths"] = {{"unconstrained", log.unconstrained_steps},
-                       {"riccati_active_set", log.riccati_active_set_steps},
-                       {"handed_over", log.handed_over_steps}};
-  j["solve_us"] = {{"median", log.timing.median}, {"mean", log.timing.mean}, {"p99", log.timing.p99}, {"max", log.timing.max}};
-  j["deadline_us"] = deadline_us;
-  j["deadline_misses"] = std::count_if(log.solve_us.begin(), log.solve_us.end(), [&](double t) { return t > deadline_us; });
+  detail::log_figures_to_json(log, deadline_us, j);
   j["tracking_cost"] = m.tracking_cost;
   j["settled_tracking_cost"] = m.settled_tracking_cost;
   j["disturbed_steps"] = m.disturbed_steps;
