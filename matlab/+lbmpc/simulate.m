@@ -5,7 +5,8 @@ function result = simulate(system, varargin)
   %   r = lbmpc.simulate(file, 'oracle', 'none', 'seed', 3, 'steps', 200, 'solver', 'sparse-ipm')
   %   r = lbmpc.simulate(s)          s: the file's contents as a struct (jsondecode of the file:
   %                                  rows and columns 0-based, as in the file; the schedule's
-  %                                  "end" may be xEnd, as jsondecode names it)
+  %                                  "end" may be xEnd, as jsondecode names it; a design or
+  %                                  problem path in it is relative to the current folder)
   %
   % The file gives the design (or problem), the true plant, the learning structure, the references
   % and the initial state; the options override it: oracle ('none', 'constant', 'rls', 'ekf'),

@@ -123,7 +123,10 @@ def write(out, campaign, frame, summary_frame, build):
 
 
 def text(summary_frame, group_by):
-    """The summary as a few readable columns for the terminal."""
+    """The summary as a few readable columns for the terminal (a system file by its name)."""
+    if "system" in summary_frame:
+        summary_frame = summary_frame.assign(system=[os.path.basename(str(s)).removesuffix(".system.json")
+                                                     for s in summary_frame["system"]])
     columns = list(group_by) + ["flights", "errors"] + [c for c in (
         "flights_with_failures", "flights_with_fallbacks", "flights_with_softened_steps",
         "flights_with_state_violations", "max_state_violation_p95", "flights_with_deadline_misses",
