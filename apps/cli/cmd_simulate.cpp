@@ -114,7 +114,7 @@ Action add_simulate(CLI::App& app) {
   app.add_flag("--no-learning", o->no_learning, "--system: the oracle keeps its priors (learning.enabled false)");
   app.add_flag("--soft", o->soft,
                "fly the quadrotor's soft variant: soft state and terminal rows, answered with slack where the hard "
-               "problem has no solution (docs/problem.md)");
+               "problem has no solution (docs/problem.md); --system: the file's design with soft rows");
   only_quadrotor(app.add_flag("--no-ground-effect", o->no_ground_effect, "turn the ground effect off"));
   app.add_flag("--no-noise", o->no_noise, "no process or measurement noise");
   app.add_option("--out", o->out, "output directory (log_<solver>.csv, summary.json, PNGs)")->required();
