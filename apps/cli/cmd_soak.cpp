@@ -1,4 +1,5 @@
 // lbmpc soak: the long randomised closed loop of the reliability checks (scenario.hpp, run_soak).
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -41,7 +42,19 @@ Action add_soak(CLI::App& app) {
   add_system_options(app, o->system);
   o->system.quadrotor_only = {disturbance, hold};
   return [o, horizon, seed]() {
+    std::function<void(int)> progress;
+    if (!o->quiet) {
+      const int stride = std::max(1, o->steps / 100);
+      progress = [o, stride](int done) {
+        if (done % stride == 0 || done == o->steps)
+          std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
+      };
+    }
+    const SolverOptions solver = solver_options(parse_solver(o->solver), o->flags);
+    const FallbackPolicy policy = *fallback_policy_from_string(o->fallback);
+    unsigned flown_seed = o->seed;
     ScenarioResult r;
+    const auto recorder = open_recorder(o->record);
     if (o->system.given()) {
       // The file's whole loop (true plant, learning, references), run long.
       SystemSpec system = load_system(o->system);
@@ -49,43 +62,28 @@ Action add_soak(CLI::App& app) {
       if (seed->count() > 0) system.seed = o->seed;
       system.steps = o->steps;
       system.soft = system.soft || o->soft;
-      system.safety.policy = *fallback_policy_from_string(o->fallback);
+      system.safety.policy = policy;
+      flown_seed = system.seed;
       SystemFlightSettings settings;
-      settings.solver = solver_options(parse_solver(o->solver), o->flags);
-      if (!o->quiet) {
-        const int stride = std::max(1, o->steps / 100);
-        settings.on_step = [o, stride](int done) {
-          if (done % stride == 0 || done == o->steps)
-            std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
-        };
-      }
-      const auto recorder = open_recorder(o->record);
+      settings.solver = solver;
+      settings.on_step = progress;
       settings.on_step_data = record_hook(recorder);
       r = scenario_result(fly_system(system, settings));
-      finish_recording(recorder);
-    }
-    SoakSettings s;
-    s.N = o->N;
-    s.soft = o->soft;
-    s.steps = o->steps;
-    s.solver = solver_options(parse_solver(o->solver), o->flags);
-    s.safety.policy = *fallback_policy_from_string(o->fallback);
-    s.disturbance_fraction = o->disturbance;
-    s.hold_steps = o->hold;
-    s.seed = o->seed;
-    if (!o->quiet) {
-      const int stride = std::max(1, o->steps / 100);
-      s.on_step = [o, stride](int done) {
-        if (done % stride == 0 || done == o->steps)
-          std::cerr << "\rsoak " << done << "/" << o->steps << (done == o->steps ? "\n" : "") << std::flush;
-      };
-    }
-    if (!o->system.given()) {
-      const auto recorder = open_recorder(o->record);
+    } else {
+      SoakSettings s;
+      s.N = o->N;
+      s.soft = o->soft;
+      s.steps = o->steps;
+      s.solver = solver;
+      s.safety.policy = policy;
+      s.disturbance_fraction = o->disturbance;
+      s.hold_steps = o->hold;
+      s.seed = o->seed;
+      s.on_step = progress;
       s.on_step_data = record_hook(recorder);
       r = run_soak(s);
-      finish_recording(recorder);
     }
+    finish_recording(recorder);
     std::map<std::string, int> statuses;
     for (SolveStatus st : r.status) ++statuses[std::string(to_string(st))];
     if (o->json) {
@@ -93,8 +91,8 @@ Action add_soak(CLI::App& app) {
       if (o->system.given()) j["system"] = o->system.file;
       j["fallback"] = o->fallback;
       j["soft"] = o->soft;
-      j["disturbance"] = o->disturbance;
-      j["seed"] = o->seed;
+      if (!o->system.given()) j["disturbance"] = o->disturbance;  // a system's noise is its file's
+      j["seed"] = flown_seed;
       j["projections"] = r.projections;
       j["statuses"] = statuses;
       j["build"] = build_json();
