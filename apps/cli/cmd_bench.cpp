@@ -130,12 +130,18 @@ int bench_horizons(const BenchOptions& o, const BenchMeta& meta, const std::vect
   return write_reports(o, meta, results, skipped);
 }
 
-int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds) {
+// --horizons, increasing, each once.
+std::vector<int> parse_horizons(const BenchOptions& o) {
   std::vector<int> horizons = parse_positive_list(o.horizons, "--horizons");
   for (int N : horizons)
     if (N > 100000) throw InputError("--horizons: " + std::to_string(N) + " is above 100000");
   std::sort(horizons.begin(), horizons.end());
   horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
+  return horizons;
+}
+
+int run_scenario_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds) {
+  const std::vector<int> horizons = parse_horizons(o);
   make_out_dir(o.out);
 
   BenchMeta meta{o.scenario, o.oracle, o.steps, o.deadline_us, {}};
@@ -160,18 +166,18 @@ int run_system_bench(const BenchOptions& o, const std::vector<SolverKind>& kinds
   SystemSpec system = load_system(o.system);
   if (o.steps_option->count() > 0) system.steps = o.steps;
   system.soft = system.soft || o.soft;
+  // Designed before anything is written: a bad file leaves nothing.
   std::vector<int> horizons;
+  std::vector<Problem> problems;
   if (o.horizons_option->count() > 0) {
-    horizons = parse_positive_list(o.horizons, "--horizons");
-    std::sort(horizons.begin(), horizons.end());
-    horizons.erase(std::unique(horizons.begin(), horizons.end()), horizons.end());
+    horizons = parse_horizons(o);
+    for (int N : horizons) {
+      system.N = N;
+      problems.push_back(system_problem(system));
+    }
   } else {
-    horizons = {system_problem(system).dims.N};  // the file's horizon
-  }
-  std::vector<Problem> problems;  // designed before anything is written: a bad file leaves nothing
-  for (int N : horizons) {
-    system.N = N;
-    problems.push_back(system_problem(system));
+    problems.push_back(system_problem(system));  // at the file's horizon
+    horizons = {problems.front().dims.N};
   }
   make_out_dir(o.out);
   BenchMeta meta{"system " + (system.name.empty() ? o.system.file : system.name), std::string(to_string(system.oracle)),
