@@ -447,9 +447,8 @@ SystemSpec system_from_json(const std::string& text, const std::string& base_dir
 SystemSpec read_system_file(const std::string& path) {
   const std::string text = read_text_file(path);
   try {
-    SystemSpec system = system_from_json(text, std::filesystem::path(path).parent_path().string().empty()
-                                                   ? std::string(".")
-                                                   : std::filesystem::path(path).parent_path().string());
+    const std::string dir = std::filesystem::path(path).parent_path().string();
+    SystemSpec system = system_from_json(text, dir.empty() ? "." : dir);
     system.source = path;
     return system;
   } catch (const InputError& e) {
