@@ -3,5 +3,6 @@
 
 template class lbmpc::detail::IpmCore<double, 10, 3, lbmpc::test::Capacity>;
 template class lbmpc::detail::LqActiveSet<double, 10, 3, lbmpc::test::Capacity, 93>;
+template class lbmpc::detail::LqActiveSet<double, 10, 3, lbmpc::test::Capacity, 93, true>;
 template class lbmpc::detail::IpmCore<double, 10, 3, lbmpc::test::SoftCapacity>;
 template class lbmpc::detail::LqActiveSet<double, 10, 3, lbmpc::test::SoftCapacity, 128>;

@@ -283,6 +283,101 @@ TEST(FixedAutoSolver, SoftRowsAgreeWithCvxopt) {
   }
 }
 
+// The time limit holds inside the batch start: with the clock already expired, the Riccati paths
+// stop before the first row of the batch joins (before 2026-12-24 a batch ran to its end, about
+// 2 ms at N = 240 on the host, before the first check), and without a limit the same step joins
+// rows at once. The step: the far reference case at N = 30 (tests/data/ref_quad_far_N30.json:
+// 3 m/s sideways, 2.9 m up), whose solution has tens of active rows.
+bool always_expired(const void*) { return true; }
+
+TEST(FixedAutoSolver, TheBatchStartStopsAtTheTimeLimit) {
+  const auto cases = test::load_reference_cases("quad_far_N30");
+  ASSERT_EQ(cases.size(), 1u);
+  const Problem& p = cases[0].problem;
+  static test::FixedDouble rows;  // the interior point's copy of the rows, as in FixedAutoSolver
+  static detail::LqActiveSet<double, 10, 3, test::Capacity, 93> paths;
+  ASSERT_TRUE(rows.setup(p).ok());
+  embedded::StageView<double> stages[30];
+  detail::LqActiveSetLimits limits;
+  limits.max_changes = 200;
+  limits.max_working_set = 93;
+  limits.batch_start_rows = 8;
+  paths.setup(embedded::problem_view(p, stages), limits, &rows.core());
+  paths.update(embedded::step_view(cases[0].step));
+  ASSERT_EQ(paths.solve(nullptr), RiccatiOutcome::Solved);
+  EXPECT_GE(paths.batch_rows(), 8) << "the step must start with a batch";
+  EXPECT_LE(test::largest_relative_difference(paths.result().u.col(0), cases[0].u0), 1e-6);
+  paths.reset_working_set();
+  paths.set_deadline(&always_expired, nullptr);
+  EXPECT_EQ(paths.solve(nullptr), RiccatiOutcome::TimeLimit);
+  EXPECT_EQ(paths.batch_rows(), 0);
+  EXPECT_EQ(paths.changes(), 0);
+}
+
+// Without the interior point (HandOver::None) the Riccati paths run the same code on their own
+// copy of the problem: where the full solver's paths solve a step, the answer is the same to the
+// last bit; where it hands a step over, the lean one ends unsolved with the last plan shifted. The
+// 300 steps of the steps loop with a varying oracle, with a working set of 4 rows at most, so
+// that the jumps overflow it.
+test::FixedAutoLeanDouble lean_double;
+
+TEST(FixedAutoSolver, WithoutTheInteriorPointTheSameAnswersWhereThePathsSolve) {
+  static_assert(sizeof(test::FixedAutoLeanDouble) + sizeof(test::FixedAutoDouble::Ipm) / 2 < sizeof(test::FixedAutoDouble),
+                "the lean solver saves at least half the interior point's memory");
+  const Problem p = quadrotor::problem(30);
+  embedded::FixedAutoSettings settings;
+  settings.max_riccati_working_set = 4;
+  ASSERT_TRUE(fixed_double.setup(p, settings).ok());
+  ASSERT_TRUE(lean_double.setup(p, settings).ok());
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  const StepData base = step;
+  Eigen::VectorXd x = quadrotor::hover_state(-1.0), hold = x, left = x;
+  left(4) = -1.0;
+  int same = 0, shifted = 0;
+  bool after_hand_over = false;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> last_plan = Eigen::MatrixXd::Zero(3, 30);
+  for (int k = 0; k < 300; ++k) {
+    test::set_varying_oracle(step, base, k);
+    test::set_steps_reference(step, k, left, hold);
+    step.x_hat = x;
+    ASSERT_TRUE(fixed_double.update(step).ok());
+    ASSERT_TRUE(lean_double.update(step).ok());
+    ASSERT_EQ(fixed_double.solve(), SolveStatus::Solved) << k;
+    const SolveStatus lean = lean_double.solve();
+    EXPECT_EQ(lean_double.riccati_outcome(), fixed_double.riccati_outcome()) << k;
+    if (fixed_double.last_path() != embedded::FixedAutoPath::InteriorPoint) {
+      ++same;
+      EXPECT_EQ(lean, SolveStatus::Solved) << k;
+      EXPECT_EQ(lean_double.last_path(), fixed_double.last_path()) << k;
+      if (!after_hand_over) {
+        EXPECT_TRUE(lean_double.solution().u == fixed_double.solution().u) << k;
+        EXPECT_TRUE(lean_double.solution().xb == fixed_double.solution().xb) << k;
+        EXPECT_EQ(lean_double.solution().objective, fixed_double.solution().objective) << k;
+      } else {  // the paths start from another theta (the interior point's, or the last plan's)
+        EXPECT_LE(test::largest_relative_difference(lean_double.solution().u, fixed_double.solution().u), 1e-8) << k;
+      }
+      last_plan = lean_double.solution().u;
+    } else {
+      ++shifted;
+      EXPECT_EQ(lean, SolveStatus::MaxIterations) << k;  // the working set overflowed
+      EXPECT_EQ(lean_double.last_path(), embedded::FixedAutoPath::ShiftedPlan) << k;
+      const auto& s = lean_double.solution();
+      // the last plan one stage ahead, its last input repeated, simulated from this step's state
+      EXPECT_TRUE(s.u.leftCols(29) == last_plan.rightCols(29)) << k;
+      EXPECT_TRUE(s.u.col(29) == last_plan.col(29)) << k;
+      const Eigen::VectorXd xb1 = p.A * x + p.B * s.u.col(0) + p.s;
+      EXPECT_LE((s.xb.col(0) - xb1).cwiseAbs().maxCoeff(), 1e-12) << k;
+      EXPECT_LE((s.c.col(0) - (s.u.col(0) - p.K * x)).cwiseAbs().maxCoeff(), 1e-12) << k;
+      last_plan = s.u;
+    }
+    after_hand_over = fixed_double.last_path() == embedded::FixedAutoPath::InteriorPoint;
+    x = p.A * x + p.B * fixed_double.solution().u.col(0) + p.s;
+  }
+  EXPECT_GT(same, 200);
+  EXPECT_GT(shifted, 0) << "no step overflowed the working set";
+}
+
 TEST(FixedAutoSolver, RefusesWhatDoesNotFit) {
   const auto refused = [](const embedded::Check& c, const std::string& field) {
     EXPECT_FALSE(c.ok());

@@ -283,6 +283,7 @@ TEST(NoAllocation, FixedSizeSolverFromConstructionToDestruction) {
 TEST(NoAllocation, FixedSizeAutoSolverFromConstructionToDestruction) {
   fixed_solver_allocates_nothing<test::FixedAutoDouble>(embedded::FixedAutoSettings{});
   fixed_solver_allocates_nothing<test::FixedAutoFloat>(embedded::FixedAutoSettings::single_precision());
+  fixed_solver_allocates_nothing<test::FixedAutoLeanDouble>(embedded::FixedAutoSettings{});
 }
 
 TEST(NoAllocation, DynamicSizeClosedLoop) {

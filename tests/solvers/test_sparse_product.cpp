@@ -27,12 +27,26 @@ void expect_same_products(const Eigen::Matrix<S, R, C>& M, double tolerance) {
   const auto scale = static_cast<S>(1 + M.cwiseAbs().maxCoeff());
 
   Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> XM = random(7, cols);
-  product.right_multiply(X, XM);
+  product.right_multiply(X, M, XM);
   EXPECT_LE((XM - X * M).cwiseAbs().maxCoeff(), tolerance * scale) << "X M";
   const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> start_m = random(7, cols);
   XM = start_m;
-  product.add_right_multiply(X, XM);
+  product.add_right_multiply(X, M, XM);
   EXPECT_LE((XM - start_m - X * M).cwiseAbs().maxCoeff(), tolerance * scale) << "+= X M";
+  // M x and M' x, by the nonzeros and by the dispatch (the dense product where there is SIMD)
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  const Vec x = random(cols, 1), y = random(rows, 1);
+  Vec out(rows), out_t(cols);
+  product.template multiply_vector_by_nonzeros<false>(x, out);
+  EXPECT_LE((out - M * x).cwiseAbs().maxCoeff(), tolerance * scale) << "M x by the nonzeros";
+  product.template multiply_vector_by_nonzeros<true>(y, out_t);
+  EXPECT_LE((out_t - M.transpose() * y).cwiseAbs().maxCoeff(), tolerance * scale) << "M' x by the nonzeros";
+  out.setConstant(S(9));
+  product.template multiply_vector<false>(M, x, out);
+  EXPECT_LE((out - M * x).cwiseAbs().maxCoeff(), tolerance * scale) << "M x";
+  out_t.setConstant(S(9));
+  product.template multiply_vector<true>(M, y, out_t);
+  EXPECT_LE((out_t - M.transpose() * y).cwiseAbs().maxCoeff(), tolerance * scale) << "M' x";
 }
 
 TEST(SparseProduct, TheQuadrotorsNominalModelIsListedByItsNonzeros) {

@@ -14,7 +14,9 @@
 ///     solver.solve();             // then solver.solution().u.col(0)
 ///
 /// Unlike `AutoSolver` it has no dense active set to choose from (its memory grows as (N m)^2):
-/// the interior point takes every step the Riccati paths hand over.
+/// the interior point takes every step the Riccati paths hand over. Where RAM and flash are
+/// scarcer than time, `HandOver::None` leaves the interior point out (docs/embedded.md): a step
+/// the paths do not solve then ends with their status and the last plan shifted.
 #include <algorithm>
 #include <chrono>
 #include <type_traits>
@@ -69,12 +71,26 @@ struct FixedAutoSettings {
   }
 };
 
+/// What a FixedAutoSolver does with a step its Riccati paths do not solve (a working set over
+/// its cap, too many changes, the time limit, an infeasible QP).
+enum class HandOver {
+  /// The sparse interior point (FixedIpmSolver, inside the object) solves it.
+  InteriorPoint,
+  /// No interior point (about 40 % of the RAM and half the flash at N = 5): the solve ends with
+  /// the paths' status (MaxIterations, TimeLimit, PrimalInfeasible or NumericalFailure) and
+  /// solution() is the last Solved plan shifted one stage (its last input repeated), evaluated
+  /// on the new step; before any Solved solve, all zeros. Apply a safe input then, as after any
+  /// failed solve.
+  None,
+};
+
 /// Which path produced the last solution of a FixedAutoSolver.
 enum class FixedAutoPath {
   None,              ///< no solve yet
   Unconstrained,     ///< the unconstrained LQ solution satisfied every row
   RiccatiActiveSet,  ///< the dual active set on the Riccati factorisation
   InteriorPoint,     ///< handed over to the interior point (riccati_outcome() says why)
+  ShiftedPlan,       ///< HandOver::None: not solved, the last plan shifted (riccati_outcome() says why)
 };
 
 /// `Scalar` float or double; NX, NU the state and input sizes (exact); MaxN the largest horizon;
@@ -82,20 +98,27 @@ enum class FixedAutoPath {
 /// MaxWorkingSet the rows the active set can hold at once (default (MaxN + 1) NU, the most
 /// independent rows there can be; smaller saves (MaxN + 1) NU + MaxWorkingSet scalars a row);
 /// MaxSoft the most soft rows in all (default 0: hard problems only). Soft rows with an L2 weight
-/// can hold more rows active than (MaxN + 1) NU: size MaxWorkingSet for them.
+/// can hold more rows active than (MaxN + 1) NU: size MaxWorkingSet for them. Fallback: what takes
+/// the steps the Riccati paths do not solve (HandOver; default the interior point).
 template <class Scalar, int NX, int NU, int MaxN, int MaxLX, int MaxLU, int MaxLT, int MaxWorkingSet = (MaxN + 1) * NU,
-          int MaxSoft = 0>
+          int MaxSoft = 0, HandOver Fallback = HandOver::InteriorPoint>
 class FixedAutoSolver {
   static_assert(MaxWorkingSet >= 1, "FixedAutoSolver: MaxWorkingSet >= 1");
+  static constexpr bool kInteriorPoint = Fallback == HandOver::InteriorPoint;
 
  public:
+  /// The interior point of the same capacities (a member only with HandOver::InteriorPoint; its
+  /// checks serve both).
   using Ipm = FixedIpmSolver<Scalar, NX, NU, MaxN, MaxLX, MaxLU, MaxLT, MaxSoft>;
-  using Paths =
-      detail::LqActiveSet<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT, MaxSoft>, MaxWorkingSet>;
+  /// The Riccati paths; without the interior point they keep their own copy of the problem.
+  using Paths = detail::LqActiveSet<Scalar, NX, NU, detail::Capacity<MaxN, MaxLX, MaxLU, MaxLT, MaxSoft>,
+                                    MaxWorkingSet, !kInteriorPoint>;
   /// Solution in the solver's scalar: c, u (NU x N), theta, xt, xb (NX x N), objective.
   using Result = typename Ipm::Result;
   /// The largest horizon the solver holds (MaxN).
   static constexpr int max_horizon = MaxN;
+  /// What takes the steps the Riccati paths do not solve (the template's Fallback).
+  static constexpr HandOver hand_over = Fallback;
   static_assert(std::is_same_v<Result, typename Paths::Result>, "both paths return the same type");
 
   /// Validates the problem against the capacities and the settings (as FixedIpmSolver), then
@@ -108,7 +131,11 @@ class FixedAutoSolver {
     if (const char* invalid = settings.first_invalid()) return {ErrorCode::InvalidSettings, "settings", invalid};
     if (settings.max_riccati_working_set > MaxWorkingSet)
       return {ErrorCode::InvalidSettings, "settings.max_riccati_working_set", "exceeds the solver's MaxWorkingSet"};
-    if (Check c = ipm_.setup(problem, settings.ipm); !c.ok()) return c;
+    if constexpr (kInteriorPoint) {
+      if (Check c = ipm_.setup(problem, settings.ipm); !c.ok()) return c;
+    } else {
+      if (Check c = Ipm::check_problem(problem); !c.ok()) return c;
+    }
     detail::LqActiveSetLimits limits;
     limits.row_tolerance = settings.row_tolerance;
     limits.max_changes = settings.max_riccati_changes;
@@ -117,9 +144,18 @@ class FixedAutoSolver {
     limits.batch_start_rows = settings.riccati_batch_rows;
     // float's 7 digits: the proximal rounds for theta stop where its rounding does
     if constexpr (std::is_same_v<Scalar, float>) limits.theta_tolerance = 1e-6;
-    paths_.setup(problem, limits, &ipm_.core());  // the paths read the interior point's copy of the rows
+    if constexpr (kInteriorPoint)
+      paths_.setup(problem, limits, &ipm_.core());  // the paths read the interior point's copy of the rows
+    else
+      paths_.setup(problem, limits);
     time_limit_us_ = settings.ipm.time_limit_us;
-    ipm_time_limit_ = settings.ipm;
+    if constexpr (kInteriorPoint) {
+      hand_over_.settings = settings.ipm;
+    } else {
+      fallback_.plan.setZero(NU, problem.N);
+      fallback_.theta.setZero();
+      fallback_.have_plan = false;
+    }
     N_ = problem.N;
     ready_ = true;
     return {};
@@ -137,15 +173,12 @@ class FixedAutoSolver {
   Check update(const StepView<T>& step) noexcept {
     if (!ready_) return {ErrorCode::NotSetUp, "solver", "update() before a successful setup()"};
     if (Check c = Ipm::check_step(step, N_); !c.ok()) return c;
-    using detail::lq_detail::map;
-    x_hat_ = map(step.x_hat, NX, 1).template cast<Scalar>();
-    L_ = map(step.L, NX, NX).template cast<Scalar>();
-    M_ = map(step.M, NX, NU).template cast<Scalar>();
-    t_ = map(step.t, NX, 1).template cast<Scalar>();
-    xstar_ = map(step.xstar, NX, N_).template cast<Scalar>();
-    has_ustar_ = step.ustar != nullptr;
-    if (has_ustar_) ustar_ = map(step.ustar, NU, N_).template cast<Scalar>();
-    paths_.update(own_step());
+    if constexpr (kInteriorPoint) {
+      hand_over_.copy(step, N_);  // the interior point reads it only if a step is handed over
+      paths_.update(hand_over_.view());
+    } else {
+      paths_.update(step);
+    }
     have_step_ = true;
     return {};
   }
@@ -182,27 +215,40 @@ class FixedAutoSolver {
       info_.softened = paths_.softened();
       info_.objective = paths_.result().objective;
       info_.solve_time_us = elapsed_us(start);
+      if constexpr (!kInteriorPoint) {
+        fallback_.plan = paths_.result().u;
+        fallback_.theta = theta_;
+        fallback_.have_plan = true;
+      }
       return info_.status;
     }
-    (void)ipm_.update(own_step());  // checked in update(): cannot fail
-    if (time_limit_us_ > 0) {
-      // the interior point gets what the Riccati paths left (at least a microsecond, so that it
-      // still returns its first iterate)
-      ipm_time_limit_.time_limit_us = std::max(1.0, time_limit_us_ - elapsed_us(start));
-      (void)ipm_.update_settings(ipm_time_limit_);
+    if constexpr (kInteriorPoint) {
+      (void)ipm_.update(hand_over_.view());  // checked in update(): cannot fail
+      if (time_limit_us_ > 0) {
+        // the interior point gets what the Riccati paths left (at least a microsecond, so that it
+        // still returns its first iterate)
+        hand_over_.settings.time_limit_us = std::max(1.0, time_limit_us_ - elapsed_us(start));
+        (void)ipm_.update_settings(hand_over_.settings);
+      }
+      const SolveStatus status = ipm_.solve();
+      from_ipm_ = true;
+      have_theta_ = status == SolveStatus::Solved;
+      if (have_theta_) theta_ = ipm_.solution().theta;
+      last_path_ = FixedAutoPath::InteriorPoint;
+      info_ = ipm_.info();
+      info_.solve_time_us = elapsed_us(start);
+      return status;
+    } else {
+      return shifted_plan(start);
     }
-    const SolveStatus status = ipm_.solve();
-    from_ipm_ = true;
-    have_theta_ = status == SolveStatus::Solved;
-    if (have_theta_) theta_ = ipm_.solution().theta;
-    last_path_ = FixedAutoPath::InteriorPoint;
-    info_ = ipm_.info();
-    info_.solve_time_us = elapsed_us(start);
-    return status;
   }
 
   /// Solution of the last solve (of the path that produced it).
-  [[nodiscard]] const Result& solution() const noexcept { return from_ipm_ ? ipm_.solution() : paths_.result(); }
+  [[nodiscard]] const Result& solution() const noexcept {
+    if constexpr (kInteriorPoint)
+      if (from_ipm_) return ipm_.solution();
+    return paths_.result();
+  }
   /// Status, iterations (working-set changes, or interior-point iterations), residuals,
   /// objective and time of the last solve.
   [[nodiscard]] const SolveInfo& info() const noexcept { return info_; }
@@ -224,7 +270,7 @@ class FixedAutoSolver {
   /// The next solve starts cold: no working set, theta or interior-point warm start.
   void reset_warm_start() noexcept {
     paths_.reset_working_set();
-    ipm_.reset_warm_start();
+    if constexpr (kInteriorPoint) ipm_.reset_warm_start();
     have_theta_ = false;
   }
 
@@ -238,22 +284,68 @@ class FixedAutoSolver {
   static double elapsed_us(std::chrono::steady_clock::time_point start) {
     return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start).count();
   }
-  // The step as copied by update(), for the Riccati paths and the hand-over.
-  StepView<Scalar> own_step() const noexcept {
-    return {x_hat_.data(), L_.data(), M_.data(), t_.data(), xstar_.data(), has_ustar_ ? ustar_.data() : nullptr};
+  using TrajU = Eigen::Matrix<Scalar, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN>;
+  // What the interior point needs for a hand-over: the step as update() was given it (the paths
+  // keep only what they derive from it) and its settings, with the time the paths left.
+  struct HandOverData {
+    VecN x_hat, t;
+    Eigen::Matrix<Scalar, NX, NX> L;
+    Eigen::Matrix<Scalar, NX, NU> M;
+    Eigen::Matrix<Scalar, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN> xstar;
+    TrajU ustar;
+    bool has_ustar = false;
+    IpmSettings settings;
+    template <class T>
+    void copy(const StepView<T>& step, int N) noexcept {
+      using detail::lq_detail::map;
+      x_hat = map(step.x_hat, NX, 1).template cast<Scalar>();
+      L = map(step.L, NX, NX).template cast<Scalar>();
+      M = map(step.M, NX, NU).template cast<Scalar>();
+      t = map(step.t, NX, 1).template cast<Scalar>();
+      xstar = map(step.xstar, NX, N).template cast<Scalar>();
+      has_ustar = step.ustar != nullptr;
+      if (has_ustar) ustar = map(step.ustar, NU, N).template cast<Scalar>();
+    }
+    [[nodiscard]] StepView<Scalar> view() const noexcept {
+      return {x_hat.data(), L.data(), M.data(), t.data(), xstar.data(), has_ustar ? ustar.data() : nullptr};
+    }
+  };
+  // HandOver::None: the last Solved plan's inputs and theta.
+  struct LastPlan {
+    TrajU plan;
+    VecU theta;
+    bool have_plan = false;
+  };
+  struct Nothing {};
+
+  // HandOver::None, a step the paths did not solve: the status their outcome means, and the last
+  // Solved plan moved one stage ahead, evaluated on this step.
+  SolveStatus shifted_plan(std::chrono::steady_clock::time_point start) noexcept {
+    LastPlan& f = fallback_;
+    if (f.have_plan) {
+      for (int i = 0; i + 1 < N_; ++i) f.plan.col(i) = f.plan.col(i + 1);
+    }
+    paths_.evaluate_plan(f.plan, f.theta);
+    from_ipm_ = false;  // theta_ stays the last Solved one: the next solve's candidate
+    last_path_ = FixedAutoPath::ShiftedPlan;
+    info_ = SolveInfo{};
+    info_.status = outcome_ == RiccatiOutcome::TimeLimit    ? SolveStatus::TimeLimit
+                   : outcome_ == RiccatiOutcome::Infeasible ? SolveStatus::PrimalInfeasible
+                   : outcome_ == RiccatiOutcome::NotFinite  ? SolveStatus::NumericalFailure
+                                                            : SolveStatus::MaxIterations;
+    info_.iterations = paths_.changes();
+    info_.primal_residual = std::max(0.0, paths_.max_violation());
+    info_.objective = paths_.result().objective;
+    info_.solve_time_us = elapsed_us(start);
+    return info_.status;
   }
 
   Paths paths_;
-  Ipm ipm_;
-  IpmSettings ipm_time_limit_;  // the interior point's settings, with the time the paths left
+  std::conditional_t<kInteriorPoint, Ipm, Nothing> ipm_;
+  std::conditional_t<kInteriorPoint, HandOverData, Nothing> hand_over_;
+  std::conditional_t<kInteriorPoint, Nothing, LastPlan> fallback_;
   double time_limit_us_ = 0;
   std::chrono::steady_clock::time_point deadline_{};
-  VecN x_hat_, t_;
-  Eigen::Matrix<Scalar, NX, NX> L_;
-  Eigen::Matrix<Scalar, NX, NU> M_;
-  Eigen::Matrix<Scalar, NX, Eigen::Dynamic, Eigen::ColMajor, NX, MaxN> xstar_;
-  Eigen::Matrix<Scalar, NU, Eigen::Dynamic, Eigen::ColMajor, NU, MaxN> ustar_;
-  bool has_ustar_ = false;
   VecU theta_ = VecU::Zero();
   SolveInfo info_;
   RiccatiOutcome outcome_ = RiccatiOutcome::NotRun;

@@ -85,6 +85,13 @@ class FixedIpmSolver {
     return update(step_view(step));
   }
 
+  /// The checks of setup() on the problem alone (sizes against the capacities, finiteness, SPD
+  /// weights, soft rows, rank of F_theta), without copying it (FixedAutoSolver without an
+  /// interior point runs them too).
+  template <class T>
+  static Check check_problem(const ProblemView<T>& problem) noexcept {
+    return validate(problem);
+  }
   /// The checks of update(): every array given, every number finite (N the problem's horizon).
   template <class T>
   static Check check_step(const StepView<T>& step, int N) noexcept {

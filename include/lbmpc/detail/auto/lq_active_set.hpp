@@ -64,6 +64,7 @@
 
 #include "lbmpc/detail/ipm/row_block.hpp"
 #include "lbmpc/detail/ipm/storage.hpp"
+#include "lbmpc/detail/sparse_product.hpp"
 #include "lbmpc/embedded/views.hpp"
 #include "lbmpc/riccati_outcome.hpp"
 #include "lbmpc/status.hpp"
@@ -93,14 +94,19 @@ struct OwnRows {};
 
 // S the scalar, NX and NU the state and input sizes (or Eigen::Dynamic), Cap the capacities of
 // storage.hpp, MaxWorkingSet the rows the working set can hold (Eigen::Dynamic with dynamic
-// capacities: limits.max_working_set, sized at setup).
-template <class S, int NX, int NU, class Cap = DynamicCapacity, int MaxWorkingSet = Eigen::Dynamic>
+// capacities: limits.max_working_set, sized at setup). OwnsRows: the object keeps its own copy of
+// the problem's rows and constants (always with dynamic capacities; with fixed ones when no
+// interior point holds them: embedded::FixedAutoSolver without a hand-over), else it reads those
+// of the core given to setup.
+template <class S, int NX, int NU, class Cap = DynamicCapacity, int MaxWorkingSet = Eigen::Dynamic,
+          bool OwnsRows = !Cap::fixed>
 class LqActiveSet {
   static_assert(std::is_floating_point_v<S>, "LqActiveSet: the scalar is float or double");
   static_assert(!Cap::fixed || (NX != Eigen::Dynamic && NU != Eigen::Dynamic && MaxWorkingSet != Eigen::Dynamic),
                 "LqActiveSet: fixed capacities need fixed state and input sizes and a fixed working set");
   static_assert(Cap::fixed || MaxWorkingSet == Eigen::Dynamic,
                 "LqActiveSet: a fixed working set needs fixed capacities");
+  static_assert(OwnsRows || Cap::fixed, "LqActiveSet: dynamic capacities keep their own rows");
 
  public:
   LqActiveSet() = default;
@@ -138,7 +144,8 @@ class LqActiveSet {
   using TermY = Eigen::Matrix<S, Eigen::Dynamic, kThetaSize, Eigen::ColMajor, Cap::terminal_rows, kThetaSize>;
   using InputRows = RowBlock<S, NU, Cap::input_rows>;
   using StateRows = RowBlock<S, NX, Cap::state_rows>;
-  // Returns true once the solve's time is up (checked after every working-set change).
+  // Returns true once the solve's time is up (checked after every working-set change and before
+  // every row of the batch start).
   using Expired = bool (*)(const void* context);
 
   // The optimum in the core's scalar: columns are stages (Solution's fields).
@@ -162,6 +169,11 @@ class LqActiveSet {
   // partially overwritten.
   RiccatiOutcome solve(const VecM* theta) noexcept;
   [[nodiscard]] const Result& result() const noexcept { return result_; }
+
+  // The plan (u: m x N, theta) evaluated on the last update's step: its trajectories from the
+  // state estimate, c, every row and the objective, in result() and max_violation() (a plan no
+  // solve produced: embedded::FixedAutoSolver's fallback, the last Solved plan shifted).
+  void evaluate_plan(const TrajU& u, const VecM& theta) noexcept;
 
   // The time check of the next solves (nullptr: none).
   void set_deadline(Expired expired, const void* context) noexcept {
@@ -236,7 +248,7 @@ class LqActiveSet {
     [[nodiscard]] const RowsM& Fu() const { return input_rows->dense(); }
     [[nodiscard]] const RowsN& Fx() const { return state_rows->dense(); }
   };
-  // A stage's rows when this object keeps its own copy (dynamic capacities only).
+  // A stage's rows when this object keeps its own copy (OwnsRows).
   struct OwnedStageRows {
     InputRows input_rows;
     StateRows state_rows;
@@ -250,6 +262,12 @@ class LqActiveSet {
   void linear_pass();
   void unconstrained_inputs();
   void stage_rows(const Stage& st, int i);
+  // xt_ <- At xt_ + Bt u_i_ + tt (one step of the learned model)
+  void learned_step() noexcept {
+    At_product_.template multiply_vector<false>(At_, xt_, next_);
+    Bt_product_.template multiply_vector<false>(Bt_, u_i_, residual_);
+    xt_ = next_ + residual_ + tt_;
+  }
   void terminal_rows();
   int evaluate_rows();
   int worst_row() const;
@@ -270,7 +288,7 @@ class LqActiveSet {
   RiccatiOutcome active_set() noexcept;
   RiccatiOutcome add_rows(int violated) noexcept;
   bool hot_start() noexcept;
-  bool batch_start() noexcept;
+  RiccatiOutcome batch_start() noexcept;
   bool prepare_row(int row) noexcept;
   bool append_row(int row, S multiplier, S unconstrained_residual, S diagonal = 0) noexcept;
   void remove_row(int k) noexcept;
@@ -333,8 +351,9 @@ class LqActiveSet {
   using VecSoft = Eigen::Matrix<S, Eigen::Dynamic, 1, Eigen::ColMajor, Cap::soft_storage, 1>;
   struct NoStorageSoft {};
   int soft_count_ = 0;
-  std::conditional_t<Cap::fixed, NoStorageSoft, std::vector<int>> soft_slot_, owned_soft_rows_;
-  std::conditional_t<Cap::fixed, NoStorageSoft, VecSoft> owned_l1_, owned_l2_;
+  std::conditional_t<Cap::fixed, NoStorageSoft, std::vector<int>> soft_slot_;
+  std::conditional_t<OwnsRows, StageVector<int, Cap::soft_rows>, NoStorageSoft> owned_soft_rows_;
+  std::conditional_t<OwnsRows, VecSoft, NoStorageSoft> owned_l1_, owned_l2_;
   const int* soft_rows_ = nullptr;  // the soft rows, increasing (here or in the core)
   const S* soft_l1_ = nullptr;
   const S* soft_l2_ = nullptr;
@@ -350,24 +369,33 @@ class LqActiveSet {
   VecN qt_diagonal_, qtf_diagonal_;
   VecM r_diagonal_;
   MatNM Bt_;
+  // At, Bt by their nonzeros, listed when the oracle changes (the passes' products on a core
+  // without SIMD: the quadrotor's At has 25 of 100)
+  SparseProduct<S, NX, NX> At_product_;
+  SparseProduct<S, NX, NU> Bt_product_;
   MatMM BtBt_;
   VecN tt_;
-  // The nominal model, gain and weights: a copy here (dynamic capacities) or the core's given to
-  // setup (fixed capacities: one copy in a heap-free solver), read through the accessors below.
+  // The nominal model, gain and weights: a copy here (OwnsRows) or the core's given to setup (one
+  // copy in a heap-free solver with an interior point), read through the accessors below.
   struct Constants {
     MatNN A, Qt, Qtf;
     MatNM B;
+    SparseProduct<S, NX, NX> A_product;
+    SparseProduct<S, NX, NU> B_product;
     MatMN K;
     MatMM R;
     VecN s;
   };
   struct NoConstants {};
-  std::conditional_t<Cap::fixed, NoConstants, Constants> owned_constants_;
+  std::conditional_t<OwnsRows, Constants, NoConstants> owned_constants_;
   const MatNN *A_ = nullptr, *Qt_ = nullptr, *Qtf_ = nullptr;
   const MatNM* B_ = nullptr;
   const MatMN* K_ = nullptr;
   const MatMM* R_ = nullptr;
   const VecN* s_ = nullptr;
+  // A and B by their nonzeros (the row simulations' products on a core without SIMD)
+  const SparseProduct<S, NX, NX>* A_product_ = nullptr;
+  const SparseProduct<S, NX, NU>* B_product_ = nullptr;
   [[nodiscard]] const MatNN& A() const noexcept { return *A_; }
   [[nodiscard]] const MatNM& B() const noexcept { return *B_; }
   [[nodiscard]] const VecN& s() const noexcept { return *s_; }
@@ -389,13 +417,13 @@ class LqActiveSet {
   StageVector<Stage, MaxN> stages_;
   StageVector<int, Cap::rows> row_stage_;  // stage of each stage row
   bool uniform_stages_ = true;      // every stage has the same row counts (the shift maps rows)
-  // The rows' storage when this object keeps its own copy: none with fixed capacities, which read
-  // the rows of the core given to setup (the pointers below point there, or here).
+  // The rows' storage when this object keeps its own copy (OwnsRows), else none: the rows of the
+  // core given to setup are read (the pointers below point there, or here).
   struct NoStorage {};
-  StageVector<OwnedStageRows, Cap::fixed ? 0 : Eigen::Dynamic> owned_rows_;
-  std::conditional_t<Cap::fixed, NoStorage, TermN> owned_F_xTheta_;
-  std::conditional_t<Cap::fixed, NoStorage, TermM> owned_F_theta_;
-  std::conditional_t<Cap::fixed, NoStorage, VecLT> owned_f_xTheta_;
+  StageVector<OwnedStageRows, OwnsRows ? MaxN : 0> owned_rows_;
+  std::conditional_t<OwnsRows, TermN, NoStorage> owned_F_xTheta_;
+  std::conditional_t<OwnsRows, TermM, NoStorage> owned_F_theta_;
+  std::conditional_t<OwnsRows, VecLT, NoStorage> owned_f_xTheta_;
   const TermN* terminal_state_rows_ = nullptr;  // F_xTheta xb_j + F_theta theta <= f_xTheta
   const TermM* terminal_theta_rows_ = nullptr;
   const S* terminal_rhs_ = nullptr;

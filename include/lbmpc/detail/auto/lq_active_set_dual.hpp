@@ -21,8 +21,8 @@ namespace lbmpc::detail {
 // Block k is zero beyond the row's stage (half_blocks_ = stage + 1); theta's part is the
 // proximal term's, F_theta_r / sqrt(rho). One backward pass over the row's stages, no forward
 // pass: the hot start's cost per row.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::half_normal(int row) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::half_normal(int row) noexcept {
   int last = 0;
   Eigen::Index input_row = -1;  // local input row (its normal is a single block), else -1
   if (is_terminal(row)) {
@@ -46,15 +46,16 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::half_normal(int row) noexcept {
     if (input_row >= 0) {
       if (k == last) u_i_ = st.Fu().row(input_row).transpose(); else u_i_.setZero();
     } else {
-      u_i_.noalias() = B().transpose().lazyProduct(w_);  // block k of the normal
-      next_.noalias() = A().transpose().lazyProduct(w_);
+      B_product_->template multiply_vector<true>(B(), w_, u_i_);  // block k of the normal
+      A_product_->template multiply_vector<true>(A(), w_, next_);
       w_ = next_;
     }
-    u_i_.noalias() -= Bt_.transpose().lazyProduct(p_);
+    Bt_product_.template multiply_vector<true>(Bt_, p_, qu_);
+    u_i_ -= qu_;
     qu_.noalias() = st.factor_inverse.lazyProduct(u_i_);  // w_k
     u_block(half_normal_, k) = qu_;
     u_i_.noalias() = st.factor_inverse.transpose().lazyProduct(qu_);  // the feedforward Quu^-1 q_k
-    next_.noalias() = At_.transpose().lazyProduct(p_);
+    At_product_.template multiply_vector<true>(At_, p_, next_);
     next_.noalias() += st.qxu.lazyProduct(u_i_);
     p_ = next_;
   }
@@ -64,25 +65,25 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::half_normal(int row) noexcept {
 
 // out = U^-1 D^-1/2 half: H^-1 of the vector whose half normal is `half` (any combination of half
 // normals), by the forward pass u_k = gain_k xt_k + L_k^-T half_k from xt_0 = 0.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::inverse_hessian(const VecV& half, VecV& out) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::inverse_hessian(const VecV& half, VecV& out) noexcept {
   xt_.setZero();
   for (int k = 0; k < N_; ++k) {
     const Stage& st = stages_[k];
     u_i_.noalias() = st.factor_inverse.transpose().lazyProduct(u_block(half, k));
     u_i_.noalias() += st.gain.lazyProduct(xt_);
     u_block(out, k) = u_i_;
-    next_.noalias() = At_.lazyProduct(xt_);
-    next_.noalias() += Bt_.lazyProduct(u_i_);
-    xt_ = next_;
+    At_product_.template multiply_vector<false>(At_, xt_, next_);
+    Bt_product_.template multiply_vector<false>(Bt_, u_i_, residual_);
+    xt_ = next_ + residual_;
   }
   theta_block(out) = theta_block(half) * theta_scale_;
 }
 
 // a_k' H^-1 a_p for working row k and the prepared row p: their half normals' product over the u
 // blocks both can have nonzero, and theta.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-S LqActiveSet<S, NX, NU, Cap, MaxQ>::half_dot(int k) const noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+S LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::half_dot(int k) const noexcept {
   const Eigen::Index length = std::min(normal_blocks_(k), half_blocks_) * m_;
   const auto column = half_normals_.col(k);
   return column.head(length).dot(half_normal_.head(length)) +
@@ -91,8 +92,8 @@ S LqActiveSet<S, NX, NU, Cap, MaxQ>::half_dot(int k) const noexcept {
 
 // For row p: half_normal_, curvature_ = a_p' H^-1 a_p and schur_rhs_ = A_W H^-1 a_p. False when the
 // curvature is not positive (non-finite numbers).
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::prepare_row(int row) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::prepare_row(int row) noexcept {
   half_normal(row);
   curvature_ = half_normal_.head(half_blocks_ * m_).squaredNorm() + theta_block(half_normal_).squaredNorm();
   for (int k = 0; k < static_cast<int>(working_.size()); ++k) schur_rhs_(k) = half_dot(k);
@@ -102,8 +103,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::prepare_row(int row) noexcept {
 // Appends the prepared row to the working set: one new row of the Cholesky factor of S, O(q^2).
 // False (nothing changed) when the row is nearly dependent on the working rows: its pivot is
 // below kDependentPivot of its curvature. The caller has checked the capacity.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unconstrained_residual,
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::append_row(int row, S multiplier, S unconstrained_residual,
                                                    S diagonal) noexcept {
   const int q = static_cast<int>(working_.size());
   auto l = schur_factor_.row(q).head(q);
@@ -128,8 +129,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::append_row(int row, S multiplier, S unco
 // Removes working row k: the factor of S without row and column k is the factor's rows below k
 // moved up, with the trailing block updated by the rank-one term of the removed column (Givens-
 // style update, O((q - k)^2)). schur_rhs_ moves with the rows.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::remove_row(int k) noexcept {
   const int q = static_cast<int>(working_.size());
   in_working_[working_[k]] = kOut;
   const int trailing = q - 1 - k;
@@ -166,8 +167,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::remove_row(int k) noexcept {
 // weight): a rank-one change of the factor's trailing rows from k, an update (delta > 0, the
 // rotations of remove_row) or a downdate (delta < 0; false when it would lose definiteness, which
 // exact arithmetic rules out: S stays positive definite without the row's diagonal).
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_diagonal(int k, S delta) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::shift_diagonal(int k, S delta) noexcept {
   if constexpr (!kMayBeSoft) return false;  // a hard problem's fixed instance: no row is ever beyond
   const int q = static_cast<int>(working_.size());
   const S sign = delta > 0 ? S(1) : S(-1);
@@ -191,8 +192,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_diagonal(int k, S delta) noexcept 
 
 // Working row k enters (beyond) or leaves the state past its L1 weight l1 (soft, l2 > 0): its
 // equation a'v - b = (lambda - l1) / l2 puts 1/l2 on S's diagonal and l1/l2 on its right-hand side.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::set_beyond(int k, bool beyond) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::set_beyond(int k, bool beyond) noexcept {
   if constexpr (!kMayBeSoft) return;
   const int slot = soft_slot(working_[k]);
   const S l1 = half_l1(slot), l2 = half_l2(slot);
@@ -203,8 +204,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::set_beyond(int k, bool beyond) noexcept 
 
 // v_unc -= weight H^-1 a for the row whose half normal is `half` (a capped row's share of the
 // unconstrained point; weight < 0 gives it back). half_step_ and direction_ are scratch here.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_unconstrained(const VecV& half, S weight) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::shift_unconstrained(const VecV& half, S weight) noexcept {
   if constexpr (!kMayBeSoft) return;
   half_step_ = weight * half;
   inverse_hessian(half_step_, direction_);
@@ -215,8 +216,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::shift_unconstrained(const VecV& half, S 
 // Working row k, whose multiplier reached its L1 weight l1 (soft, l2 = 0), leaves the working set
 // capped: the other working rows' residuals at the unconstrained point lose l1 a_i'H^-1 a_k (a_k's
 // share moves into v_unc), the point and the other multipliers stay as they are.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_working_row(int k) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::cap_working_row(int k) noexcept {
   if constexpr (!kMayBeSoft) return false;
   const int row = working_[k], q = static_cast<int>(working_.size());
   const S l1 = half_l1(soft_slot(row));
@@ -237,8 +238,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_working_row(int k) noexcept {
 
 // The prepared row (not in the working set, schur_rhs_ its products with the working rows) is
 // capped at its L1 weight, or (uncap) its cap is given back before it rejoins from it.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_prepared_row(int row) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::cap_prepared_row(int row) noexcept {
   if constexpr (!kMayBeSoft) return;
   const S l1 = half_l1(soft_slot(row));
   const int q = static_cast<int>(working_.size());
@@ -248,8 +249,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::cap_prepared_row(int row) noexcept {
   capped_.push_back(row);
 }
 
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::uncap_prepared_row(int row) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::uncap_prepared_row(int row) noexcept {
   if constexpr (!kMayBeSoft) return;
   const S l1 = half_l1(soft_slot(row));
   const int q = static_cast<int>(working_.size());
@@ -265,8 +266,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::uncap_prepared_row(int row) noexcept {
 }
 
 // The multipliers of the working rows held as equalities: S lambda = A_W v_unc - b_W.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::equality_multipliers() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::equality_multipliers() noexcept {
   const int q = static_cast<int>(working_.size());
   auto lambda = multipliers_.head(q);
   lambda = unconstrained_residuals_.head(q);
@@ -276,8 +277,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::equality_multipliers() noexcept {
 }
 
 // v = v_unc - H^-1 A_W' lambda: the minimiser with the working rows held as equalities.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::move_to_multipliers() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::move_to_multipliers() noexcept {
   const int q = static_cast<int>(working_.size());
   v_ = v_unc_;
   if (q == 0) return;
@@ -292,8 +293,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::move_to_multipliers() noexcept {
 // or goes beyond it (l2 > 0), the largest excess first; a row beyond it whose multiplier fell below
 // it is dropped (it rejoins when violated). Every change removes a row or moves one beyond, which
 // it does not leave here: the loop ends.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::make_dual_feasible() noexcept {
   while (true) {
     if (!equality_multipliers()) return false;
     const int q = static_cast<int>(working_.size());
@@ -331,8 +332,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::make_dual_feasible() noexcept {
 // Hot start: the last solve's working set moved one stage ahead (stage i's rows become stage
 // i - 1's, stage 0's leave; terminal rows stay), factored at the unconstrained point, then made
 // dual feasible. Rows nearly dependent on those before them are skipped.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::hot_start() noexcept {
   const int capacity = static_cast<int>(half_normals_.cols());
   const int per_stage = N_ > 0 ? stages_[0].lu + stages_[0].lx : 0;
   if (any_capped(true)) {
@@ -387,10 +388,13 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::hot_start() noexcept {
 // whose rows were mostly dropped again ends the batch (where rows are violated but not active,
 // each further round would only add and drop them). A joining row's residual at the
 // unconstrained point is its residual here plus a_p'H^-1 A_W' lambda_W (v = v_unc - H^-1 A_W'
-// lambda_W; rows that joined before it have lambda 0). Returns false on non-finite numbers.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::batch_start() noexcept {
-  if (limits_.batch_start_rows <= 0) return true;
+// lambda_W; rows that joined before it have lambda 0). The time limit is checked before each row
+// joins (a backward pass each: a round of 90 rows at N = 240 took about 2 ms on the host) and
+// before each round's drops. Returns NotFinite on non-finite numbers, TimeLimit, else Solved (go on).
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::batch_start() noexcept {
+  if (limits_.batch_start_rows <= 0) return RiccatiOutcome::Solved;
+  const auto expired = [this] { return expired_ && expired_(deadline_context_); };
   const int rows = terminal_active_ ? all_rows_ : total_rows_;
   const int capacity = static_cast<int>(half_normals_.cols());
   const int start = static_cast<int>(working_.size());
@@ -402,8 +406,9 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::batch_start() noexcept {
     int added = 0;
     for (int r = 0; r < rows && static_cast<int>(working_.size()) < capacity; ++r) {
       if (residual_rows_(r) <= row_threshold_(r) || in_working_[r]) continue;
+      if (expired()) return RiccatiOutcome::TimeLimit;
       if (!prepare_row(r)) {
-        if (soft_slot(r) < 0 || curvature_ != 0) return false;
+        if (soft_slot(r) < 0 || curvature_ != 0) return RiccatiOutcome::NotFinite;
         in_working_[r] = kCapped;  // a soft row no input moves pays its penalty (as in add_rows)
         capped_.push_back(r);
         continue;
@@ -413,19 +418,20 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::batch_start() noexcept {
       added += append_row(r, S(0), unconstrained);
     }
     if (added == 0) break;
-    if (!make_dual_feasible()) return false;
+    if (expired()) return RiccatiOutcome::TimeLimit;
+    if (!make_dual_feasible()) return RiccatiOutcome::NotFinite;
     move_to_multipliers();
     evaluate_rows();
     if (2 * (static_cast<int>(working_.size()) - before) < added) break;
   }
   batch_rows_ = std::max(0, static_cast<int>(working_.size()) - start);
-  return true;
+  return RiccatiOutcome::Solved;
 }
 
 // rho |theta - theta_ref| within tolerance of the terms F_theta' lambda it balances: the
 // stationarity of the QP itself in theta.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::theta_stationary() const noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::theta_stationary() const noexcept {
   S term = 0;
   for (int k = 0; k < static_cast<int>(working_.size()); ++k)
     if (is_terminal(working_[k]))
@@ -436,8 +442,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::theta_stationary() const noexcept {
 
 // theta_ref <- theta, and the equality solution of the same working set for it (theta_ref enters
 // only the terminal rows' residuals at the unconstrained point), made dual feasible again.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::proximal_round() noexcept {
   theta_step_.head(m_) = theta_block(v_) - theta_ref_;
   theta_ref_ = theta_block(v_);
   if (theta_shifted())  // capped terminal rows hold a share of v_unc's theta: move it along
@@ -459,8 +465,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::proximal_round() noexcept {
 // beyond, and where the entering row's own multiplier reaches its weight (capped, or on beyond it
 // with the target a'v - b = (lambda - l1) / l2). A capped row the point satisfies strictly enters
 // from its cap: the same steps with its normal reversed, its multiplier falling from l1 (out at 0).
-template <class S, int NX, int NU, class Cap, int MaxQ>
-RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::add_rows(int violated) noexcept {
   constexpr S kInfinity = std::numeric_limits<S>::infinity();
   const int capacity = static_cast<int>(half_normals_.cols());
   // what ends a step of the soft method at a working row
@@ -598,8 +604,8 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::add_rows(int violated) noexcep
 // the working rows active by construction, so this fails only when S lost its accuracy, as it can
 // on the way to an infeasible QP; the step is then handed over (NotFinite) and the constrained
 // solver decides.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::verified() const noexcept {
   for (int k = 0; k < static_cast<int>(working_.size()); ++k) {
     const int row = working_[k];
     S residual = residual_rows_(row);
@@ -620,8 +626,8 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified() const noexcept {
 // of 4e-9 on the disturbed loop at N = 5). From v_unc (which holds the caps) the rows are
 // evaluated, the multipliers solved for and the point moved to them; the answer must then hold
 // its bounds and pass verified() again, else the step is handed over.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified_or_resolved() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::verified_or_resolved() noexcept {
   if constexpr (!kMayBeSoft) return verified();  // no row can be capped
   const RiccatiOutcome first = verified();
   if (first == RiccatiOutcome::Solved || !any_capped()) return first;
@@ -650,9 +656,11 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::verified_or_resolved() noexcep
 // a theta for the terminal rows if one exists with their multipliers zero (the previous one, or a
 // barrier search), else the terminal rows join and the proximal rounds run until theta is
 // stationary.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::active_set() noexcept {
-  if (limits_.max_changes > 0 && !batch_start()) return RiccatiOutcome::NotFinite;
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::active_set() noexcept {
+  if (limits_.max_changes > 0) {
+    if (const RiccatiOutcome batch = batch_start(); batch != RiccatiOutcome::Solved) return batch;
+  }
   int p = worst_row();
   for (int round = 0;;) {
     if (p >= 0) {

@@ -18,13 +18,13 @@ auto map(const T* data, int rows, int cols) {
 }
 }  // namespace lq_detail
 
-template <class S, int NX, int NU, class Cap, int MaxQ>
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
 template <class T, class RowSource>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits,
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::setup(const embedded::ProblemView<T>& problem, const LqActiveSetLimits& limits,
                                               const RowSource* rows) {
   using lq_detail::map;
   constexpr bool own_rows = std::is_same_v<RowSource, OwnRows>;
-  static_assert(own_rows != Cap::fixed, "LqActiveSet: fixed capacities read the rows of the core given to setup");
+  static_assert(own_rows == OwnsRows, "LqActiveSet: setup's row source must be OwnRows exactly when OwnsRows");
   n_ = problem.n;
   m_ = problem.m;
   N_ = problem.N;
@@ -41,9 +41,13 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
     c.Qt = map(problem.Qt, n, n).template cast<S>();
     c.Qtf = map(problem.Qtf, n, n).template cast<S>();
     c.R = map(problem.R, m, m).template cast<S>();
+    c.A_product.set(c.A);
+    c.B_product.set(c.B);
     A_ = &c.A, B_ = &c.B, s_ = &c.s, K_ = &c.K, Qt_ = &c.Qt, Qtf_ = &c.Qtf, R_ = &c.R;
+    A_product_ = &c.A_product, B_product_ = &c.B_product;
   } else {
     A_ = &rows->nominal_A(), B_ = &rows->nominal_B(), s_ = &rows->nominal_s(), K_ = &rows->gain();
+    A_product_ = &rows->nominal_A_product(), B_product_ = &rows->nominal_B_product();
     Qt_ = &rows->stage_weight(), Qtf_ = &rows->terminal_weight(), R_ = &rows->input_weight();
   }
   diagonal_weights_ = Qt().isDiagonal(S(0)) && Qtf().isDiagonal(S(0)) && R().isDiagonal(S(0));
@@ -52,6 +56,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
   r_diagonal_ = R().diagonal();
   At_.setZero(n, n);
   Bt_.setZero(n, m);
+  At_product_.set(At_);  // sizes their lists (dynamic sizes: update() then allocates nothing)
+  Bt_product_.set(Bt_);
   tt_.setZero(n);
   BtBt_.setZero(m, m);
   x_hat_.setZero(n);
@@ -143,8 +149,10 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
     soft_rows_ = owned_soft_rows_.data();
     soft_l1_ = owned_l1_.data();
     soft_l2_ = owned_l2_.data();
-    soft_slot_.assign(soft_count_ > 0 ? static_cast<std::size_t>(all_rows_) : 0, -1);
-    for (int k = 0; k < soft_count_; ++k) soft_slot_[static_cast<std::size_t>(soft_rows_[k])] = k;
+    if constexpr (!Cap::fixed) {  // fixed capacities find a slot by a binary search (soft_slot)
+      soft_slot_.assign(soft_count_ > 0 ? static_cast<std::size_t>(all_rows_) : 0, -1);
+      for (int k = 0; k < soft_count_; ++k) soft_slot_[static_cast<std::size_t>(soft_rows_[k])] = k;
+    }
   } else {
     soft_rows_ = rows->soft_rows();
     soft_l1_ = rows->soft_l1();
@@ -219,9 +227,9 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::setup(const embedded::ProblemView<T>& pr
 
 // The learned model of the step is compared with the one in use (At = A + L is the factorisation's
 // input, so an unchanged At, Bt, tt needs no new factorisation), and the references likewise.
-template <class S, int NX, int NU, class Cap, int MaxQ>
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
 template <class T>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::update(const embedded::StepView<T>& step) {
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::update(const embedded::StepView<T>& step) {
   using lq_detail::map;
   const int n = n_, m = m_;
   x_hat_ = map(step.x_hat, n, 1).template cast<S>();
@@ -232,6 +240,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::update(const embedded::StepView<T>& step
     At_ = P_next_;
     Bt_ = PB_;
     tt_ = next_;
+    At_product_.set(At_);  // 100 comparisons: nothing beside the factorisation that follows
+    Bt_product_.set(Bt_);
     oracle_changed_ = true;
   }
   const auto xstar = map(step.xstar, n, N_).template cast<S>();
@@ -254,8 +264,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::update(const embedded::StepView<T>& step
 
 // Backward Riccati recursion of the learned model with the cost of lbmpc-qp.md, V_i(x) = x'P_i x + 2 p_i'x:
 // P_N = Qtf, P_i = [i >= 1] Qt + At'P At - Qxu Quu^-1 Qux with Quu = R + Bt'P Bt, Qux = Bt'P At.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::factor() {
   P_ = Qtf();
   S curvature = 0;
   for (int i = N_ - 1; i >= 0; --i) {
@@ -295,8 +305,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::factor() {
 
 // ustar_i = pinv(Bt)(xstar_i - At xstar_i - tt) by the interior point's own function, so both
 // solve the same QP (it allocates only for a rank-deficient Bt, as documented there).
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::steady_inputs() {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::steady_inputs() {
   if (ustar_given_)
     ustar_ = ustar_given_values_;
   else
@@ -304,8 +314,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::steady_inputs() {
 }
 
 // Every terminal row holds at the current (xb_j, theta) (residuals from terminal_rows()).
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::terminal_rows_hold() const noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::terminal_rows_hold() const noexcept {
   for (int r = total_rows_; r < all_rows_; ++r)
     if (!(residual_rows_(r) <= row_threshold_(r))) return false;
   return true;
@@ -315,8 +325,8 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::terminal_rows_hold() const noexcept {
 // barrier Newton steps on max tau s.t. F_theta theta + tau 1 <= g, started strictly feasible from
 // the candidate theta (tau below the smallest slack). Stops once tau > 0 and the barrier's gap is
 // below half of tau, so theta keeps a margin for the following steps.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-bool LqActiveSet<S, NX, NU, Cap, MaxQ>::find_theta() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::find_theta() noexcept {
   const int m = m_;
   const Eigen::Index lt = theta_rhs_.size();
   if (lt == 0) return true;
@@ -362,26 +372,26 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ>::find_theta() noexcept {
 // Linear terms of the value functions, backward: p_N = -Qtf xstar_{N-1},
 // p_i = At'w - [i >= 1] Qt xstar_{i-1} + Qxu k_i with w = P_{i+1} tt + p_{i+1}, and the feedforward
 // k_i = -Quu^-1 (Bt'w - R ustar_i).
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::linear_pass() {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::linear_pass() {
   p_.noalias() = Qtf() * xstar_.col(N_ - 1);
   p_ *= S(-1);
   for (int i = N_ - 1; i >= 0; --i) {
     Stage& st = stages_[i];
     w_ = st.p_next_tt + p_;
-    qu_.noalias() = Bt_.transpose().lazyProduct(w_);
+    Bt_product_.template multiply_vector<true>(Bt_, w_, qu_);
     qu_.noalias() -= R().lazyProduct(ustar_.col(i));
     st.feedforward = -qu_;
     st.quu.solveInPlace(st.feedforward);
-    next_.noalias() = At_.transpose().lazyProduct(w_);
+    At_product_.template multiply_vector<true>(At_, w_, next_);
     if (i >= 1) next_.noalias() -= Qt().lazyProduct(xstar_.col(i - 1));
     next_.noalias() += st.qxu.lazyProduct(st.feedforward);
     p_ = next_;
   }
 }
 
-template <class S, int NX, int NU, class Cap, int MaxQ>
-RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::solve(const VecM* theta) noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::solve(const VecM* theta) noexcept {
   if (!have_step_) return RiccatiOutcome::NotRun;
   if (oracle_changed_ || !factored_) {
     linear_valid_ = false;
@@ -431,18 +441,32 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::solve(const VecM* theta) noexc
     // v_ moved from the unconstrained point: its learned-model trajectory
     xt_ = x_hat_;
     for (int i = 0; i < N_; ++i) {
-      next_.noalias() = At_.lazyProduct(xt_);
-      next_.noalias() += Bt_.lazyProduct(u_block(v_, i));
-      xt_ = next_ + tt_;
+      u_i_ = u_block(v_, i);
+      learned_step();
       result_.xt.col(i) = xt_;
     }
   }
   return finish();
 }
 
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::evaluate_plan(const TrajU& u, const VecM& theta) noexcept {
+  for (int i = 0; i < N_; ++i) u_block(v_, i) = u.col(i);
+  theta_block(v_) = theta;
+  terminal_active_ = true;  // its terminal rows are evaluated (and counted) too
+  evaluate_rows();
+  xt_ = x_hat_;
+  for (int i = 0; i < N_; ++i) {
+    u_i_ = u.col(i);
+    learned_step();
+    result_.xt.col(i) = xt_;
+  }
+  (void)finish();  // non-finite numbers show in the result and in max_violation()
+}
+
 // u_unc with both trajectories and every stage row, in one pass: u_i = gain_i xt_i + feedforward_i.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::unconstrained_inputs() {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::unconstrained_inputs() {
   xt_ = x_hat_;
   xb_ = x_hat_;
   for (int i = 0; i < N_; ++i) {
@@ -450,28 +474,26 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::unconstrained_inputs() {
     u_i_.noalias() = st.gain.lazyProduct(xt_);
     u_i_ += st.feedforward;
     u_block(v_, i) = u_i_;
-    next_.noalias() = At_.lazyProduct(xt_);
-    next_.noalias() += Bt_.lazyProduct(u_i_);
-    xt_ = next_ + tt_;
+    learned_step();
     result_.xt.col(i) = xt_;
     stage_rows(st, i);
   }
 }
 
 // With u_i_ = u_i and xb_ = xb_i: advances xb_ to xb_{i+1} and writes stage i's rows a'u - b.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::stage_rows(const Stage& st, int i) {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::stage_rows(const Stage& st, int i) {
   st.input_rows->residual(u_i_, rhs(st.fu, st.lu), residual_rows_.segment(st.first_row, st.lu));
-  next_.noalias() = A().lazyProduct(xb_);
-  next_.noalias() += B().lazyProduct(u_i_);
-  xb_ = next_ + s();
+  A_product_->template multiply_vector<false>(A(), xb_, next_);
+  B_product_->template multiply_vector<false>(B(), u_i_, residual_);
+  xb_ = next_ + residual_ + s();
   result_.xb.col(i) = xb_;
   st.state_rows->residual(xb_, rhs(st.fx, st.lx), residual_rows_.segment(st.first_row + st.lu, st.lx));
 }
 
 // The terminal rows' residuals at (xb_j, theta) of the current point.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-void LqActiveSet<S, NX, NU, Cap, MaxQ>::terminal_rows() {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::terminal_rows() {
   if (lt_ == 0) return;
   auto out = residual_rows_.segment(total_rows_, lt_);
   out.noalias() = F_xTheta() * result_.xb.col(j_ - 1);
@@ -480,8 +502,8 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ>::terminal_rows() {
 }
 
 // Simulates the nominal model with v_ and evaluates every row; returns worst_row().
-template <class S, int NX, int NU, class Cap, int MaxQ>
-int LqActiveSet<S, NX, NU, Cap, MaxQ>::evaluate_rows() {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+int LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::evaluate_rows() {
   xb_ = x_hat_;
   for (int i = 0; i < N_; ++i) {
     u_i_ = u_block(v_, i);
@@ -494,8 +516,8 @@ int LqActiveSet<S, NX, NU, Cap, MaxQ>::evaluate_rows() {
 // The most violated row outside the working set (relative to 1 + |b|), or -1 if all hold; the
 // terminal rows only once they take part. No division per row: rows are compared with their
 // precomputed thresholds first.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-int LqActiveSet<S, NX, NU, Cap, MaxQ>::worst_row() const {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+int LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::worst_row() const {
   int worst = -1;
   S worst_value = 0;
   const int rows = terminal_active_ ? all_rows_ : total_rows_;
@@ -524,8 +546,8 @@ int LqActiveSet<S, NX, NU, Cap, MaxQ>::worst_row() const {
 
 // The solution of v_ (its trajectories are in result_.xt, result_.xb, theta found):
 // c_i = u_i - K xb_i and the cost of lbmpc-qp.md.
-template <class S, int NX, int NU, class Cap, int MaxQ>
-RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ>::finish() noexcept {
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::finish() noexcept {
   Result& out = result_;
   out.theta = theta_block(v_);
   S cost = 0;

@@ -115,6 +115,8 @@ class IpmCore {
   // embedded::FixedAutoSolver read them here too).
   [[nodiscard]] const MatNN& nominal_A() const { return A_; }
   [[nodiscard]] const MatNU& nominal_B() const { return B_; }
+  [[nodiscard]] const SparseProduct<S, NX, NX>& nominal_A_product() const { return nominal_A_; }
+  [[nodiscard]] const SparseProduct<S, NX, NU>& nominal_B_product() const { return nominal_B_; }
   [[nodiscard]] const VecN& nominal_s() const { return s_nominal_; }
   [[nodiscard]] const MatUN& gain() const { return K_; }
   [[nodiscard]] const MatNN& stage_weight() const { return Qt_; }

@@ -97,10 +97,10 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     Rbar_ = H2R_;
     Fu_[k].add_weighted_gram(d_.segment(off_u_[k], lu_[k]), Rbar_);
     PB_.noalias() = P.template leftCols<NX>(n_) * Bt_;  // P Bbar, Bbar = [Bt; B]
-    nominal_B_.add_right_multiply(P.template rightCols<NX>(n_), PB_);
+    nominal_B_.add_right_multiply(P.template rightCols<NX>(n_), B_, PB_);
     Rbar_.noalias() += Bbar_.transpose() * PB_;
     Sbar_.template leftCols<NX>(n_).noalias() = PB_.template topRows<NX>(n_).transpose() * At_;
-    nominal_A_.right_multiply(PB_.template bottomRows<NX>(n_).transpose(), Sbar_.template rightCols<NX>(n_));
+    nominal_A_.right_multiply(PB_.template bottomRows<NX>(n_).transpose(), A_, Sbar_.template rightCols<NX>(n_));
     // Rbar is SPD in exact arithmetic (R is); barrier terms of strongly active rows grow without
     // bound as mu -> 0 and rounding can then break the factorisation: only then is the step
     // regularised (the residuals stay those of the QP).
@@ -147,8 +147,8 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       auto T12 = T_.template topRightCorner<NX, NX>(n_, n_);
       auto T22 = T_.template bottomRightCorner<NX, NX>(n_, n_);
       T11.noalias() = P11 * At_;
-      nominal_A_.right_multiply(P12, T12);
-      nominal_A_.right_multiply(P22, T22);
+      nominal_A_.right_multiply(P12, A_, T12);
+      nominal_A_.right_multiply(P22, A_, T22);
       MatZZ& Pk = P_[k % 2];
       Pk.noalias() = Sbar_.transpose() * Kfb;
       auto Pk11 = Pk.template topLeftCorner<NX, NX>(n_, n_);
@@ -159,7 +159,7 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       Pk11.noalias() += At_.transpose() * T11;
       Pk12.noalias() += At_.transpose() * T12;
       T21_ = T22.transpose();  // A' P22 A = (P22 A)' A: P22 is symmetric
-      nominal_A_.add_right_multiply(T21_, Pk22);
+      nominal_A_.add_right_multiply(T21_, A_, Pk22);
       Pk.template bottomLeftCorner<NX, NX>(n_, n_) = Pk12.transpose();
     }
   }
