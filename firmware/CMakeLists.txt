@@ -1,15 +1,17 @@
-# The bare-metal test program for a Cortex-M4F (docs/embedded.md, "A bare-metal Cortex-M4F"): a
-# project of its own, configured with cmake/toolchains/arm-none-eabi-cortex-m4.cmake; see
-# scripts/firmware_test.sh. It needs the host program lbmpc_firmware_reference (built by the main
-# build with LBMPC_BUILD_TESTS, from firmware/reference.cpp) as LBMPC_FIRMWARE_REFERENCE: that
-# program writes the quadrotor problems and the host's double answers the firmware checks.
+# The bare-metal test program for a Cortex-M4F or a Cortex-M7 (docs/embedded.md, "A bare-metal
+# Cortex-M4F", "A Cortex-M7 with a double-precision FPU"): a project of its own, configured with
+# cmake/toolchains/arm-none-eabi-cortex-m4.cmake or -m7.cmake; see scripts/firmware_test.sh. It
+# needs the host program lbmpc_firmware_reference (built by the main build with LBMPC_BUILD_TESTS,
+# from firmware/reference.cpp) as LBMPC_FIRMWARE_REFERENCE: that program writes the quadrotor
+# problems and the host's double answers the firmware checks.
 cmake_minimum_required(VERSION 3.20)
 project(lbmpc_firmware CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
-  message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4.cmake")
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" OR NOT DEFINED LBMPC_FIRMWARE_MACHINE)
+  message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4.cmake "
+                      "(or arm-none-eabi-cortex-m7.cmake)")
 endif()
 set(LBMPC_FIRMWARE_REFERENCE "" CACHE FILEPATH "host program lbmpc_firmware_reference (main build, tests on)")
 if(NOT EXISTS "${LBMPC_FIRMWARE_REFERENCE}")
@@ -106,10 +108,10 @@ target_compile_options(lbmpc_firmware_board PRIVATE -Wall -Wextra)
 function(lbmpc_firmware_program name source)
   add_executable(${name} ${source} $<TARGET_OBJECTS:lbmpc_firmware_board>)
   add_dependencies(${name} lbmpc_firmware_data)
-  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
   target_link_libraries(${name} PRIVATE lbmpc_firmware_solvers)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  target_link_options(${name} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+  target_link_options(${name} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
 endfunction()
 lbmpc_firmware_program(lbmpc_firmware_tests main.cpp)

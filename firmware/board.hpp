@@ -5,8 +5,9 @@
 
 namespace firmware {
 
-// SysTick's clock on QEMU's MPS2 boards, and what a tick is worth under -icount shift=0 (one
-// instruction per nanosecond of virtual time).
+// SysTick's clock on QEMU's MPS2 boards (hw/arm/mps2.c clocks the processor of every MPS2 image,
+// AN386's M4 and AN500's M7 alike, at its SYSCLK of 25 MHz), and what a tick is worth under
+// -icount shift=0 (one instruction per nanosecond of virtual time).
 inline constexpr std::uint64_t kClockHz = 25000000;
 inline constexpr std::uint64_t kInstructionsPerTick = 1000000000 / kClockHz;
 

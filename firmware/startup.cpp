@@ -1,6 +1,7 @@
-// Start-up of the bare-metal test program on a Cortex-M4F (QEMU's mps2-an386): the vector table,
+// Start-up of the bare-metal test program on a Cortex-M4F or Cortex-M7 (QEMU's mps2-an386,
+// mps2-an500; the two share this code: same vector table, CPACR and SysTick): the vector table,
 // the reset handler (FPU on, .data copied, .bss zeroed, constructors run, main called), faults
-// and SysTick. Linked with mps2_an386.ld and without the C library's start files.
+// and SysTick. Linked with mps2.ld and without the C library's start files.
 #include <cstdint>
 
 #include "board.hpp"
