@@ -13,6 +13,18 @@ if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" OR NOT DEFINED LBMPC_FIRMWARE_MACHIN
   message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4.cmake "
                       "(or arm-none-eabi-cortex-m7.cmake)")
 endif()
+# The solvers' and the loops' arithmetic. float by default (what a Cortex-M4F's FPU does); double
+# only where the FPU does double precision (the Cortex-M7's FPv5-D16): on the M4F every double
+# operation would be a libgcc call, and the instruction counts would measure those.
+set(LBMPC_FIRMWARE_SCALAR "float" CACHE STRING "arithmetic of the firmware's solvers and loops: float or double")
+set_property(CACHE LBMPC_FIRMWARE_SCALAR PROPERTY STRINGS float double)
+if(NOT LBMPC_FIRMWARE_SCALAR MATCHES "^(float|double)$")
+  message(FATAL_ERROR "LBMPC_FIRMWARE_SCALAR: must be float or double, got '${LBMPC_FIRMWARE_SCALAR}'")
+endif()
+if(LBMPC_FIRMWARE_SCALAR STREQUAL "double" AND NOT LBMPC_FIRMWARE_DOUBLE_FPU)
+  message(FATAL_ERROR "LBMPC_FIRMWARE_SCALAR=double: the ${LBMPC_FIRMWARE_CPU}'s FPU is single precision; build "
+                      "double with cmake/toolchains/arm-none-eabi-cortex-m7.cmake (or set LBMPC_FIRMWARE_SCALAR=float)")
+endif()
 set(LBMPC_FIRMWARE_REFERENCE "" CACHE FILEPATH "host program lbmpc_firmware_reference (main build, tests on)")
 if(NOT EXISTS "${LBMPC_FIRMWARE_REFERENCE}")
   message(FATAL_ERROR "LBMPC_FIRMWARE_REFERENCE: not found: '${LBMPC_FIRMWARE_REFERENCE}' (build the target "
@@ -52,9 +64,11 @@ target_link_libraries(lbmpc_core PUBLIC Eigen3::Eigen)
 target_compile_definitions(lbmpc_core PUBLIC EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
 target_compile_options(lbmpc_core PRIVATE -Wall -Wextra)
 
-# Problems (float headers) and host answers for each horizon.
+# Problems (headers in LBMPC_FIRMWARE_SCALAR) and host answers for each horizon.
 set(_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${_generated})
+# The board and the scalar, for the sources (firmware_solvers.hpp includes it).
+configure_file(firmware_config.hpp.in ${_generated}/firmware_config.hpp @ONLY)
 set(_headers)
 set(_SOFT "")
 set(_SOFT_NOTE "")
@@ -65,9 +79,9 @@ foreach(_N 5 15 30)
     COMMENT "Host answers in double at N = ${_N}")
   add_custom_command(OUTPUT ${_generated}/quad_N${_N}.hpp
     COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_generated}/quad_N${_N}.json
-            -o ${_generated}/quad_N${_N}.hpp --namespace quad_N${_N} --scalar float
+            -o ${_generated}/quad_N${_N}.hpp --namespace quad_N${_N} --scalar ${LBMPC_FIRMWARE_SCALAR}
     DEPENDS ${_generated}/quad_N${_N}.json ${_root}/scripts/export_header.py
-    COMMENT "Exporting the quadrotor at N = ${_N} as a float header")
+    COMMENT "Exporting the quadrotor at N = ${_N} as a ${LBMPC_FIRMWARE_SCALAR} header")
   list(APPEND _headers ${_generated}/quad_N${_N}.hpp ${_generated}/reference_N${_N}.hpp)
   # one compile-time-sized solver per file: its text size is the solver's flash
   configure_file(solver_instance.cpp.in ${_generated}/solver_N${_N}.cpp @ONLY)
@@ -82,9 +96,9 @@ add_custom_command(OUTPUT ${_generated}/quad_N5_soft.json ${_generated}/referenc
   COMMENT "Host answers in double at N = 5, terminal rows soft")
 add_custom_command(OUTPUT ${_generated}/quad_N5_soft.hpp
   COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_generated}/quad_N5_soft.json
-          -o ${_generated}/quad_N5_soft.hpp --namespace quad_N5_soft --scalar float
+          -o ${_generated}/quad_N5_soft.hpp --namespace quad_N5_soft --scalar ${LBMPC_FIRMWARE_SCALAR}
   DEPENDS ${_generated}/quad_N5_soft.json ${_root}/scripts/export_header.py
-  COMMENT "Exporting the soft quadrotor at N = 5 as a float header")
+  COMMENT "Exporting the soft quadrotor at N = 5 as a ${LBMPC_FIRMWARE_SCALAR} header")
 list(APPEND _headers ${_generated}/quad_N5_soft.hpp ${_generated}/reference_N5_soft.hpp)
 set(_N 5)
 set(_SOFT ", 30")

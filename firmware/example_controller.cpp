@@ -20,7 +20,8 @@ namespace quad = quad_N5;
 
 namespace {
 
-using Quad = firmware::QuadrotorLoop<float>;
+using firmware::Scalar;  // float, or double on a double-precision FPU (firmware_config.hpp)
+using Quad = firmware::QuadrotorLoop<Scalar>;
 constexpr int n = quad::n, m = quad::m, N = quad::N;
 #if LBMPC_FIRMWARE_SOFT
 constexpr firmware::Loop kLoop = firmware::Loop::Gust;
@@ -37,21 +38,22 @@ firmware::AutoN5 g_solver;
 #endif
 
 // Step data the estimator and the learning would fill each period.
-float g_x_hat[n], g_L[n * n], g_M[n * m], g_t[n], g_xstar[n * N];
+Scalar g_x_hat[n], g_L[n * n], g_M[n * m], g_t[n], g_xstar[n * N];
 
 // What to apply when a solve fails: here level attitude and about the hover thrust (the hover
 // step's u0 is 11.09), a stand-in for an input known to be safe for the vehicle. lbmpc's
 // SafeController does better on the host: the last good plan, shifted, then a projection onto
 // Fu u <= fu.
-void safe_input(float* u) {
-  u[0] = u[1] = 0.0f;
-  u[2] = 11.0f;
+void safe_input(Scalar* u) {
+  u[0] = u[1] = Scalar(0);
+  u[2] = Scalar(11);
 }
 
 }  // namespace
 
 int main() {
-  lbmpc::embedded::FixedAutoSettings settings = lbmpc::embedded::FixedAutoSettings::single_precision();
+  // FixedAutoSettings::single_precision() in float, the defaults in double (firmware_solvers.hpp)
+  lbmpc::embedded::FixedAutoSettings settings = firmware::auto_settings();
   settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // a hand-over starts from the last plan
   if (const lbmpc::embedded::Check c = g_solver.setup(quad::problem, settings); !c.ok()) {
     firmware::Line line;
@@ -62,14 +64,14 @@ int main() {
   int failures = 0;
   Quad::initial_state(kLoop, g_x_hat);
   for (int k = 0; k < 200; ++k) {  // one control period
-    float target[n];
+    Scalar target[n];
     Quad::disturb(kLoop, k, g_x_hat);
     Quad::oracle(1.0, g_L, g_M, g_t);
     Quad::target(kLoop, k, target);
     for (int i = 0; i < N; ++i)
       for (int r = 0; r < n; ++r) g_xstar[r + n * i] = target[r];
-    float u[m];
-    const lbmpc::embedded::StepView<float> step{g_x_hat, g_L, g_M, g_t, g_xstar, nullptr};
+    Scalar u[m];
+    const lbmpc::embedded::StepView<Scalar> step{g_x_hat, g_L, g_M, g_t, g_xstar, nullptr};
     if (g_solver.update(step).ok() && g_solver.solve() == lbmpc::SolveStatus::Solved) {
       for (int i = 0; i < m; ++i) u[i] = g_solver.solution().u(i, 0);
     } else {

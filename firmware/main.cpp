@@ -1,10 +1,11 @@
-// The bare-metal test program (docs/embedded.md, "A bare-metal Cortex-M4F"): on QEMU's
-// mps2-an386 it flies the loops of loops.hpp with the compile-time-sized solvers in float (the
-// automatic one, FixedAutoSolver, and the interior point alone, FixedIpmSolver) at N = 5, 15, 30,
-// and fails (exit status 1) on
+// The bare-metal test program (docs/embedded.md, "A bare-metal Cortex-M4F", "A Cortex-M7 with a
+// double-precision FPU"): on QEMU's mps2-an386 (Cortex-M4F) or mps2-an500 (Cortex-M7) it flies the
+// loops of loops.hpp with the compile-time-sized solvers (the automatic one, FixedAutoSolver, and
+// the interior point alone, FixedIpmSolver) at N = 5, 15, 30, in the firmware's scalar
+// (firmware_config.hpp: float, or double on the M7), and fails (exit status 1) on
 //   - any solve that does not end Solved,
-//   - any u0 further than 1e-3 x max(1, |u0|) from the host's double solve of the same step
-//     (reference_N*.hpp, written by reference.cpp),
+//   - any u0 further than kTolerance x max(1, |u0|) from the host's double solve of the same step
+//     (reference_N*.hpp, written by reference.cpp; kTolerance is 1e-3 in float, 1e-8 in double),
 //   - any heap use (syscalls.cpp traps malloc), or any fault.
 // Under `qemu-system-arm -icount shift=0` it also reports instructions per solve (SysTick around
 // solve(), 40 instructions a tick, checked at start), the solver's sizeof and the stack each of its
@@ -22,6 +23,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <new>
+#include <type_traits>
 
 #include "board.hpp"
 #include "firmware_solvers.hpp"
@@ -41,9 +43,17 @@ namespace {
 using firmware::kInstructionsPerTick;
 using firmware::Line;
 using firmware::Loop;
-using Quad = firmware::QuadrotorLoop<float>;
+using firmware::Scalar;
+using Quad = firmware::QuadrotorLoop<Scalar>;
 
-constexpr double kTolerance = 1e-3;  // on |u0 - u0 of the host| / max(1, |u0 of the host|)
+// On |u0 - u0 of the host| / max(1, |u0 of the host|). In float, 1e-3: 7 significant digits, the
+// single-precision tolerances (1e-5 on the residuals) and a closed loop on the board's own float
+// state. In double the board solves the host's problems in the host's arithmetic with the host's
+// tolerances, so it must agree with the host's interior point to that solver's own accuracy,
+// about 1e-8 relative on the quadrotor (IpmSettings): 1e-8, about 12 times the largest
+// difference measured on the Cortex-M7 (8.6e-10, docs/embedded.md), and 10 times below the
+// closest a float solve came (1.1e-7), so that a double build that lost digits somewhere fails.
+constexpr double kTolerance = std::is_same_v<Scalar, float> ? 1e-3 : 1e-8;
 constexpr int kMaxHorizon = 30;      // the longest horizon flown
 
 // check-wrong-answer: added to the host's first u0 of the first loop
@@ -99,17 +109,17 @@ std::uint32_t g_instructions[firmware::kMaxLoopSteps];
 template <class Solver>
 constexpr bool kAutomatic = requires(const Solver& s) { s.last_path(); };
 
-// The float settings of each solver, and whether the last solve was handed over. With
-// `hand_over_all`, the automatic solver's active set is off (max_riccati_changes = 0): every step
-// that has an active row goes to its interior point.
+// The settings of each solver in the firmware's scalar (firmware_solvers.hpp), and whether the
+// last solve was handed over. With `hand_over_all`, the automatic solver's active set is off
+// (max_riccati_changes = 0): every step that has an active row goes to its interior point.
 template <class Solver>
-auto float_settings(const Solver*, bool hand_over_all) {
+auto board_settings(const Solver*, bool hand_over_all) {
   if constexpr (kAutomatic<Solver>) {
-    lbmpc::embedded::FixedAutoSettings settings = lbmpc::embedded::FixedAutoSettings::single_precision();
+    lbmpc::embedded::FixedAutoSettings settings = firmware::auto_settings();
     if (hand_over_all) settings.max_riccati_changes = 0;
     return settings;
   } else {
-    return lbmpc::IpmSettings::single_precision();
+    return firmware::ipm_settings();
   }
 }
 template <class Solver>
@@ -122,12 +132,12 @@ bool handed_over(const Solver& solver) {
 
 // Flies `loop` with `solver` (set up again first: no warm start carries over between loops).
 template <class Solver>
-LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& problem, Loop loop, const double* reference,
+LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<Scalar>& problem, Loop loop, const double* reference,
                 bool hand_over_all = false) {
   constexpr int n = Quad::n, m = Quad::m;
   LoopFigures figures;
   static_assert(Solver::max_horizon <= kMaxHorizon, "fly: xstar is too short for this horizon");
-  const auto settings = float_settings(&solver, hand_over_all);
+  const auto settings = board_settings(&solver, hand_over_all);
   if (const lbmpc::embedded::Check c =
           gauge_stack(figures.stack.setup, [&] { return solver.setup(problem, settings); });
       !c.ok()) {
@@ -137,7 +147,7 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
     figures.failures = 1;
     return figures;
   }
-  static float x[n], L[n * n], M[n * m], t[n], target[n], xstar[n * kMaxHorizon];
+  static Scalar x[n], L[n * n], M[n * m], t[n], target[n], xstar[n * kMaxHorizon];
   Quad::initial_state(loop, x);
   figures.steps = firmware::loop_steps(loop);
   for (int k = 0; k < figures.steps; ++k) {
@@ -146,7 +156,7 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
     Quad::target(loop, k, target);
     for (int i = 0; i < problem.N; ++i)
       for (int r = 0; r < n; ++r) xstar[r + n * i] = target[r];
-    const lbmpc::embedded::StepView<float> step{x, L, M, t, xstar, nullptr};
+    const lbmpc::embedded::StepView<Scalar> step{x, L, M, t, xstar, nullptr};
     if (const lbmpc::embedded::Check c = gauge_stack(figures.stack.update, [&] { return solver.update(step); });
         !c.ok()) {
       ++figures.failures;
@@ -163,7 +173,7 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
       return solved;
     });
     figures.handed_over += handed_over(solver);
-    float u[m];
+    Scalar u[m];
     for (int i = 0; i < m; ++i) {
       u[i] = solver.solution().u(i, 0);
       const double expected = reference[m * k + i] + (k == 0 && i == 0 ? g_reference_offset : 0.0);
@@ -199,7 +209,7 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<float>& probl
 // Solver, built in static storage (no destructor runs: a board's controller lives as long as the
 // program).
 template <class Solver>
-int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, const double* const* reference,
+int run(const char* name, const lbmpc::embedded::ProblemView<Scalar>& problem, const double* const* reference,
         bool soft = false) {
   alignas(Solver) static unsigned char storage[sizeof(Solver)];
   Solver& solver = *new (storage) Solver;
@@ -241,7 +251,12 @@ int run(const char* name, const lbmpc::embedded::ProblemView<float>& problem, co
 }  // namespace
 
 int main() {
-  firmware::write("lbmpc on a bare-metal Cortex-M4F (QEMU mps2-an386), float solvers, loops of firmware/loops.hpp\n");
+  {
+    Line line;
+    line << "lbmpc on a bare-metal " << firmware::kCpu << " (QEMU " << firmware::kMachine << "), "
+         << firmware::kScalarName << " solvers, loops of firmware/loops.hpp";
+    line.end();
+  }
   static char arguments[256];
   if (!firmware::command_line(arguments, sizeof arguments)) arguments[0] = '\0';
   const bool check_heap_trap = std::strstr(arguments, "check-heap-trap") != nullptr;
