@@ -7,7 +7,9 @@
 # (default 30) each (scripts/fuzz.sh); LBMPC_CROSS=1 also cross-builds the embeddable core for
 # aarch64 and armhf and runs its tests under qemu-user (scripts/cross_test.sh); LBMPC_FIRMWARE=1 also
 # cross-builds the bare-metal test program for a Cortex-M4F and runs it under qemu-system-arm
-# (scripts/firmware_test.sh). See docs/testing.md.
+# (scripts/firmware_test.sh); LBMPC_FIRMWARE_M7=1 builds the same program for a Cortex-M7 with a
+# double-precision FPU, in float and in double, and runs it likewise (scripts/firmware_test.sh m7).
+# See docs/testing.md.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -30,6 +32,10 @@ fi
 if [ "${LBMPC_FIRMWARE:-0}" = 1 ]; then
   echo "== the bare-metal Cortex-M4F program under qemu-system-arm"
   bash scripts/firmware_test.sh
+fi
+if [ "${LBMPC_FIRMWARE_M7:-0}" = 1 ]; then
+  echo "== the bare-metal Cortex-M7 program, float and double, under qemu-system-arm"
+  bash scripts/firmware_test.sh m7
 fi
 if [ "${LBMPC_FUZZ:-0}" = 1 ]; then
   echo "== fuzzing the file readers"
