@@ -1,15 +1,29 @@
-# The bare-metal test program for a Cortex-M4F (docs/embedded.md, "A bare-metal Cortex-M4F"): a
-# project of its own, configured with cmake/toolchains/arm-none-eabi-cortex-m4.cmake; see
-# scripts/firmware_test.sh. It needs the host program lbmpc_firmware_reference (built by the main
-# build with LBMPC_BUILD_TESTS, from firmware/reference.cpp) as LBMPC_FIRMWARE_REFERENCE: that
-# program writes the quadrotor problems and the host's double answers the firmware checks.
+# The bare-metal test program for a Cortex-M4F or a Cortex-M7 (docs/embedded.md, "A bare-metal
+# Cortex-M4F", "A Cortex-M7 with a double-precision FPU"): a project of its own, configured with
+# cmake/toolchains/arm-none-eabi-cortex-m4.cmake or -m7.cmake; see scripts/firmware_test.sh. It
+# needs the host program lbmpc_firmware_reference (built by the main build with LBMPC_BUILD_TESTS,
+# from firmware/reference.cpp) as LBMPC_FIRMWARE_REFERENCE: that program writes the quadrotor
+# problems and the host's double answers the firmware checks.
 cmake_minimum_required(VERSION 3.20)
 project(lbmpc_firmware CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 
-if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic")
-  message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4.cmake")
+if(NOT CMAKE_SYSTEM_NAME STREQUAL "Generic" OR NOT DEFINED LBMPC_FIRMWARE_MACHINE)
+  message(FATAL_ERROR "firmware/: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/toolchains/arm-none-eabi-cortex-m4.cmake "
+                      "(or arm-none-eabi-cortex-m7.cmake)")
+endif()
+# The solvers' and the loops' arithmetic. float by default (what a Cortex-M4F's FPU does); double
+# only where the FPU does double precision (the Cortex-M7's FPv5-D16): on the M4F every double
+# operation would be a libgcc call, and the instruction counts would measure those.
+set(LBMPC_FIRMWARE_SCALAR "float" CACHE STRING "arithmetic of the firmware's solvers and loops: float or double")
+set_property(CACHE LBMPC_FIRMWARE_SCALAR PROPERTY STRINGS float double)
+if(NOT LBMPC_FIRMWARE_SCALAR MATCHES "^(float|double)$")
+  message(FATAL_ERROR "LBMPC_FIRMWARE_SCALAR: must be float or double, got '${LBMPC_FIRMWARE_SCALAR}'")
+endif()
+if(LBMPC_FIRMWARE_SCALAR STREQUAL "double" AND NOT LBMPC_FIRMWARE_DOUBLE_FPU)
+  message(FATAL_ERROR "LBMPC_FIRMWARE_SCALAR=double: the ${LBMPC_FIRMWARE_CPU}'s FPU is single precision; build "
+                      "double with cmake/toolchains/arm-none-eabi-cortex-m7.cmake (or set LBMPC_FIRMWARE_SCALAR=float)")
 endif()
 set(LBMPC_FIRMWARE_REFERENCE "" CACHE FILEPATH "host program lbmpc_firmware_reference (main build, tests on)")
 if(NOT EXISTS "${LBMPC_FIRMWARE_REFERENCE}")
@@ -50,9 +64,11 @@ target_link_libraries(lbmpc_core PUBLIC Eigen3::Eigen)
 target_compile_definitions(lbmpc_core PUBLIC EIGEN_GEMM_TO_COEFFBASED_THRESHOLD=64)
 target_compile_options(lbmpc_core PRIVATE -Wall -Wextra)
 
-# Problems (float headers) and host answers for each horizon.
+# Problems (headers in LBMPC_FIRMWARE_SCALAR) and host answers for each horizon.
 set(_generated ${CMAKE_CURRENT_BINARY_DIR}/generated)
 file(MAKE_DIRECTORY ${_generated})
+# The board and the scalar, for the sources (firmware_solvers.hpp includes it).
+configure_file(firmware_config.hpp.in ${_generated}/firmware_config.hpp @ONLY)
 set(_headers)
 set(_SOFT "")
 set(_SOFT_NOTE "")
@@ -63,9 +79,9 @@ foreach(_N 5 15 30)
     COMMENT "Host answers in double at N = ${_N}")
   add_custom_command(OUTPUT ${_generated}/quad_N${_N}.hpp
     COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_generated}/quad_N${_N}.json
-            -o ${_generated}/quad_N${_N}.hpp --namespace quad_N${_N} --scalar float
+            -o ${_generated}/quad_N${_N}.hpp --namespace quad_N${_N} --scalar ${LBMPC_FIRMWARE_SCALAR}
     DEPENDS ${_generated}/quad_N${_N}.json ${_root}/scripts/export_header.py
-    COMMENT "Exporting the quadrotor at N = ${_N} as a float header")
+    COMMENT "Exporting the quadrotor at N = ${_N} as a ${LBMPC_FIRMWARE_SCALAR} header")
   list(APPEND _headers ${_generated}/quad_N${_N}.hpp ${_generated}/reference_N${_N}.hpp)
   # one compile-time-sized solver per file: its text size is the solver's flash
   configure_file(solver_instance.cpp.in ${_generated}/solver_N${_N}.cpp @ONLY)
@@ -80,9 +96,9 @@ add_custom_command(OUTPUT ${_generated}/quad_N5_soft.json ${_generated}/referenc
   COMMENT "Host answers in double at N = 5, terminal rows soft")
 add_custom_command(OUTPUT ${_generated}/quad_N5_soft.hpp
   COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_generated}/quad_N5_soft.json
-          -o ${_generated}/quad_N5_soft.hpp --namespace quad_N5_soft --scalar float
+          -o ${_generated}/quad_N5_soft.hpp --namespace quad_N5_soft --scalar ${LBMPC_FIRMWARE_SCALAR}
   DEPENDS ${_generated}/quad_N5_soft.json ${_root}/scripts/export_header.py
-  COMMENT "Exporting the soft quadrotor at N = 5 as a float header")
+  COMMENT "Exporting the soft quadrotor at N = 5 as a ${LBMPC_FIRMWARE_SCALAR} header")
 list(APPEND _headers ${_generated}/quad_N5_soft.hpp ${_generated}/reference_N5_soft.hpp)
 set(_N 5)
 set(_SOFT ", 30")
@@ -106,10 +122,10 @@ target_compile_options(lbmpc_firmware_board PRIVATE -Wall -Wextra)
 function(lbmpc_firmware_program name source)
   add_executable(${name} ${source} $<TARGET_OBJECTS:lbmpc_firmware_board>)
   add_dependencies(${name} lbmpc_firmware_data)
-  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld)
+  set_target_properties(${name} PROPERTIES SUFFIX ".elf" LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld)
   target_link_libraries(${name} PRIVATE lbmpc_firmware_solvers)
   target_compile_options(${name} PRIVATE -Wall -Wextra)
-  target_link_options(${name} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2_an386.ld
+  target_link_options(${name} PRIVATE -T${CMAKE_CURRENT_SOURCE_DIR}/mps2.ld
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
 endfunction()
 lbmpc_firmware_program(lbmpc_firmware_tests main.cpp)
