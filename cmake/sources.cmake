@@ -26,6 +26,7 @@ set(LBMPC_READER_SOURCES
   ${_lbmpc_src}/error.cpp
   ${_lbmpc_src}/io/json_io.cpp
   ${_lbmpc_src}/io/bin_io.cpp
+  ${_lbmpc_src}/io/embedded_header.cpp
   ${_lbmpc_src}/dense/condensed_qp.cpp
   ${_lbmpc_src}/dense/goldfarb_idnani.cpp
   ${_lbmpc_src}/dense/dense_active_set.cpp)

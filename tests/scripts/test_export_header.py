@@ -101,12 +101,14 @@ def test_soft_rows_become_soft_views(tmp_path):
     assert array(text, "terminal_soft_l1") == terminal["l1"]
     # every stage's view and the problem's end with their SoftView
     count = len(stage["rows"])
+    assert f"soft_rows = {5 * count + len(terminal['rows'])};" in text  # MaxSoft of a solver for it
     assert text.count(f"stage0_fu, {{{count}, stage0_soft_rows, stage0_soft_l1, stage0_soft_l2}}}}") == 5
     assert f"f_xTheta, {{{len(terminal['rows'])}, terminal_soft_rows, terminal_soft_l1, terminal_soft_l2}}}};" in text
     assert re.search(r"expected_max_slack = ([0-9.e-]+);", text).group(1) == repr(case["expected"]["max_slack"])
     # a hard problem: empty views, written out (no missing initialisers)
     proc, text = export(tmp_path)
-    assert proc.returncode == 0 and "soft_rows" not in text and "stage0_fu, {}}" in text and "f_xTheta, {}};" in text
+    assert proc.returncode == 0 and "_soft_rows" not in text and "stage0_fu, {}}" in text and "f_xTheta, {}};" in text
+    assert "inline constexpr int max_lx = 20, max_lu = 6, soft_rows = 0;" in text
 
 
 def test_soft_forms_and_errors(tmp_path):

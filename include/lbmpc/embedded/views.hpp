@@ -3,7 +3,8 @@
 /// Problem and step data as views of caller-owned arrays, for code that has no heap: the
 /// compile-time-sized solver (fixed_ipm_solver.hpp) reads them at setup and update, copying what
 /// it needs. Every matrix is column-major (Eigen's default), with the shape given in its comment.
-/// `lbmpc export-header` writes a problem as a C++ header of such arrays (docs/embedded.md).
+/// `lbmpc export` (or scripts/export_header.py) writes a problem as a C++ header of such arrays
+/// (docs/embedded.md).
 namespace lbmpc::embedded {
 
 /// Softened rows of a block (the fields of `lbmpc::SoftRows`): row `rows[k]` of the block is
