@@ -115,6 +115,7 @@ if(LBMPC_BUILD_CLI)
     apps/cli/cmd_simulate.cpp
     apps/cli/system_commands.cpp
     apps/cli/cmd_design.cpp
+    apps/cli/cmd_export.cpp
     apps/cli/cmd_campaign.cpp
     apps/cli/solver_flags.cpp
     apps/cli/report.cpp)

@@ -95,6 +95,8 @@ lbmpc_add_test(test_design design/test_lqr.cpp design/test_polytope.cpp design/t
                design/test_guarantee.cpp design/test_row_lp.cpp)
 if(LBMPC_BUILD_CLI)
   lbmpc_add_cli_pytest(cli_design cli/test_cli_design.py)
+  # `lbmpc export`: the firmware header, byte for byte scripts/export_header.py's
+  lbmpc_add_cli_pytest(cli_export cli/test_cli_export.py)
 endif()
 
 # The host half of the bare-metal test (firmware/, scripts/firmware_test.sh): it writes the

@@ -17,6 +17,7 @@ Action add_soak(CLI::App& app);
 Action add_simulate(CLI::App& app);
 Action add_plot(CLI::App& app);
 Action add_design(CLI::App& app);
+Action add_export(CLI::App& app);
 /// `lbmpc campaign ARGS`: execs the Python runner (cmd_campaign.cpp); returns only if it cannot.
 int run_campaign(int argc, char** argv);
 

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
       {"solve", "Solve one problem + step and print the solution as JSON", add_solve},
       {"convert", "Convert an original LBmpcIPM .bin file to a JSON problem file", add_convert},
       {"design", "Design a problem (K, Qtf, terminal set) from a model and limits", add_design},
+      {"export", "Write a problem (or a design spec, a system file) as a C++ header for a board", add_export},
       {"scenario", "Run a reference closed loop on the built-in quadrotor", add_scenario},
       {"simulate", "Fly the paper's experiments on a simulated quadrotor, with learning (CSV, plots)", add_simulate},
       {"plot", "Plot the output directory of lbmpc simulate", add_plot},
