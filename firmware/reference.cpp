@@ -12,6 +12,7 @@
 // the gust loop turns the hard problem infeasible at some of its states.
 //
 //   lbmpc_firmware_reference N PROBLEM.json REFERENCE.hpp [soft]
+//   lbmpc_firmware_reference system SYSTEM.json PROBLEM.json REFERENCE.hpp [STEPS]   (system_reference.cpp)
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -133,7 +134,11 @@ std::string literal(double x) {
 
 }  // namespace
 
+// Any designed system (system_reference.cpp), in this program so that one host target serves firmware/.
+int system_reference_main(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  if (argc >= 2 && std::string(argv[1]) == "system") return system_reference_main(argc - 1, argv + 1);
   const bool soft = argc == 5 && std::string(argv[4]) == "soft";
   if (argc != 4 && !soft) fail("usage: lbmpc_firmware_reference N PROBLEM.json REFERENCE.hpp [soft]");
   const int N = std::atoi(argv[1]);

@@ -102,7 +102,8 @@ endif()
 # The host half of the bare-metal test (firmware/, scripts/firmware_test.sh): it writes the
 # quadrotor problems and the double answers the Cortex-M4F program checks. A test here runs it, so
 # the suite catches a loops.hpp that drifts from the library's scenarios.
-add_executable(lbmpc_firmware_reference ${PROJECT_SOURCE_DIR}/firmware/reference.cpp)
+add_executable(lbmpc_firmware_reference ${PROJECT_SOURCE_DIR}/firmware/reference.cpp
+               ${PROJECT_SOURCE_DIR}/firmware/system_reference.cpp)
 target_link_libraries(lbmpc_firmware_reference PRIVATE lbmpc)
 target_include_directories(lbmpc_firmware_reference PRIVATE ${PROJECT_SOURCE_DIR}/firmware)
 add_test(NAME firmware_reference
@@ -113,3 +114,10 @@ add_test(NAME firmware_reference
 add_test(NAME firmware_reference_soft
   COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
           $<TARGET_FILE:lbmpc_firmware_reference> 5 firmware_quad_N5_soft.json firmware_reference_N5_soft.hpp soft)
+# any designed system (the mass chain of examples/systems, its targets 1.5 times as far, as
+# firmware/ flies it): its loops equal lbmpc::fly_system's and make a row active (the program
+# fails otherwise)
+add_test(NAME firmware_reference_system
+  COMMAND ${CMAKE_COMMAND} -E chdir ${CMAKE_CURRENT_BINARY_DIR}
+          $<TARGET_FILE:lbmpc_firmware_reference> system ${PROJECT_SOURCE_DIR}/examples/systems/mass_chain.system.json
+          firmware_mass_chain.json firmware_reference_mass_chain.hpp 300 1.5)
