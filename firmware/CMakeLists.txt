@@ -133,3 +133,49 @@ add_test(NAME firmware_heap_trap COMMAND lbmpc_firmware_tests -append check-heap
 set_tests_properties(firmware_heap_trap PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "heap use: malloc was called")
 add_test(NAME firmware_wrong_answer COMMAND lbmpc_firmware_tests -append check-wrong-answer)
 set_tests_properties(firmware_wrong_answer PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "FAILED: [1-9]")
+
+# Any designed system on board (docs/embedded.md, "Any designed system on board"): the host program
+# designs LBMPC_FIRMWARE_SYSTEM's problem (as `lbmpc design` and every --system run do) and writes
+# it with the loops of system_loops.hpp and the host's double answers to them; export_header.py
+# (byte for byte `lbmpc export`) turns the problem into the float header that sizes the solvers
+# (system_solvers.hpp). The default, the 4-mass chain: n = 8, m = 3, N = 20, 740 terminal rows.
+set(LBMPC_FIRMWARE_SYSTEM "${_root}/examples/systems/mass_chain.system.json" CACHE FILEPATH
+    "system file (docs/systems.md) flown by lbmpc_firmware_system")
+set(LBMPC_FIRMWARE_SYSTEM_STEPS 300 CACHE STRING "steps of each loop of the system")
+# The mass chain's own targets never make a row active on the nominal model (inputs up to 0.98 N
+# of 1 N); 1.5 times as far from the initial state, its input rows are active at 43 of 300 steps
+# (steady inputs up to 0.9 N, still inside the limits).
+set(LBMPC_FIRMWARE_SYSTEM_REACH 1.5 CACHE STRING "distance of the system's targets from its initial state, times")
+set(_system_dir ${_generated}/system)
+file(MAKE_DIRECTORY ${_system_dir})
+# the files a system file names (its design spec or problem) sit beside it
+get_filename_component(_system_base ${LBMPC_FIRMWARE_SYSTEM} DIRECTORY)
+file(GLOB _system_inputs ${_system_base}/*.json)
+add_custom_command(OUTPUT ${_system_dir}/system_problem.json ${_system_dir}/system_reference.hpp
+  COMMAND ${LBMPC_FIRMWARE_REFERENCE} system ${LBMPC_FIRMWARE_SYSTEM} ${_system_dir}/system_problem.json
+          ${_system_dir}/system_reference.hpp ${LBMPC_FIRMWARE_SYSTEM_STEPS} ${LBMPC_FIRMWARE_SYSTEM_REACH}
+  DEPENDS ${LBMPC_FIRMWARE_REFERENCE} ${_system_inputs} ${CMAKE_CURRENT_SOURCE_DIR}/system_loops.hpp
+  COMMENT "Designing ${LBMPC_FIRMWARE_SYSTEM}; host answers in double")
+add_custom_command(OUTPUT ${_system_dir}/system_problem.hpp
+  COMMAND ${Python3_EXECUTABLE} ${_root}/scripts/export_header.py ${_system_dir}/system_problem.json
+          -o ${_system_dir}/system_problem.hpp --namespace system_problem --scalar float
+  DEPENDS ${_system_dir}/system_problem.json ${_root}/scripts/export_header.py
+  COMMENT "Exporting the system's problem as a float header")
+add_custom_target(lbmpc_firmware_system_data DEPENDS ${_system_dir}/system_problem.hpp ${_system_dir}/system_reference.hpp)
+# its two cores, one object each, at the solvers' level
+add_library(lbmpc_firmware_system_solvers STATIC system_ipm_instance.cpp system_auto_instance.cpp)
+add_dependencies(lbmpc_firmware_system_solvers lbmpc_firmware_system_data)
+target_include_directories(lbmpc_firmware_system_solvers PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${_system_dir})
+target_link_libraries(lbmpc_firmware_system_solvers PUBLIC lbmpc_fixed_support)
+target_compile_options(lbmpc_firmware_system_solvers PRIVATE ${LBMPC_FIRMWARE_SOLVER_OPT})
+lbmpc_firmware_program(lbmpc_firmware_system system_main.cpp)
+target_link_libraries(lbmpc_firmware_system PRIVATE lbmpc_firmware_system_solvers)
+# the smallest firmware that flies the system: its size is what the solver costs for it
+lbmpc_firmware_program(lbmpc_firmware_system_example system_example.cpp)
+target_link_libraries(lbmpc_firmware_system_example PRIVATE lbmpc_firmware_system_solvers)
+add_test(NAME firmware_system COMMAND lbmpc_firmware_system)
+set_tests_properties(firmware_system PROPERTIES TIMEOUT 900)
+add_test(NAME firmware_system_wrong_answer COMMAND lbmpc_firmware_system -append check-wrong-answer)
+set_tests_properties(firmware_system_wrong_answer PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "FAILED: [1-9]")
+add_test(NAME firmware_system_example COMMAND lbmpc_firmware_system_example)
+set_tests_properties(firmware_system_example PROPERTIES TIMEOUT 300)

@@ -5,7 +5,8 @@
 # hover and steps loops in float with the compile-time-sized solvers at N = 5, 15, 30 (and, with
 # the terminal rows soft, the gust loop at N = 5) and checks
 # every u0 against the host's double answers, every status, and that nothing uses the heap. It
-# prints instructions per solve, memory and code size.
+# prints instructions per solve, memory and code size. A second program flies a designed system
+# (LBMPC_FIRMWARE_SYSTEM, default the mass chain of examples/systems) the same way.
 # The host answers come from lbmpc_firmware_reference, a target of the host build in
 # $LBMPC_HOST_BUILD (default build-tests, the suite's build; configured here if missing).
 set -euo pipefail
@@ -28,9 +29,17 @@ ctest --test-dir build-firmware --output-on-failure
 echo "== what the test program printed"
 awk '/Testing: firmware$/ {on = 1} on && /^Test time/ {exit} on && /^(\||clock:|memory:|passed:)/' \
   build-firmware/Testing/Temporary/LastTest.log
+echo "== the designed system on board (firmware/system_main.cpp, LBMPC_FIRMWARE_SYSTEM)"
+awk '/Testing: firmware_system$/ {on = 1} on && /^Test time/ {exit} on && /^(\||clock:|memory:|passed:|lbmpc on)/' \
+  build-firmware/Testing/Temporary/LastTest.log
+awk '/Testing: firmware_system_example$/ {on = 1} on && /^Test time/ {exit} on && /^example controller/' \
+  build-firmware/Testing/Temporary/LastTest.log
 echo "== code size (bytes): the test program, the example controller, each solver's core (solver_N*:"
 echo "   the interior point; auto_N*: the Riccati paths, which hand over to it)"
 arm-none-eabi-size build-firmware/lbmpc_firmware_tests.elf build-firmware/lbmpc_firmware_example.elf \
   build-firmware/lbmpc_firmware_example_soft.elf
 find build-firmware -name 'solver_N*.cpp.obj' -o -name 'auto_N*.cpp.obj' | sort | xargs arm-none-eabi-size
+echo "== code size (bytes) of the designed system: its test program, its example controller, its two cores"
+arm-none-eabi-size build-firmware/lbmpc_firmware_system.elf build-firmware/lbmpc_firmware_system_example.elf \
+  build-firmware/CMakeFiles/lbmpc_firmware_system_solvers.dir/system_*_instance.cpp.obj
 echo "== the bare-metal stage took $((SECONDS - start)) s"
