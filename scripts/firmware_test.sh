@@ -4,7 +4,8 @@
 # (docs/embedded.md). It flies the hover and steps loops with the compile-time-sized solvers at
 # N = 5, 15, 30 (and, with the terminal rows soft, the gust loop at N = 5) and checks every u0
 # against the host's double answers, every status, and that nothing uses the heap. It prints
-# instructions per solve, memory and code size.
+# instructions per solve, memory and code size. On the M4F a second program flies a designed
+# system (LBMPC_FIRMWARE_SYSTEM, default the mass chain of examples/systems) the same way.
 #
 #   scripts/firmware_test.sh [m4]   a Cortex-M4F (mps2-an386) in float, in build-firmware/
 #   scripts/firmware_test.sh m7     a Cortex-M7 with a double-precision FPU (mps2-an500), the same
@@ -46,8 +47,13 @@ fi
 run_build() {
   local dir="$1" scalar="$2"
   echo "== $target, $scalar: $dir"
+  # the designed system's program on the M4F only (its cores, N = 20 with 740 terminal rows, take
+  # minutes to compile; the M7's float build would repeat the M4F's)
+  local system=ON
+  [ "$target" = m4 ] || system=OFF
   cmake -S firmware -B "$dir" -DCMAKE_TOOLCHAIN_FILE="$PWD/cmake/toolchains/arm-none-eabi-cortex-$target.cmake" \
-    -DCMAKE_BUILD_TYPE=Release -DLBMPC_FIRMWARE_SCALAR="$scalar" -DLBMPC_FIRMWARE_REFERENCE="$reference" >/dev/null
+    -DCMAKE_BUILD_TYPE=Release -DLBMPC_FIRMWARE_SCALAR="$scalar" -DLBMPC_FIRMWARE_REFERENCE="$reference" \
+    -DLBMPC_FIRMWARE_SYSTEM_PROGRAM="$system" >/dev/null
   cmake --build "$dir" -j2
   ctest --test-dir "$dir" --output-on-failure
   echo "== what the test program printed ($target, $scalar)"
@@ -58,6 +64,16 @@ run_build() {
   arm-none-eabi-size "$dir/lbmpc_firmware_tests.elf" "$dir/lbmpc_firmware_example.elf" \
     "$dir/lbmpc_firmware_example_soft.elf"
   find "$dir" -name 'solver_N*.cpp.obj' -o -name 'auto_N*.cpp.obj' | sort | xargs arm-none-eabi-size
+  if [ "$system" = ON ]; then
+    echo "== the designed system on board (firmware/system_main.cpp, LBMPC_FIRMWARE_SYSTEM)"
+    awk '/Testing: firmware_system$/ {on = 1} on && /^Test time/ {exit} on && /^(\||clock:|memory:|passed:|lbmpc on)/' \
+      "$dir/Testing/Temporary/LastTest.log"
+    awk '/Testing: firmware_system_example$/ {on = 1} on && /^Test time/ {exit} on && /^example controller/' \
+      "$dir/Testing/Temporary/LastTest.log"
+    echo "== code size (bytes) of the designed system: its test program, its example controller, its two cores"
+    arm-none-eabi-size "$dir/lbmpc_firmware_system.elf" "$dir/lbmpc_firmware_system_example.elf" \
+      "$dir"/CMakeFiles/lbmpc_firmware_system_solvers.dir/system_*_instance.cpp.obj
+  fi
 }
 for build in "${builds[@]}"; do
   # shellcheck disable=SC2086  # "directory scalar", split on purpose
