@@ -72,6 +72,7 @@ configure_file(firmware_config.hpp.in ${_generated}/firmware_config.hpp @ONLY)
 set(_headers)
 set(_SOFT "")
 set(_SOFT_NOTE "")
+set(_OWN "")
 foreach(_N 5 15 30)
   add_custom_command(OUTPUT ${_generated}/quad_N${_N}.json ${_generated}/reference_N${_N}.hpp
     COMMAND ${LBMPC_FIRMWARE_REFERENCE} ${_N} ${_generated}/quad_N${_N}.json ${_generated}/reference_N${_N}.hpp
@@ -106,6 +107,13 @@ set(_SOFT_NOTE " with room for 30 soft rows")
 configure_file(solver_instance.cpp.in ${_generated}/solver_N5_soft.cpp @ONLY)
 configure_file(auto_instance.cpp.in ${_generated}/auto_N5_soft.cpp @ONLY)
 list(APPEND _solvers ${_generated}/solver_N5_soft.cpp ${_generated}/auto_N5_soft.cpp)
+# Without the interior point (HandOver::None, the example controller's): the Riccati paths with
+# their own copy of the problem.
+set(_SOFT "")
+set(_SOFT_NOTE " without an interior point, with its own copy of the problem")
+set(_OWN ", true")
+configure_file(auto_instance.cpp.in ${_generated}/auto_N5_lean.cpp @ONLY)
+list(APPEND _solvers ${_generated}/auto_N5_lean.cpp)
 
 # One target owns the generated files (two executables listing them would run the commands twice).
 add_custom_target(lbmpc_firmware_data DEPENDS ${_headers})
@@ -129,8 +137,11 @@ function(lbmpc_firmware_program name source)
                       -Wl,-Map=${CMAKE_CURRENT_BINARY_DIR}/${name}.map)
 endfunction()
 lbmpc_firmware_program(lbmpc_firmware_tests main.cpp)
-# The smallest firmware with the solver (docs/embedded.md): its size is what the solver costs.
+# The smallest firmware with the solver (docs/embedded.md): its size is what the solver costs
+# (the automatic solver without an interior point), and the same with the interior point.
 lbmpc_firmware_program(lbmpc_firmware_example example_controller.cpp)
+lbmpc_firmware_program(lbmpc_firmware_example_hand_over example_controller.cpp)
+target_compile_definitions(lbmpc_firmware_example_hand_over PRIVATE LBMPC_FIRMWARE_HAND_OVER=1)
 # The same controller with the soft variant (the terminal rows soft): what soft rows cost in flash.
 lbmpc_firmware_program(lbmpc_firmware_example_soft example_controller.cpp)
 target_compile_definitions(lbmpc_firmware_example_soft PRIVATE LBMPC_FIRMWARE_SOFT=1)
@@ -138,6 +149,8 @@ target_compile_definitions(lbmpc_firmware_example_soft PRIVATE LBMPC_FIRMWARE_SO
 enable_testing()
 add_test(NAME firmware_example COMMAND lbmpc_firmware_example)
 set_tests_properties(firmware_example PROPERTIES TIMEOUT 120)
+add_test(NAME firmware_example_hand_over COMMAND lbmpc_firmware_example_hand_over)
+set_tests_properties(firmware_example_hand_over PROPERTIES TIMEOUT 120)
 add_test(NAME firmware_example_soft COMMAND lbmpc_firmware_example_soft)
 set_tests_properties(firmware_example_soft PROPERTIES TIMEOUT 120)
 # CMAKE_CROSSCOMPILING_EMULATOR (the toolchain file) runs it under qemu-system-arm. The timeout

@@ -4,8 +4,13 @@
 // when the solve does not end Solved. Here the "plant" is the nominal model and the period loop
 // runs 200 times; on a vehicle it is a timer interrupt or an RTOS task. Its size is what the
 // solver costs a real firmware (scripts/firmware_test.sh prints it).
+// The solver is the automatic one without an interior point (HandOver::None): the smallest in RAM
+// and flash; a step its Riccati paths do not solve (none on this loop) ends unsolved and the safe
+// input flies it. With LBMPC_FIRMWARE_HAND_OVER (lbmpc_firmware_example_hand_over) the interior
+// point takes such steps instead, at its cost in RAM and flash.
 // With LBMPC_FIRMWARE_SOFT (lbmpc_firmware_example_soft): the soft variant (the terminal rows
-// soft, docs/problem.md) flies the gust loop of loops.hpp, whose hard problem turns infeasible.
+// soft, docs/problem.md, with the interior point) flies the gust loop of loops.hpp, whose hard
+// problem turns infeasible.
 #include "board.hpp"
 #include "firmware_solvers.hpp"
 #include "loops.hpp"
@@ -30,11 +35,13 @@ constexpr firmware::Loop kLoop = firmware::Loop::Hover;
 #endif
 
 // In static memory, constructed once: nothing is allocated, ever. The automatic solver: the
-// Riccati paths, and the interior point for the steps they hand over.
+// Riccati paths, and (hand-over and soft variants) the interior point for the steps they hand over.
 #if LBMPC_FIRMWARE_SOFT
 firmware::AutoSoftN5 g_solver;
-#else
+#elif LBMPC_FIRMWARE_HAND_OVER
 firmware::AutoN5 g_solver;
+#else
+firmware::AutoLeanN5 g_solver;
 #endif
 
 // Step data the estimator and the learning would fill each period.
@@ -81,9 +88,11 @@ int main() {
     Quad::advance(quad::A, quad::B, quad::s, u, g_x_hat);  // the vehicle moves
   }
   firmware::Line line;
-  line << "example controller: 200 periods, " << failures << " failed solves, altitude ";
-  line.number(g_x_hat[8], 4);
-  line << " m (target -1)";
+  // in whole millimetres: the example's one number printed, without double formatting (whose code
+  // would count in the controller's flash)
+  const Scalar millimetres = g_x_hat[8] * Scalar(1000);
+  line << "example controller: 200 periods, " << failures << " failed solves, altitude "
+       << static_cast<long>(millimetres + (millimetres < 0 ? Scalar(-0.5) : Scalar(0.5))) << " mm (target -1000)";
   line.end();
 #if LBMPC_FIRMWARE_SOFT
   // The gust pushes the vehicle down to z = -0.17 m at step 80; the way back rings slowly at

@@ -23,6 +23,9 @@ using Auto = lbmpc::embedded::FixedAutoSolver<Scalar, 10, 3, N, 20, 6, 36>;
 using AutoN5 = Auto<5>;
 using AutoN15 = Auto<15>;
 using AutoN30 = Auto<30>;
+// Without the interior point (HandOver::None): the example controller's solver, the smallest in
+// RAM and flash; a step its Riccati paths do not solve ends unsolved with the last plan shifted.
+using AutoLeanN5 = lbmpc::embedded::FixedAutoSolver<Scalar, 10, 3, 5, 20, 6, 36, 18, 0, lbmpc::embedded::HandOver::None>;
 // With soft rows (docs/problem.md) at N = 5: room for the 30 terminal rows on the state (the
 // firmware's soft variant, reference.cpp), the working set of the hard solver's (N + 1) 3 rows.
 inline constexpr int kSoftRowsN5 = 30;
@@ -53,6 +56,9 @@ extern template void lbmpc::detail::IpmCore<firmware::Scalar, 10, 3, lbmpc::deta
     const lbmpc::embedded::StepView<firmware::Scalar>&);
 extern template class lbmpc::detail::LqActiveSet<firmware::Scalar, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18>;
 extern template void lbmpc::detail::LqActiveSet<firmware::Scalar, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18>::update<firmware::Scalar>(
+    const lbmpc::embedded::StepView<firmware::Scalar>&);
+extern template class lbmpc::detail::LqActiveSet<firmware::Scalar, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18, true>;
+extern template void lbmpc::detail::LqActiveSet<firmware::Scalar, 10, 3, lbmpc::detail::Capacity<5, 20, 6, 36>, 18, true>::update<firmware::Scalar>(
     const lbmpc::embedded::StepView<firmware::Scalar>&);
 extern template class lbmpc::detail::IpmCore<firmware::Scalar, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>;
 extern template void lbmpc::detail::IpmCore<firmware::Scalar, 10, 3, lbmpc::detail::Capacity<15, 20, 6, 36>>::update<firmware::Scalar>(

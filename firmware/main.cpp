@@ -98,7 +98,10 @@ auto gauge_stack(std::uint32_t& worst, Call&& call) {
 struct LoopFigures {
   int steps = 0;
   int handed_over = 0;                // steps the automatic solver handed to the interior point
-  std::uint32_t median = 0, max = 0;  // instructions per solve
+  // instructions per solve: the median, the largest after the first solve and the first (which
+  // pays the factorisation of the loop's oracle and the first jump to its reference: setup's
+  // work on a vehicle, done before the first period)
+  std::uint32_t median = 0, max = 0, first = 0;
   double largest_difference = 0;      // of u0 against the host, relative to max(1, |u0|)
   int failures = 0;                   // solves not Solved, or u0 beyond tolerance
   StackUse stack;
@@ -108,6 +111,12 @@ std::uint32_t g_instructions[firmware::kMaxLoopSteps];
 
 template <class Solver>
 constexpr bool kAutomatic = requires(const Solver& s) { s.last_path(); };
+// An automatic solver with an interior point to hand steps over to.
+template <class Solver>
+constexpr bool kHandsOver = [] {
+  if constexpr (kAutomatic<Solver>) return Solver::hand_over == lbmpc::embedded::HandOver::InteriorPoint;
+  return false;
+}();
 
 // The settings of each solver in the firmware's scalar (firmware_solvers.hpp), and whether the
 // last solve was handed over. With `hand_over_all`, the automatic solver's active set is off
@@ -197,10 +206,12 @@ LoopFigures fly(Solver& solver, const lbmpc::embedded::ProblemView<Scalar>& prob
     }
     Quad::advance(problem.A, problem.B, problem.s, u, x);
   }
-  if (figures.steps > 0) {
+  if (figures.steps > 1) {
+    figures.first = g_instructions[0];
+    std::sort(g_instructions + 1, g_instructions + figures.steps);
+    figures.max = g_instructions[figures.steps - 1];
     std::sort(g_instructions, g_instructions + figures.steps);
     figures.median = g_instructions[figures.steps / 2];
-    figures.max = g_instructions[figures.steps - 1];
   }
   return figures;
 }
@@ -218,7 +229,7 @@ int run(const char* name, const lbmpc::embedded::ProblemView<Scalar>& problem, c
   const auto print = [&](const char* label, Loop loop, const LoopFigures& f) {
     Line line;
     line << "| " << label << " | " << problem.N << " | " << firmware::loop_name(loop) << " | " << f.steps << " | "
-         << f.median << " | " << f.max << " | ";
+         << f.median << " | " << f.max << " | " << f.first << " | ";
     line.number(f.largest_difference, 2);
     line << " | " << f.handed_over << " | " << f.failures << " |";
     line.end();
@@ -232,7 +243,7 @@ int run(const char* name, const lbmpc::embedded::ProblemView<Scalar>& problem, c
     stack.widen(f.stack);
     print(name, loop, f);
   }
-  if (kAutomatic<Solver> && !soft) {
+  if (kHandsOver<Solver> && !soft) {
     // The loops above never hand over; the hand-over runs here, so that its answers are checked
     // and its stack (the interior point's solve inside the automatic solver's) is gauged.
     const LoopFigures f = fly(solver, problem, Loop::Steps, reference[static_cast<int>(Loop::Steps)], true);
@@ -272,11 +283,12 @@ int main() {
     return 1;
   }
   firmware::write(
-      "| solver | N | loop | steps | median instructions | max instructions | largest u0 difference | handed over | "
-      "failures |\n");
-  firmware::write("|---|---|---|---|---|---|---|---|---|\n");
+      "| solver | N | loop | steps | median instructions | max instructions after the first solve | first solve | "
+      "largest u0 difference | handed over | failures |\n");
+  firmware::write("|---|---|---|---|---|---|---|---|---|---|\n");
   int failures = 0;
   failures += run<firmware::AutoN5>("auto", quad_N5::problem, reference_N5::u0);
+  failures += run<firmware::AutoLeanN5>("auto, no interior point", quad_N5::problem, reference_N5::u0);
   failures += run<firmware::IpmN5>("ipm", quad_N5::problem, reference_N5::u0);
   if (!check_wrong_answer) {
     failures += run<firmware::AutoN15>("auto", quad_N15::problem, reference_N15::u0);

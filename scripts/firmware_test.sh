@@ -43,6 +43,26 @@ if [ -z "$reference" ]; then
   reference="$reference/tests/lbmpc_firmware_reference"
 fi
 
+# Issue 37's limits for the example controller in float (the automatic solver without an interior
+# point, N = 5): RAM (its sizeof plus the deepest stack of its calls, as the test program measured
+# them) at most 32 KB, flash (the text of the example's ELF) at most 64 KB. Fails the stage above.
+check_limits() {
+  local dir="$1" ram flash
+  ram=$(awk '/^memory: auto, no interior point N = 5:/ {
+    gsub(/,/, ""); size = 0; deepest = 0
+    for (i = 2; i <= NF; ++i) {
+      if ($(i - 1) == "sizeof") size = $i + 0
+      if ($(i - 1) ~ /^(setup|update|solve)$/ && $i + 0 > deepest) deepest = $i + 0
+    }
+    print size + deepest; exit }' "$dir/Testing/Temporary/LastTest.log")
+  flash=$(arm-none-eabi-size "$dir/lbmpc_firmware_example.elf" | awk 'NR == 2 {print $1}')
+  echo "== the example controller ($target): RAM ${ram:-?} bytes (limit 32768), text $flash bytes (limit 65536)"
+  if [ -z "$ram" ] || [ "$ram" -gt 32768 ] || [ "$flash" -gt 65536 ]; then
+    echo "FAILED: the example controller is over its RAM or flash limit" >&2
+    exit 1
+  fi
+}
+
 # One build of the test program: its directory and scalar, on the target's toolchain.
 run_build() {
   local dir="$1" scalar="$2"
@@ -62,8 +82,9 @@ run_build() {
   echo "== code size (bytes; $target, $scalar): the test program, the example controller, each solver's core"
   echo "   (solver_N*: the interior point; auto_N*: the Riccati paths, which hand over to it)"
   arm-none-eabi-size "$dir/lbmpc_firmware_tests.elf" "$dir/lbmpc_firmware_example.elf" \
-    "$dir/lbmpc_firmware_example_soft.elf"
+    "$dir/lbmpc_firmware_example_hand_over.elf" "$dir/lbmpc_firmware_example_soft.elf"
   find "$dir" -name 'solver_N*.cpp.obj' -o -name 'auto_N*.cpp.obj' | sort | xargs arm-none-eabi-size
+  [ "$scalar" = float ] && check_limits "$dir"
   if [ "$system" = ON ]; then
     echo "== the designed system on board (firmware/system_main.cpp, LBMPC_FIRMWARE_SYSTEM)"
     awk '/Testing: firmware_system$/ {on = 1} on && /^Test time/ {exit} on && /^(\||clock:|memory:|passed:|lbmpc on)/' \

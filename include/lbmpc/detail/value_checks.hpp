@@ -22,11 +22,11 @@ SpdDefect spd_defect(const Square& x, double tolerance) {
   return SpdDefect::None;
 }
 
-// Numerical rank of the columns of `F` (column-pivoted QR, threshold 1e-10 relative).
+// Numerical rank of the columns of `F` (column-pivoted QR, `threshold` relative).
 template <class Tall>
-int column_rank(const Tall& F) {
+int column_rank(const Tall& F, double threshold = 1e-10) {
   Eigen::ColPivHouseholderQR<typename Tall::PlainObject> qr(F);
-  qr.setThreshold(1e-10);
+  qr.setThreshold(static_cast<typename Tall::Scalar>(threshold));
   return static_cast<int>(qr.rank());
 }
 

@@ -41,8 +41,7 @@ struct FixedAutoSettings {
   /// Start the active set from the last solve's working set shifted one stage. Default true.
   bool riccati_hot_start = true;
   /// When at least this many rows are violated after the hot start, all of them join the
-  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 8 (0 in
-  /// single_precision()), range >= 0.
+  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 8, range >= 0.
   int riccati_batch_rows = 8;
   /// A row of the Riccati paths' solution holds when F z - f <= row_tolerance (1 + |f|).
   /// Default 1e-9 (1e-5 in single_precision()), range [0, 1e-3].
@@ -53,19 +52,28 @@ struct FixedAutoSettings {
 
   /// The first field out of range, as "field: must be ...", or nullptr when all are valid.
   [[nodiscard]] const char* first_invalid() const noexcept {
+    if (const char* riccati = first_invalid_riccati()) return riccati;
+    return ipm.first_invalid();
+  }
+  /// The same for a solver without the interior point (HandOver::None): of `ipm`, only
+  /// time_limit_us is used, and checked (the rest's checks stay out of its firmware).
+  [[nodiscard]] const char* first_invalid_riccati() const noexcept {
     if (max_riccati_changes < 0) return "max_riccati_changes: must be >= 0";
     if (max_riccati_working_set < 0) return "max_riccati_working_set: must be >= 0";
     if (riccati_batch_rows < 0) return "riccati_batch_rows: must be >= 0";
     if (!(row_tolerance >= 0 && row_tolerance <= 1e-3)) return "row_tolerance: must be in [0, 1e-3]";
-    return ipm.first_invalid();
+    if (!(ipm.time_limit_us >= 0 && ipm.time_limit_us <= 1e300))
+      return "ipm.time_limit_us: must be finite and >= 0";
+    return nullptr;
   }
-  /// For float arithmetic: row_tolerance 1e-5, no batch start and IpmSettings::single_precision().
-  /// In float the batch start's answer to the far reference at N = 30 (tests/data/ref_quad_far_N30)
-  /// was 1.9e-4 from CVXOPT's in u0, against the 1e-4 that rows joining one at a time meet.
+  /// For float arithmetic: row_tolerance 1e-5 and IpmSettings::single_precision(). The batch
+  /// start is on, as in double: in float its answer to the far reference at N = 30
+  /// (tests/data/ref_quad_far_N30) was 1.9e-4 from CVXOPT's in u0 until 2026-12-24, when a round
+  /// of refinement of the final working set's equality solution brought it to 6.6e-5 (one row at
+  /// a time: 6.3e-5; the tests ask 1e-4).
   [[nodiscard]] static FixedAutoSettings single_precision() {
     FixedAutoSettings s;
     s.row_tolerance = 1e-5;
-    s.riccati_batch_rows = 0;
     s.ipm = IpmSettings::single_precision();
     return s;
   }
@@ -128,7 +136,8 @@ class FixedAutoSolver {
     ready_ = have_step_ = have_theta_ = false;
     last_path_ = FixedAutoPath::None;
     outcome_ = RiccatiOutcome::NotRun;
-    if (const char* invalid = settings.first_invalid()) return {ErrorCode::InvalidSettings, "settings", invalid};
+    if (const char* invalid = kInteriorPoint ? settings.first_invalid() : settings.first_invalid_riccati())
+      return {ErrorCode::InvalidSettings, "settings", invalid};
     if (settings.max_riccati_working_set > MaxWorkingSet)
       return {ErrorCode::InvalidSettings, "settings.max_riccati_working_set", "exceeds the solver's MaxWorkingSet"};
     if constexpr (kInteriorPoint) {

@@ -14,6 +14,7 @@
 /// The object is large (about 12 KB per stage in double at the quadrotor's sizes): make it
 /// static or global, not a local variable on a small stack.
 #include <cmath>
+#include <type_traits>
 
 #include "lbmpc/detail/ipm/core.hpp"
 #include "lbmpc/detail/ipm/iterations_impl.hpp"
@@ -221,8 +222,8 @@ class FixedIpmSolver {
     int soft = p.terminal_soft.count;
     for (int k = 0; k < p.N; ++k) soft += p.stages[k].soft_x.count;
     if (soft > MaxSoft) return {Dim::InvalidDimensions, "soft rows", "more than the solver's MaxSoft"};
-    // one check at a time, each with its double copy in its own frame: the stack holds one of
-    // them at once (setup's stack is the solver's deepest on a board)
+    // one check at a time, each with its copy in its own frame: the stack holds one of them at
+    // once (setup's stack is the solver's deepest on a board)
     if (Check c = spd<NX>("Qt", p.Qt); !c.ok()) return c;
     if (Check c = spd<NX>("Qtf", p.Qtf); !c.ok()) return c;
     if (Check c = spd<NU>("R", p.R); !c.ok()) return c;
@@ -257,19 +258,21 @@ class FixedIpmSolver {
     return {};
   }
 
+  // The rank and SPD checks run in the view's own scalar: a float view (a firmware's header) is
+  // checked in float, which keeps double arithmetic, and its code, off a single-precision board;
+  // the rank threshold is then float's (1e-5 relative, about 100 roundings), else 1e-10.
   template <class T>
   [[gnu::noinline]] static Check full_column_rank(const T* F_theta, int lt) {
-    using TermU = Eigen::Matrix<double, Eigen::Dynamic, NU, Eigen::ColMajor, MaxLT, NU>;
-    const TermU F = Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, NU>>(F_theta, lt, NU).template cast<double>();
-    if (detail::column_rank(F) < NU)
+    using TermU = Eigen::Matrix<T, Eigen::Dynamic, NU, Eigen::ColMajor, MaxLT, NU>;
+    const TermU F = Eigen::Map<const Eigen::Matrix<T, Eigen::Dynamic, NU>>(F_theta, lt, NU);
+    if (detail::column_rank(F, std::is_same_v<T, float> ? 1e-5 : 1e-10) < NU)
       return {ErrorCode::InvalidValue, "terminal.F_theta", "must have full column rank m"};
     return {};
   }
 
   template <int Size, class T>
   [[gnu::noinline]] static Check spd(const char* field, const T* values) {
-    const Eigen::Matrix<double, Size, Size> x =
-        Eigen::Map<const Eigen::Matrix<T, Size, Size>>(values).template cast<double>();
+    const Eigen::Matrix<T, Size, Size> x = Eigen::Map<const Eigen::Matrix<T, Size, Size>>(values);
     switch (detail::spd_defect(x, 1e-9)) {
       case detail::SpdDefect::None: return {};
       case detail::SpdDefect::NotSymmetric: return {ErrorCode::InvalidValue, field, "not symmetric"};

@@ -63,6 +63,7 @@
 #include <vector>
 
 #include "lbmpc/detail/ipm/row_block.hpp"
+#include "lbmpc/detail/ipm/small_cholesky.hpp"
 #include "lbmpc/detail/ipm/storage.hpp"
 #include "lbmpc/detail/sparse_product.hpp"
 #include "lbmpc/embedded/views.hpp"
@@ -233,7 +234,8 @@ class LqActiveSet {
 
   struct Stage {
     MatMN gain;              // u_i = gain xt_i + feedforward_i
-    Eigen::LLT<MatMM> quu;   // Cholesky L L' of R + Bt' P_{i+1} Bt
+    SmallCholesky<S, NU> quu;  // Cholesky L L' of R + Bt' P_{i+1} Bt (substitution loops: no
+                               // level-3 solver's set-up, nor its code on a board)
     MatMM factor_inverse;    // L^-1 (lower triangular): the half normals apply it m x m at a time
     MatNM qxu;               // At' P_{i+1} Bt
     VecN p_next_tt;          // P_{i+1} tt
@@ -262,6 +264,22 @@ class LqActiveSet {
   void linear_pass();
   void unconstrained_inputs();
   void stage_rows(const Stage& st, int i);
+  // out (=, +=, -=) M x for a matrix of run-time size: Eigen's general kernels on the host (dynamic
+  // capacities, large sizes), a coefficient loop with fixed capacities (small sizes; on a board
+  // the kernels' code alone was 5.5 KB of flash: GEMV three times and GEMM for find_theta's Hessian).
+  enum class Into { Assign, Add, Subtract };
+  template <Into into, class Out, class M, class X>
+  static void product(Out&& out, const M& matrix, const X& x) noexcept {
+    if constexpr (Cap::fixed) {
+      if constexpr (into == Into::Assign) out.noalias() = matrix.lazyProduct(x);
+      else if constexpr (into == Into::Add) out.noalias() += matrix.lazyProduct(x);
+      else out.noalias() -= matrix.lazyProduct(x);
+    } else {
+      if constexpr (into == Into::Assign) out.noalias() = matrix * x;
+      else if constexpr (into == Into::Add) out.noalias() += matrix * x;
+      else out.noalias() -= matrix * x;
+    }
+  }
   // xt_ <- At xt_ + Bt u_i_ + tt (one step of the learned model)
   void learned_step() noexcept {
     At_product_.template multiply_vector<false>(At_, xt_, next_);
@@ -323,6 +341,8 @@ class LqActiveSet {
   bool theta_stationary() const noexcept;
   RiccatiOutcome verified() const noexcept;
   RiccatiOutcome verified_or_resolved() noexcept;
+  bool refine() noexcept;
+  RiccatiOutcome refined_and_verified() noexcept;
   bool proximal_round() noexcept;
   void half_normal(int row) noexcept;
 
@@ -343,6 +363,7 @@ class LqActiveSet {
   const void* deadline_context_ = nullptr;
   long factorizations_ = 0;
   int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, batch_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0;
+  long batch_rounds_ = 0;  // batch rounds begun since setup (each may move the point and the rows)
   double max_violation_ = 0;
   double max_slack_ = 0;
   bool softened_ = false;

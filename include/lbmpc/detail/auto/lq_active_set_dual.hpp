@@ -276,13 +276,42 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::equality_multipliers() noexcep
   return lambda.allFinite();
 }
 
+// One round of iterative refinement of the equality solution of the final working set: the
+// working rows' residuals at v, computed afresh from the simulation, through S^-1 into the
+// multipliers (lambda += d, S d = the residuals) and the point (v -= H^-1 A_W' d). In float, rows
+// joining many at once in the batch start leave the point a few digits short of what one row at
+// a time reaches (the far reference at N = 30: u0 1.9e-4 from CVXOPT's, against 6.3e-5); the
+// round brings it back. False on non-finite numbers.
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::refine() noexcept {
+  const int q = static_cast<int>(working_.size());
+  if (q == 0) return true;
+  auto d = schur_step_.head(q);
+  for (int k = 0; k < q; ++k) {
+    d(k) = residual_rows_(working_[k]);
+    if (is_beyond(k)) {  // its equation: a'v - b = (lambda - l1) / l2
+      const int slot = soft_slot(working_[k]);
+      d(k) -= (multipliers_(k) - half_l1(slot)) / half_l2(slot);
+    }
+  }
+  schur_factor_.topLeftCorner(q, q).template triangularView<Eigen::Lower>().solveInPlace(d);
+  schur_factor_.topLeftCorner(q, q).transpose().template triangularView<Eigen::Upper>().solveInPlace(d);
+  if (!d.allFinite()) return false;
+  multipliers_.head(q) += d;
+  product<Into::Assign>(half_step_, half_normals_.leftCols(q), d);
+  inverse_hessian(half_step_, direction_);
+  v_ -= direction_;
+  evaluate_rows();
+  return true;
+}
+
 // v = v_unc - H^-1 A_W' lambda: the minimiser with the working rows held as equalities.
 template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
 void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::move_to_multipliers() noexcept {
   const int q = static_cast<int>(working_.size());
   v_ = v_unc_;
   if (q == 0) return;
-  half_step_.noalias() = half_normals_.leftCols(q) * multipliers_.head(q);
+  product<Into::Assign>(half_step_, half_normals_.leftCols(q), multipliers_.head(q));
   inverse_hessian(half_step_, direction_);
   v_ -= direction_;
 }
@@ -403,6 +432,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::batch_start() noexce
     for (int r = 0; r < rows; ++r) violated += !(residual_rows_(r) <= row_threshold_(r)) && !in_working_[r];
     const int before = static_cast<int>(working_.size());
     if (violated < limits_.batch_start_rows || (round == 0 && violated <= 2 * before)) break;
+    ++batch_rounds_;  // rows may join, or be capped, from here on
     int added = 0;
     for (int r = 0; r < rows && static_cast<int>(working_.size()) < capacity; ++r) {
       if (residual_rows_(r) <= row_threshold_(r) || in_working_[r]) continue;
@@ -548,7 +578,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::add_rows(int violate
       const S t = std::min(full, partial);
       // z = H^-1 (a_p - A_W' r), by its half normal
       half_step_ = half_normal_;
-      if (q > 0) half_step_.noalias() -= half_normals_.leftCols(q) * r;
+      if (q > 0) product<Into::Subtract>(half_step_, half_normals_.leftCols(q), r);
       inverse_hessian(half_step_, direction_);
       if (from_cap) {
         v_ += t * direction_;
@@ -652,16 +682,33 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::verified_or_resolved
   return verified();
 }
 
+// verified_or_resolved(), after a refinement round in float when rows joined in a batch (refine()).
+// The round may leave a row outside the working set violated by its last digits: the answer is
+// then checked as before (verified() looks at the working rows; the others were within their
+// tolerance before a change of float's rounding size).
+template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
+RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::refined_and_verified() noexcept {
+  if constexpr (std::is_same_v<S, float>) {
+    // (theta moves only with terminal working rows: stage rows' half normals have no theta part)
+    if (batch_rows_ > 0 && !refine()) return RiccatiOutcome::NotFinite;
+  }
+  return verified_or_resolved();
+}
+
 // The whole method from the current point (unconstrained, or hot started): stage rows first; then
 // a theta for the terminal rows if one exists with their multipliers zero (the previous one, or a
 // barrier search), else the terminal rows join and the proximal rounds run until theta is
 // stationary.
 template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
 RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::active_set() noexcept {
-  if (limits_.max_changes > 0) {
-    if (const RiccatiOutcome batch = batch_start(); batch != RiccatiOutcome::Solved) return batch;
-  }
+  // the batch start only where some row is violated: its count of the violated rows is a pass
+  // over all of them, 6 % of a step without active rows at N = 5 and 30 on the Cortex-M4F
   int p = worst_row();
+  if (p >= 0 && limits_.max_changes > 0) {
+    const int rounds = batch_rounds_;
+    if (const RiccatiOutcome batch = batch_start(); batch != RiccatiOutcome::Solved) return batch;
+    if (batch_rounds_ != rounds) p = worst_row();
+  }
   for (int round = 0;;) {
     if (p >= 0) {
       if (limits_.max_changes <= 0) return RiccatiOutcome::ActiveSetOff;
@@ -669,11 +716,11 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::active_set() noexcep
       if (outcome != RiccatiOutcome::Solved) return outcome;
     }
     if (!terminal_active_) {
-      if (terminal_rows_hold() || find_theta()) return verified_or_resolved();
+      if (terminal_rows_hold() || find_theta()) return refined_and_verified();
       terminal_active_ = true;  // no theta without them: they bind
       terminal_rows();
     } else {
-      if (theta_stationary()) return verified_or_resolved();
+      if (theta_stationary()) return refined_and_verified();
       if (++round > limits_.max_theta_rounds) return RiccatiOutcome::NoTheta;
       ++theta_rounds_;
       if (!proximal_round()) return RiccatiOutcome::NotFinite;

@@ -76,7 +76,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::setup(const embedded::ProblemV
     Stage& st = stages_[i];
     const embedded::StageView<T>& view = problem.stages[i];
     st.gain.setZero(m, n);
-    st.quu.compute(MatMM::Identity(m, m));  // sizes its storage now (no LLT copies: see Condenser)
+    st.quu.resize(m);
     st.factor_inverse.setIdentity(m, m);
     st.qxu.setZero(n, m);
     st.p_next_tt.setZero(n);
@@ -275,13 +275,12 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::factor() {
     quu_ = R();
     quu_.noalias() += Bt_.transpose() * PB_;
     qux_.noalias() = PB_.transpose() * At_;
-    st.quu.compute(quu_);
-    if (st.quu.info() != Eigen::Success) return false;
+    if (!st.quu.factor(quu_)) return false;
     curvature += quu_.trace();
     st.factor_inverse.setIdentity(m_, m_);
-    st.quu.matrixL().solveInPlace(st.factor_inverse);
+    st.quu.lower_solve_in_place(st.factor_inverse);
     st.gain = qux_;
-    st.quu.solveInPlace(st.gain);
+    st.quu.solve_in_place(st.gain);
     st.gain *= S(-1);
     st.qxu = qux_.transpose();
     st.p_next_tt.noalias() = P_.lazyProduct(tt_);
@@ -331,21 +330,21 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::find_theta() noexcept {
   const Eigen::Index lt = theta_rhs_.size();
   if (lt == 0) return true;
   xb_ = result_.xb.col(j_ - 1);
-  theta_rhs_.noalias() = F_xTheta() * xb_;
+  product<Into::Assign>(theta_rhs_, F_xTheta(), xb_);
   theta_rhs_ = f_xTheta() - theta_rhs_;
   theta_y_.head(m) = theta_block(v_);
-  theta_slack_.noalias() = F_theta() * theta_y_.head(m);
+  product<Into::Assign>(theta_slack_, F_theta(), theta_y_.head(m));
   theta_slack_ = theta_rhs_ - theta_slack_;
   theta_y_(m) = theta_slack_.minCoeff() - S(1);
   S mu = std::max(S(1e-12), (theta_slack_.array() - theta_y_(m)).mean());
   const S scale = S(1) + theta_rhs_.cwiseAbs().maxCoeff();
   for (int iteration = 0; iteration < 60; ++iteration) {
-    theta_slack_.noalias() = theta_rows_ * theta_y_;
+    product<Into::Assign>(theta_slack_, theta_rows_, theta_y_);
     theta_slack_ = theta_rhs_ - theta_slack_;  // > 0 throughout
     const S tau = theta_y_(m);
     if (tau > 0 && (S(lt) * mu <= S(0.5) * tau || tau > S(1e6) * scale)) break;
     theta_scaled_ = theta_slack_.cwiseInverse().asDiagonal() * theta_rows_;
-    theta_hessian_.noalias() = theta_scaled_.transpose() * theta_scaled_;
+    product<Into::Assign>(theta_hessian_, theta_scaled_.transpose(), theta_scaled_);
     theta_hessian_.diagonal().array() += S(1e-12) * (S(1) + theta_hessian_.diagonal().maxCoeff());
     theta_gradient_ = theta_scaled_.colwise().sum().transpose();
     theta_gradient_(m) -= S(1) / mu;
@@ -382,7 +381,7 @@ void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::linear_pass() {
     Bt_product_.template multiply_vector<true>(Bt_, w_, qu_);
     qu_.noalias() -= R().lazyProduct(ustar_.col(i));
     st.feedforward = -qu_;
-    st.quu.solveInPlace(st.feedforward);
+    st.quu.solve_in_place(st.feedforward);
     At_product_.template multiply_vector<true>(At_, w_, next_);
     if (i >= 1) next_.noalias() -= Qt().lazyProduct(xstar_.col(i - 1));
     next_.noalias() += st.qxu.lazyProduct(st.feedforward);
@@ -496,8 +495,8 @@ template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
 void LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::terminal_rows() {
   if (lt_ == 0) return;
   auto out = residual_rows_.segment(total_rows_, lt_);
-  out.noalias() = F_xTheta() * result_.xb.col(j_ - 1);
-  out.noalias() += F_theta() * theta_block(v_);
+  product<Into::Assign>(out, F_xTheta(), result_.xb.col(j_ - 1));
+  product<Into::Add>(out, F_theta(), theta_block(v_));
   out -= f_xTheta();
 }
 

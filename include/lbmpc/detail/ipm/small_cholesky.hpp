@@ -32,9 +32,9 @@ class SmallCholesky {
     return true;
   }
 
-  // x <- A^{-1} x, column by column.
+  // x <- L^{-1} x (the lower factor alone), column by column.
   template <class X>
-  void solve_in_place(X&& x) const {
+  void lower_solve_in_place(X&& x) const {
     const int m = static_cast<int>(L_.rows());
     for (Eigen::Index c = 0; c < x.cols(); ++c) {
       for (int i = 0; i < m; ++i) {
@@ -42,6 +42,15 @@ class SmallCholesky {
         for (int k = 0; k < i; ++k) v -= L_(i, k) * x(k, c);
         x(i, c) = v / L_(i, i);
       }
+    }
+  }
+
+  // x <- A^{-1} x, column by column.
+  template <class X>
+  void solve_in_place(X&& x) const {
+    const int m = static_cast<int>(L_.rows());
+    lower_solve_in_place(x);
+    for (Eigen::Index c = 0; c < x.cols(); ++c) {
       for (int i = m - 1; i >= 0; --i) {
         S v = x(i, c);
         for (int k = i + 1; k < m; ++k) v -= L_(k, i) * x(k, c);

@@ -1,9 +1,10 @@
 #pragma once
 // Least-squares steady inputs of the references for the learned model (lbmpc-qp.md):
 //   ustar_k = pinv(Bt) (xstar_k - At xstar_k - tt).
-// With Bt of full column rank (the usual case) pinv(Bt) = (Bt'Bt)^-1 Bt', which needs no
-// allocation; a rank-deficient Bt takes the (allocating) complete orthogonal decomposition, the one
-// allocation of an update (the compile-time-sized solver documents it).
+// With Bt of full column rank (the usual case) pinv(Bt) = (Bt'Bt)^-1 Bt'; a rank-deficient Bt
+// takes the complete orthogonal decomposition, of Bt's own type: on the heap for dynamic sizes
+// (the one allocation of a host update), inside the object for fixed ones (a compile-time-sized
+// solver allocates nothing even then, and carries no dynamic-size decomposition's code).
 #include <Eigen/Dense>
 
 namespace lbmpc::detail {
@@ -24,8 +25,9 @@ void steady_inputs(const MatAt& At, const MatBt& Bt, const VecTt& tt, const Traj
       ustar.col(k).noalias() = Bt.transpose() * residual;
       llt.solveInPlace(ustar.col(k));
     } else {
-      using Dense = Eigen::Matrix<typename MatBt::Scalar, Eigen::Dynamic, Eigen::Dynamic>;
-      using DenseVec = Eigen::Matrix<typename MatBt::Scalar, Eigen::Dynamic, 1>;
+      using Dense = typename MatBt::PlainObject;
+      using DenseVec = Eigen::Matrix<typename MatBt::Scalar, MatBt::RowsAtCompileTime, 1, Eigen::ColMajor,
+                                     MatBt::MaxRowsAtCompileTime, 1>;
       ustar.col(k) = Eigen::CompleteOrthogonalDecomposition<Dense>(Bt).solve(DenseVec(residual));
     }
   }
