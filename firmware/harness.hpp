@@ -1,8 +1,7 @@
 #pragma once
-// What a bare-metal test program needs around a solver (system_main.cpp): the check that the
-// clock counts instructions, the stack gauge of a call, and the float settings and hand-over of
-// either fixed-size solver. (main.cpp has its own copies of these, from before this header; they
-// are the same code and can move here.)
+// What a bare-metal test program needs around a solver (main.cpp, system_main.cpp): the check that
+// the clock counts instructions, the stack gauge of a call, and (system_main.cpp's, in float) the
+// settings and hand-over of either fixed-size solver.
 #include <algorithm>
 #include <cstdint>
 

@@ -27,6 +27,7 @@
 
 #include "board.hpp"
 #include "firmware_solvers.hpp"
+#include "harness.hpp"
 #include "loops.hpp"
 #include "quad_N15.hpp"
 #include "quad_N30.hpp"
@@ -59,41 +60,10 @@ constexpr int kMaxHorizon = 30;      // the longest horizon flown
 // check-wrong-answer: added to the host's first u0 of the first loop
 double g_reference_offset = 0;
 
-// A loop of 2 instructions per round, 2 million instructions: its ticks prove the clock counts
-// instructions (QEMU run without -icount shift=0 gives some other ratio).
-bool clock_counts_instructions() {
-  const std::uint64_t start = firmware::ticks();
-  int rounds = 1000000;
-  asm volatile("1: subs %0, %0, #1\n\tbne 1b" : "+r"(rounds));
-  const std::uint64_t end = firmware::ticks();
-  const std::uint64_t instructions = (end - start) * kInstructionsPerTick;
-  Line line;
-  line << "clock: 2000000 instructions counted as " << instructions << " (ticks " << start << " to " << end << ")";
-  line.end();
-  return instructions > 1990000 && instructions < 2010000;
-}
-
-// The stack that each of the solver's calls takes below its caller's frame (bytes, largest over
-// the calls made): the solver's RAM is its sizeof plus the largest of the three.
-struct StackUse {
-  std::uint32_t setup = 0, update = 0, solve = 0;
-  void widen(const StackUse& other) {
-    setup = std::max(setup, other.setup);
-    update = std::max(update, other.update);
-    solve = std::max(solve, other.solve);
-  }
-};
-
-// Makes `call` on a freshly painted stack and widens `worst` to what it used below the stack
-// pointer of the call site (the lowest word that lost the paint).
-template <class Call>
-auto gauge_stack(std::uint32_t& worst, Call&& call) {
-  firmware::paint_stack();
-  const std::uint32_t depth = firmware::stack_depth();
-  const auto result = call();
-  worst = std::max(worst, firmware::stack_used() - depth);
-  return result;
-}
+using firmware::clock_counts_instructions;
+using firmware::gauge_stack;
+using firmware::kAutomatic;
+using firmware::StackUse;
 
 struct LoopFigures {
   int steps = 0;
@@ -109,8 +79,6 @@ struct LoopFigures {
 
 std::uint32_t g_instructions[firmware::kMaxLoopSteps];
 
-template <class Solver>
-constexpr bool kAutomatic = requires(const Solver& s) { s.last_path(); };
 // An automatic solver with an interior point to hand steps over to.
 template <class Solver>
 constexpr bool kHandsOver = [] {
