@@ -62,6 +62,7 @@ double g_reference_offset = 0;
 
 using firmware::clock_counts_instructions;
 using firmware::gauge_stack;
+using firmware::handed_over;
 using firmware::kAutomatic;
 using firmware::StackUse;
 
@@ -86,8 +87,8 @@ constexpr bool kHandsOver = [] {
   return false;
 }();
 
-// The settings of each solver in the firmware's scalar (firmware_solvers.hpp), and whether the
-// last solve was handed over. With `hand_over_all`, the automatic solver's active set is off
+// The settings of each solver in the firmware's scalar (firmware_solvers.hpp; whether a solve was
+// handed over: harness.hpp). With `hand_over_all`, the automatic solver's active set is off
 // (max_riccati_changes = 0): every step that has an active row goes to its interior point.
 template <class Solver>
 auto board_settings(const Solver*, bool hand_over_all) {
@@ -98,13 +99,6 @@ auto board_settings(const Solver*, bool hand_over_all) {
   } else {
     return firmware::ipm_settings();
   }
-}
-template <class Solver>
-bool handed_over(const Solver& solver) {
-  if constexpr (kAutomatic<Solver>)
-    return solver.last_path() == lbmpc::embedded::FixedAutoPath::InteriorPoint;
-  else
-    return false;
 }
 
 // Flies `loop` with `solver` (set up again first: no warm start carries over between loops).
