@@ -120,34 +120,46 @@ TEST(FixedAutoSolver, SameAnswersAndPathsAsAutoSolver) {
 }
 
 // The recorded steps of a disturbed loop (learning on, noise, target jumps every 40 steps): the
-// jumps take the batch start, the band after them the hot start, and the fixed solver must take
-// the same path as AutoSolver at every step with the same answer.
+// jumps take the batch start, the band after them the hot start. With the host's batch threshold
+// the fixed solver must take the same path as AutoSolver at every step, with the same batches and
+// the same answer; with its own (lower: FixedAutoSettings::riccati_batch_rows) the same answer,
+// with more rows joining in batches.
 TEST(FixedAutoSolver, SameAnswersAndPathsOnTheJumpsOfTheDisturbedLoop) {
   const int N = 30;
   const Problem p = quadrotor::problem(N);
   const std::vector<StepData> steps = test::disturbed_steps(N, 130, 1);
-  AutoSolver host;
-  ASSERT_TRUE(host.setup(p, auto_options(false)).ok());
-  ASSERT_TRUE(fixed_double.setup(p, embedded::FixedAutoSettings{}).ok());
-  double worst = 0;
-  int unsolved = 0, path_differs = 0, batch_rows = 0;
-  for (const StepData& step : steps) {
-    ASSERT_TRUE(host.update(step).ok());
-    ASSERT_TRUE(fixed_double.update(step).ok());
-    unsolved += host.solve() != SolveStatus::Solved;
-    unsolved += fixed_double.solve() != SolveStatus::Solved;
-    path_differs += !same_path(fixed_double.last_path(), host.last_path());
-    EXPECT_EQ(fixed_double.riccati_batch_rows(), host.riccati_stats().batch_rows);
-    batch_rows += fixed_double.riccati_batch_rows();
-    const auto& s = fixed_double.solution();
-    const Solution& d = host.solution();
-    worst = std::max({worst, test::largest_relative_difference(s.u, d.u), test::largest_relative_difference(s.xb, d.xb)});
+  const int host_threshold = auto_options(false).automatic.riccati_batch_rows;
+  ASSERT_GT(host_threshold, embedded::FixedAutoSettings{}.riccati_batch_rows);
+  int batch_rows_at[2] = {0, 0};
+  for (int board : {0, 1}) {
+    SCOPED_TRACE(board ? "the board's batch threshold" : "the host's batch threshold");
+    AutoSolver host;
+    ASSERT_TRUE(host.setup(p, auto_options(false)).ok());
+    embedded::FixedAutoSettings settings;
+    if (!board) settings.riccati_batch_rows = host_threshold;
+    ASSERT_TRUE(fixed_double.setup(p, settings).ok());
+    double worst = 0;
+    int unsolved = 0, path_differs = 0, batch_rows = 0;
+    for (const StepData& step : steps) {
+      ASSERT_TRUE(host.update(step).ok());
+      ASSERT_TRUE(fixed_double.update(step).ok());
+      unsolved += host.solve() != SolveStatus::Solved;
+      unsolved += fixed_double.solve() != SolveStatus::Solved;
+      path_differs += !same_path(fixed_double.last_path(), host.last_path());
+      if (!board) EXPECT_EQ(fixed_double.riccati_batch_rows(), host.riccati_stats().batch_rows);
+      batch_rows += fixed_double.riccati_batch_rows();
+      const auto& s = fixed_double.solution();
+      const Solution& d = host.solution();
+      worst = std::max({worst, test::largest_relative_difference(s.u, d.u), test::largest_relative_difference(s.xb, d.xb)});
+    }
+    EXPECT_EQ(unsolved, 0);
+    EXPECT_EQ(path_differs, 0);
+    EXPECT_LE(worst, 1e-9);
+    EXPECT_GT(batch_rows, 20);
+    batch_rows_at[board] = batch_rows;
+    RecordProperty(board ? "disturbed_N30_double_board_batch" : "disturbed_N30_double", test::format_number(worst));
   }
-  EXPECT_EQ(unsolved, 0);
-  EXPECT_EQ(path_differs, 0);
-  EXPECT_LE(worst, 1e-9);
-  EXPECT_GT(batch_rows, 20);
-  RecordProperty("disturbed_N30_double", test::format_number(worst));
+  EXPECT_GT(batch_rows_at[1], batch_rows_at[0]) << "the lower threshold must batch more rows";
 }
 
 // A working set of two rows at most (compile time): steps that need more are handed over, and the
@@ -246,6 +258,58 @@ TEST(FixedAutoSolver, SoftRowsSameAnswersAndPathsOnTheInfeasibleStepsOfTheDistur
   EXPECT_LE(worst_float, 1e-3);
   RecordProperty("soft_N5_double", test::format_number(worst));
   RecordProperty("soft_N5_float_u0", test::format_number(worst_float));
+}
+
+// The firmware's gust (firmware/loops.hpp): hover at 1 m, and at step 40 a downdraft adds 2 m/s to
+// vz; the terminal rows soft, the state rows hard. On the way back some steps leave no theta
+// strictly inside the terminal set at xb_j: the barrier search for one must give up there (the
+// terminal rows then join and are capped), not run its 60 Newton steps (before 2026-12-24 it
+// did; in float its slacks reached zero and the steps NaN). The answers are AutoSolver's.
+TEST(FixedAutoSolver, TheThetaSearchGivesUpWhereTheGustLeavesNoTheta) {
+  const int N = 5;
+  Problem p = quadrotor::soft_problem(N);
+  for (StageConstraints& st : p.stages) st.soft_x = SoftRows{};
+  AutoSolver host;
+  ASSERT_TRUE(host.setup(p, auto_options(false)).ok());
+  ASSERT_TRUE(soft_double.setup(p).ok());
+  ASSERT_TRUE(soft_float.setup(p, embedded::FixedAutoSettings::single_precision()).ok());
+  StepData step = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(step);
+  Eigen::VectorXd x = quadrotor::hover_state(-1.0);
+  step.xstar.colwise() = quadrotor::hover_state(-1.0);
+  int unsolved = 0, searched = 0, searched_then_bound = 0, most_steps = 0, most_steps_float = 0;
+  double worst = 0, worst_float = 0;
+  for (int k = 0; k < 120; ++k) {
+    if (k == 40) x(9) += 2.0;  // vz, north-east-down
+    step.x_hat = x;
+    ASSERT_TRUE(host.update(step).ok());
+    ASSERT_TRUE(soft_double.update(step).ok());
+    ASSERT_TRUE(soft_float.update(step).ok());
+    unsolved += host.solve() != SolveStatus::Solved;
+    unsolved += soft_double.solve() != SolveStatus::Solved;
+    unsolved += soft_float.solve() != SolveStatus::Solved;
+    const int steps = soft_double.riccati_theta_search_steps();
+    searched += steps > 0;
+    // capped rows are terminal ones here, and a hot start that caps one skips the search: so a
+    // search with capped rows after it is one that failed
+    searched_then_bound += steps > 0 && soft_double.riccati_capped_rows() > 0;
+    most_steps = std::max(most_steps, steps);
+    most_steps_float = std::max(most_steps_float, soft_float.riccati_theta_search_steps());
+    const Solution& d = host.solution();
+    worst = std::max({worst, test::largest_relative_difference(soft_double.solution().u, d.u),
+                      test::largest_relative_difference(soft_double.solution().slack, d.slack)});
+    worst_float = std::max(worst_float, test::largest_relative_difference(soft_float.solution().u.col(0), d.u.col(0)));
+    x = p.A * x + p.B * d.u.col(0) + p.s;
+  }
+  EXPECT_EQ(unsolved, 0);
+  EXPECT_GT(searched, 0) << "the loop must run the theta search";
+  EXPECT_GT(searched_then_bound, 0) << "and some search must fail (the terminal rows then capped)";
+  EXPECT_LE(most_steps, 30);
+  EXPECT_LE(most_steps_float, 30);
+  EXPECT_LE(worst, 1e-9);
+  EXPECT_LE(worst_float, 1e-3);
+  RecordProperty("gust_most_theta_search_steps", most_steps);
+  RecordProperty("gust_most_theta_search_steps_float", most_steps_float);
 }
 
 // Against the independent references of the soft quadrotor (tests/data/soft_quad_*.json: a speed

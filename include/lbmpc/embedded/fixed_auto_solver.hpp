@@ -41,8 +41,13 @@ struct FixedAutoSettings {
   /// Start the active set from the last solve's working set shifted one stage. Default true.
   bool riccati_hot_start = true;
   /// When at least this many rows are violated after the hot start, all of them join the
-  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 8, range >= 0.
-  int riccati_batch_rows = 8;
+  /// working set at once (AutoSettings::riccati_batch_rows). 0: off. Default 2 (the host's
+  /// AutoSettings: 8), range >= 0. Lower than the host's because a change one row at a time
+  /// costs a row simulation and a forward pass, and the board's worst steps have fewer than 8
+  /// rows violated after the hot start: on the Cortex-M4F steps loop (docs/embedded.md) 8 -> 2
+  /// took the worst step at N = 30 from 1 014 440 to 565 720 instructions (N = 15: 517 600 ->
+  /// 316 320; N = 5: 105 480 -> 96 200), the medians unchanged.
+  int riccati_batch_rows = 2;
   /// A row of the Riccati paths' solution holds when F z - f <= row_tolerance (1 + |f|).
   /// Default 1e-9 (1e-5 in single_precision()), range [0, 1e-3].
   double row_tolerance = 1e-9;
@@ -272,6 +277,9 @@ class FixedAutoSolver {
   [[nodiscard]] int riccati_active_rows() const noexcept { return paths_.active_rows(); }
   /// Rows that joined the last solve's working set at once in its batch start and stayed.
   [[nodiscard]] int riccati_batch_rows() const noexcept { return paths_.batch_rows(); }
+  /// Newton steps the last solve's barrier search for theta took (0 when it did not run: no
+  /// terminal row violated, or the terminal rows bound from the hot start).
+  [[nodiscard]] int riccati_theta_search_steps() const noexcept { return paths_.theta_search_steps(); }
   /// Riccati factorisations since setup (one per change of the oracle).
   [[nodiscard]] long factorizations() const noexcept { return paths_.factorizations(); }
   /// Rows the active set can hold at once (max_riccati_working_set, MaxWorkingSet, N m + m).

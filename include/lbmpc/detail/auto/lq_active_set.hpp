@@ -192,6 +192,8 @@ class LqActiveSet {
   [[nodiscard]] int active_terminal_rows() const noexcept { return active_terminal_rows_; }
   // Proximal rounds for theta in the last solve (0: terminal rows never bound).
   [[nodiscard]] int theta_rounds() const noexcept { return theta_rounds_; }
+  // Newton steps of the barrier search for theta (find_theta) in the last solve.
+  [[nodiscard]] int theta_search_steps() const noexcept { return theta_search_steps_; }
   // Riccati factorisations since setup (one per change of the oracle).
   [[nodiscard]] long factorizations() const noexcept { return factorizations_; }
   // Working-set changes of the last solve (0: the unconstrained solution was the answer).
@@ -362,7 +364,8 @@ class LqActiveSet {
   Expired expired_ = nullptr;
   const void* deadline_context_ = nullptr;
   long factorizations_ = 0;
-  int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, batch_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0;
+  int changes_ = 0, drops_ = 0, hot_start_rows_ = 0, batch_rows_ = 0, active_rows_ = 0, active_terminal_rows_ = 0, theta_rounds_ = 0,
+      theta_search_steps_ = 0;
   long batch_rounds_ = 0;  // batch rounds begun since setup (each may move the point and the rows)
   double max_violation_ = 0;
   double max_slack_ = 0;

@@ -323,7 +323,12 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::terminal_rows_hold() const noe
 // A theta strictly inside {theta : F_theta theta <= g}, g = f_xTheta - F_xTheta xb_j: a few
 // barrier Newton steps on max tau s.t. F_theta theta + tau 1 <= g, started strictly feasible from
 // the candidate theta (tau below the smallest slack). Stops once tau > 0 and the barrier's gap is
-// below half of tau, so theta keeps a margin for the following steps.
+// below half of tau, so theta keeps a margin for the following steps. Gives up (false: the
+// terminal rows join the working set, which finds theta whatever the answer here) once tau < 0
+// with the gap below a tenth of |tau|: near the central path max tau <= tau + lt mu, so no theta
+// is strictly inside. Before that rule an empty set ran all 60 steps, and in float its slacks
+// reached zero and the steps turned NaN: 79 % of the soft gust's worst step on the Cortex-M4F.
+// The rule only ends a search that has failed; a wrong give-up would cost time, not the answer.
 template <class S, int NX, int NU, class Cap, int MaxQ, bool OwnsRows>
 bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::find_theta() noexcept {
   const int m = m_;
@@ -342,7 +347,11 @@ bool LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::find_theta() noexcept {
     product<Into::Assign>(theta_slack_, theta_rows_, theta_y_);
     theta_slack_ = theta_rhs_ - theta_slack_;  // > 0 throughout
     const S tau = theta_y_(m);
+    if (!std::isfinite(tau)) return false;
     if (tau > 0 && (S(lt) * mu <= S(0.5) * tau || tau > S(1e6) * scale)) break;
+    if (tau <= 0 && S(lt) * mu <= S(0.1) * -tau) return false;
+    if (S(lt) * mu <= std::numeric_limits<S>::epsilon() * scale) break;  // nothing left to gain
+    ++theta_search_steps_;
     theta_scaled_ = theta_slack_.cwiseInverse().asDiagonal() * theta_rows_;
     product<Into::Assign>(theta_hessian_, theta_scaled_.transpose(), theta_scaled_);
     theta_hessian_.diagonal().array() += S(1e-12) * (S(1) + theta_hessian_.diagonal().maxCoeff());
@@ -416,7 +425,7 @@ RiccatiOutcome LqActiveSet<S, NX, NU, Cap, MaxQ, OwnsRows>::solve(const VecM* th
   theta_ref_ = theta_block(v_);
   theta_shifted_ = false;
   terminal_rows();
-  changes_ = drops_ = hot_start_rows_ = batch_rows_ = theta_rounds_ = 0;
+  changes_ = drops_ = hot_start_rows_ = batch_rows_ = theta_rounds_ = theta_search_steps_ = 0;
   for (int row : working_) in_working_[row] = kOut;  // the last solve's working set
   for (int row : capped_) in_working_[row] = kOut;   // and its capped rows
   working_.clear();
