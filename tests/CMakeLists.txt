@@ -47,6 +47,7 @@ lbmpc_add_test(test_fixed_ipm_solver embedded/test_fixed_ipm_solver.cpp)
 target_link_libraries(test_fixed_ipm_solver PRIVATE lbmpc_test_fixed_solvers)
 lbmpc_add_test(test_fixed_auto_solver embedded/test_fixed_auto_solver.cpp)
 target_link_libraries(test_fixed_auto_solver PRIVATE lbmpc_test_fixed_solvers)
+target_include_directories(test_fixed_auto_solver PRIVATE ${PROJECT_SOURCE_DIR}/firmware)  # loops.hpp: the gust
 lbmpc_add_test(test_scenario core/test_scenario.cpp)
 lbmpc_add_test(test_io io/test_json_io.cpp io/test_bin_io.cpp)
 

@@ -14,6 +14,7 @@
 #include "lbmpc/auto_solver.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/sparse_ipm.hpp"
+#include "loops.hpp"  // firmware/: the board's closed loops
 #include "support/closed_loops.hpp"
 #include "support/reference_cases.hpp"
 
@@ -260,12 +261,15 @@ TEST(FixedAutoSolver, SoftRowsSameAnswersAndPathsOnTheInfeasibleStepsOfTheDistur
   RecordProperty("soft_N5_float_u0", test::format_number(worst_float));
 }
 
-// The firmware's gust (firmware/loops.hpp): hover at 1 m, and at step 40 a downdraft adds 2 m/s to
-// vz; the terminal rows soft, the state rows hard. On the way back some steps leave no theta
-// strictly inside the terminal set at xb_j: the barrier search for one must give up there (the
-// terminal rows then join and are capped), not run its 60 Newton steps (before 2026-12-24 it
-// did; in float its slacks reached zero and the steps NaN). The answers are AutoSolver's.
+// The firmware's gust (firmware/loops.hpp, the loop the board flies): hover at 1 m, and at step 40
+// a downdraft adds 2 m/s to vz; the terminal rows soft, the state rows hard. On the way back some
+// steps leave no theta strictly inside the terminal set at xb_j: the barrier search for one must
+// give up there (the terminal rows then join and are capped), not run its 60 Newton steps (before
+// 2026-12-24 it did; in float its slacks reached zero and the steps NaN). The answers are
+// AutoSolver's.
 TEST(FixedAutoSolver, TheThetaSearchGivesUpWhereTheGustLeavesNoTheta) {
+  using Quadrotor = firmware::QuadrotorLoop<double>;
+  const firmware::Loop gust = firmware::Loop::Gust;
   const int N = 5;
   Problem p = quadrotor::soft_problem(N);
   for (StageConstraints& st : p.stages) st.soft_x = SoftRows{};
@@ -274,13 +278,15 @@ TEST(FixedAutoSolver, TheThetaSearchGivesUpWhereTheGustLeavesNoTheta) {
   ASSERT_TRUE(soft_double.setup(p).ok());
   ASSERT_TRUE(soft_float.setup(p, embedded::FixedAutoSettings::single_precision()).ok());
   StepData step = StepData::zeros(p.dims);
-  quadrotor::set_constant_oracle(step);
-  Eigen::VectorXd x = quadrotor::hover_state(-1.0);
-  step.xstar.colwise() = quadrotor::hover_state(-1.0);
-  int unsolved = 0, searched = 0, searched_then_bound = 0, most_steps = 0, most_steps_float = 0;
+  quadrotor::set_constant_oracle(step);  // the loop's oracle (reference.cpp checks they agree)
+  Eigen::VectorXd x(Quadrotor::n), target(Quadrotor::n);
+  Quadrotor::initial_state(gust, x.data());
+  int unsolved = 0, searched = 0, searched_then_capped = 0, most_steps = 0, most_steps_float = 0;
   double worst = 0, worst_float = 0;
-  for (int k = 0; k < 120; ++k) {
-    if (k == 40) x(9) += 2.0;  // vz, north-east-down
+  for (int k = 0; k < firmware::loop_steps(gust); ++k) {
+    Quadrotor::disturb(gust, k, x.data());
+    Quadrotor::target(gust, k, target.data());
+    step.xstar.colwise() = target;
     step.x_hat = x;
     ASSERT_TRUE(host.update(step).ok());
     ASSERT_TRUE(soft_double.update(step).ok());
@@ -292,7 +298,7 @@ TEST(FixedAutoSolver, TheThetaSearchGivesUpWhereTheGustLeavesNoTheta) {
     searched += steps > 0;
     // capped rows are terminal ones here, and a hot start that caps one skips the search: so a
     // search with capped rows after it is one that failed
-    searched_then_bound += steps > 0 && soft_double.riccati_capped_rows() > 0;
+    searched_then_capped += steps > 0 && soft_double.riccati_capped_rows() > 0;
     most_steps = std::max(most_steps, steps);
     most_steps_float = std::max(most_steps_float, soft_float.riccati_theta_search_steps());
     const Solution& d = host.solution();
@@ -303,7 +309,7 @@ TEST(FixedAutoSolver, TheThetaSearchGivesUpWhereTheGustLeavesNoTheta) {
   }
   EXPECT_EQ(unsolved, 0);
   EXPECT_GT(searched, 0) << "the loop must run the theta search";
-  EXPECT_GT(searched_then_bound, 0) << "and some search must fail (the terminal rows then capped)";
+  EXPECT_GT(searched_then_capped, 0) << "and some search must fail (the terminal rows then capped)";
   EXPECT_LE(most_steps, 30);
   EXPECT_LE(most_steps_float, 30);
   EXPECT_LE(worst, 1e-9);
