@@ -202,6 +202,8 @@ class IpmCore {
 
   // --- per-step data ---
   MatNN At_;
+  // At' stored: the factorisation's products At' X then run in column form (ipm_detail::assign_product)
+  MatNN At_transpose_;
   MatNU Bt_;
   MatZU Bbar_;
   VecZ bbar_;
@@ -261,7 +263,6 @@ class IpmCore {
   StageVector<MatNN, MaxN1> Qb_;       // barrier Hessian blocks of xb_k (index k = 1..N)
   StageVector<MatUZ, MaxN> Kfb_;       // feedback of stage k
   StageVector<MatUU, MaxN> Ktheta_;    // feedforward sensitivity to dtheta (stages k < j)
-  StageVector<MatZU, MaxN1> Ztheta_;   // sensitivity of z_k to dtheta (k = 0..j)
   StageVector<SmallCholesky<S, NU>, MaxN> Rbar_chol_;
   MatUU Htt_, Rbar_, Y_, W_;
   MatNU Hxt_;
@@ -273,6 +274,7 @@ class IpmCore {
   TrajU Kff_, rut_;
   TrajZ rzt_;
   VecU rthetat_, rbar_, tmp_u_;
+  VecU ptheta_;  // theta's value gradient in the backward sweep (solve_newton)
   VecT terminal_column_;  // a column of D F_theta or D F_xTheta of the terminal rows (factor())
   // residual of a direction in the linearised stationarity (iterative refinement)
   TrajU eu_;

@@ -9,6 +9,39 @@
 
 namespace lbmpc::detail {
 
+namespace ipm_detail {
+// The factorisation's block products, dst = l r, dst += l r or dst -= l r. Eigen multiplies fixed
+// sizes whose dimensions add up to 20 or more (10 x 10 by 10 x 10, 20 x 3 by 3 x 20) with its
+// general gemm, packing both operands into buffers first, which at these sizes costs about as
+// much as the arithmetic: the coefficient-based product, unrolled and vectorised, took a 10 x 10
+// product from 190 to 85 ns (x86-64, SSE2, g++ 12 -O3). For run-time sizes it is slower (n = 10:
+// 295 against 207 ns), so dynamic sizes keep gemm.
+template <class L, class R>
+constexpr bool kFixedProduct = L::RowsAtCompileTime != Eigen::Dynamic && L::ColsAtCompileTime != Eigen::Dynamic &&
+                               R::ColsAtCompileTime != Eigen::Dynamic;
+template <class Dst, class L, class R>
+void assign_product(Dst&& dst, const L& l, const R& r) {
+  if constexpr (kFixedProduct<L, R>)
+    dst.noalias() = l.lazyProduct(r);
+  else
+    dst.noalias() = l * r;
+}
+template <class Dst, class L, class R>
+void add_product(Dst&& dst, const L& l, const R& r) {
+  if constexpr (kFixedProduct<L, R>)
+    dst.noalias() += l.lazyProduct(r);
+  else
+    dst.noalias() += l * r;
+}
+template <class Dst, class L, class R>
+void subtract_product(Dst&& dst, const L& l, const R& r) {
+  if constexpr (kFixedProduct<L, R>)
+    dst.noalias() -= l.lazyProduct(r);
+  else
+    dst.noalias() -= l * r;
+}
+}  // namespace ipm_detail
+
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const {
   for (int k = 0; k < N_; ++k) {
@@ -87,6 +120,9 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     Qb_[j_].col(c).noalias() += F_xTheta_.transpose() * terminal_column_;
   }
 
+  using ipm_detail::add_product;
+  using ipm_detail::assign_product;
+  using ipm_detail::subtract_product;
   MatZZ& PN = P_[N_ % 2];
   PN.setZero();
   PN.template topLeftCorner<NX, NX>(n_, n_) = H2Qf_;
@@ -96,10 +132,11 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     // input block 2R + Fu' D Fu + Bbar' P Bbar; coupling Sbar = Bbar' P Abar, Abar = blkdiag(At, A)
     Rbar_ = H2R_;
     Fu_[k].add_weighted_gram(d_.segment(off_u_[k], lu_[k]), Rbar_);
-    PB_.noalias() = P.template leftCols<NX>(n_) * Bt_;  // P Bbar, Bbar = [Bt; B]
+    assign_product(PB_, P.template leftCols<NX>(n_), Bt_);  // P Bbar, Bbar = [Bt; B]
     nominal_B_.add_right_multiply(P.template rightCols<NX>(n_), B_, PB_);
-    Rbar_.noalias() += Bbar_.transpose() * PB_;
-    Sbar_.template leftCols<NX>(n_).noalias() = PB_.template topRows<NX>(n_).transpose() * At_;
+    add_product(Rbar_, Bbar_.transpose(), PB_);
+    // Sbar's learned half (PB_t' At)' = At' PB_t, in column form
+    assign_product(Sbar_.template leftCols<NX>(n_).transpose(), At_transpose_, PB_.template topRows<NX>(n_));
     nominal_A_.right_multiply(PB_.template bottomRows<NX>(n_).transpose(), A_, Sbar_.template rightCols<NX>(n_));
     // Rbar is SPD in exact arithmetic (R is); barrier terms of strongly active rows grow without
     // bound as mu -> 0 and rounding can then break the factorisation: only then is the step
@@ -116,67 +153,67 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       }
       if (!ok) return false;
     }
+    // Symmetric form of the update: with Rbar = L L' and G = L^-1 Sbar, Kfb = -L'^-1 G and the
+    // term Sbar' Kfb of P_k is -G' G (symmetric by construction). G is built in Kfb's storage,
+    // and -G' is copied into PB_ (free from here on): a product whose left factor is a transpose
+    // runs as dot products, 2.7 times slower here than the column form (x86-64, 20 x 3 by 3 x 20).
     MatUZ& Kfb = Kfb_[k];
     Kfb = Sbar_;
-    chol.solve_in_place(Kfb);
+    chol.lower_solve_in_place(Kfb);
+    PB_ = -Kfb.transpose();
+    MatZZ& Pk = P_[k % 2];
+    if (k >= 1) assign_product(Pk, PB_, Kfb);
+    chol.upper_solve_in_place(Kfb);
     Kfb = -Kfb;
     if (k == j_ - 1) {
+      // theta enters at z_j: the value function of stage j is V(z, theta) with the cross term
+      // z' Ptheta theta and theta's own curvature W = Htt (the terminal rows' barrier)
       Ptheta_.template topRows<NX>(n_).setZero();
       Ptheta_.template bottomRows<NX>(n_) = Hxt_;
+      W_ = Htt_;
     }
     if (k <= j_ - 1) {
-      // sensitivity of the feedforward to dtheta: -Rbar^-1 Bbar' Ptheta
+      // Carried backwards with z: the feedforward's sensitivity Ktheta = -Rbar^-1 Bbar' Ptheta =
+      // -L'^-1 Z with Z = L^-1 Bbar' Ptheta, Ptheta's recursion adds Kfb' Bbar' Ptheta = -G' Z,
+      // and theta's curvature loses Z' Z (the Schur complement, built here instead of by a forward
+      // pass of the states' sensitivities to theta; dz_0 = 0 leaves W_0 as theta's reduced Hessian).
       MatUU& Kt = Ktheta_[k];
-      Y_.noalias() = Bbar_.transpose() * Ptheta_;
-      Kt = Y_;
-      chol.solve_in_place(Kt);
-      Kt = -Kt;
+      assign_product(Y_, Bbar_.transpose(), Ptheta_);
+      chol.lower_solve_in_place(Y_);
+      subtract_product(W_, Y_.transpose(), Y_);
+      Kt = -Y_;
+      chol.upper_solve_in_place(Kt);
       if (k >= 1) {
-        Ptheta_prev_.template topRows<NX>(n_).noalias() = At_.transpose() * Ptheta_.template topRows<NX>(n_);
-        Ptheta_prev_.template bottomRows<NX>(n_).noalias() = A_.transpose() * Ptheta_.template bottomRows<NX>(n_);
-        Ptheta_prev_.noalias() += Kfb.transpose() * Y_;
+        assign_product(Ptheta_prev_.template topRows<NX>(n_), At_transpose_, Ptheta_.template topRows<NX>(n_));
+        assign_product(Ptheta_prev_.template bottomRows<NX>(n_), A_.transpose(), Ptheta_.template bottomRows<NX>(n_));
+        add_product(Ptheta_prev_, PB_, Y_);
         Ptheta_.swap(Ptheta_prev_);
       }
     }
     if (k >= 1) {
-      // P_k = blkdiag(2Q, Qb_k) + Abar' P Abar + Sbar' Kfb; Abar' P Abar by blocks, its lower-left block mirrored
+      // P_k = blkdiag(2Q, Qb_k) + Abar' P Abar - G' G; Abar' P Abar by blocks, its lower-left block mirrored
       auto P11 = P.template topLeftCorner<NX, NX>(n_, n_);
       auto P12 = P.template topRightCorner<NX, NX>(n_, n_);
       auto P22 = P.template bottomRightCorner<NX, NX>(n_, n_);
       auto T11 = T_.template topLeftCorner<NX, NX>(n_, n_);
       auto T12 = T_.template topRightCorner<NX, NX>(n_, n_);
       auto T22 = T_.template bottomRightCorner<NX, NX>(n_, n_);
-      T11.noalias() = P11 * At_;
+      assign_product(T11, P11, At_);
       nominal_A_.right_multiply(P12, A_, T12);
       nominal_A_.right_multiply(P22, A_, T22);
-      MatZZ& Pk = P_[k % 2];
-      Pk.noalias() = Sbar_.transpose() * Kfb;
       auto Pk11 = Pk.template topLeftCorner<NX, NX>(n_, n_);
       auto Pk12 = Pk.template topRightCorner<NX, NX>(n_, n_);
       auto Pk22 = Pk.template bottomRightCorner<NX, NX>(n_, n_);
       Pk11 += H2Q_;
       Pk22 += Qb_[k];
-      Pk11.noalias() += At_.transpose() * T11;
-      Pk12.noalias() += At_.transpose() * T12;
+      add_product(Pk11, At_transpose_, T11);
+      add_product(Pk12, At_transpose_, T12);
       T21_ = T22.transpose();  // A' P22 A = (P22 A)' A: P22 is symmetric
       nominal_A_.add_right_multiply(T21_, A_, Pk22);
       Pk.template bottomLeftCorner<NX, NX>(n_, n_) = Pk12.transpose();
     }
   }
 
-  // State sensitivity to dtheta up to z_j, then the Schur complement W = Htt + Hxt' dxb_j/dtheta.
-  Ztheta_[0].setZero();
-  for (int k = 0; k < j_; ++k) {
-    const MatZU& Zp = Ztheta_[k];
-    MatZU& Z = Ztheta_[k + 1];
-    Y_ = Ktheta_[k];
-    Y_.noalias() += Kfb_[k] * Zp;
-    Z.template topRows<NX>(n_).noalias() = At_ * Zp.template topRows<NX>(n_);
-    Z.template bottomRows<NX>(n_).noalias() = A_ * Zp.template bottomRows<NX>(n_);
-    Z.noalias() += Bbar_ * Y_;
-  }
-  W_ = Htt_;
-  W_.noalias() += Hxt_.transpose() * Ztheta_[j_].template bottomRows<NX>(n_);
   Y_ = W_.transpose();
   W_ = S(0.5) * (W_ + Y_);
   // theta has no cost: only barrier terms of the terminal rows give it curvature, which vanishes
@@ -228,7 +265,8 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
   rthetat_ = rtheta;
   apply_Gt(v_, rut_, rzt_, rthetat_);
 
-  // backward sweep of the linear terms; p is the value gradient of z_{k+1}
+  // backward sweep of the linear terms; p is the value gradient of z_{k+1}, ptheta theta's
+  // (from stage j on, where theta enters)
   p_ = rzt_.col(N_);
   for (int k = N_ - 1; k >= 0; --k) {
     // The dynamics hold exactly at every iterate (states are simulated from the inputs), so the
@@ -240,6 +278,8 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     kff = rbar_;
     Rbar_chol_[k].solve_in_place(kff);
     kff = -kff;
+    if (k == j_ - 1) ptheta_ = rthetat_;
+    if (k <= j_ - 1) ptheta_.noalias() += Ktheta_[k].transpose().lazyProduct(rbar_);
     if (k >= 1) {
       p_prev_ = rzt_.col(k);
       xt(p_prev_).noalias() += At_.transpose().lazyProduct(xt(g));
@@ -249,7 +289,9 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     }
   }
 
-  // forward sweep; at z_j solve for dtheta and add its effect on stages 0..j-1
+  // theta from stage 0's value function (dz_0 = 0), then one forward sweep
+  dir.dtheta = -ptheta_;
+  W_chol_.solve_in_place(dir.dtheta);
   dir.dz.col(0).setZero();
   for (int k = 0; k < N_; ++k) {
     auto du = dir.du.col(k);
@@ -257,20 +299,10 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     const auto dzp = dir.dz.col(k);
     du = Kff_.col(k);
     du.noalias() += Kfb_[k].lazyProduct(dzp);
+    if (k <= j_ - 1) du.noalias() += Ktheta_[k].lazyProduct(dir.dtheta);
     xt(dz).noalias() = At_.lazyProduct(xt(dzp));
     xb(dz).noalias() = A_.lazyProduct(xb(dzp));
     dz.noalias() += Bbar_.lazyProduct(du);
-    if (k == j_ - 1) {
-      dir.dtheta = -rthetat_;
-      dir.dtheta.noalias() -= Hxt_.transpose().lazyProduct(xb(dz));
-      W_chol_.solve_in_place(dir.dtheta);
-      for (int i = 0; i < j_; ++i) {
-        dir.du.col(i).noalias() += Ktheta_[i].lazyProduct(dir.dtheta);
-        tmp_z_.noalias() = Ztheta_[i].lazyProduct(dir.dtheta);
-        dir.du.col(i).noalias() += Kfb_[i].lazyProduct(tmp_z_);
-        dir.dz.col(i + 1).noalias() += Ztheta_[i + 1].lazyProduct(dir.dtheta);
-      }
-    }
   }
 
   // multipliers of the dynamics from the state stationarity, backwards (the predictor needs none)

@@ -103,6 +103,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   h_.tail(ns_).setZero();
 
   At_.setZero(n_, n_);
+  At_transpose_.setZero(n_, n_);
   Bt_.setZero(n_, m_);
   Bbar_.setZero(n2_, m_);
   bbar_.setZero(n2_);
@@ -152,8 +153,6 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   for (auto& x : Kfb_) x.setZero(m_, n2_);
   Ktheta_.resize(N_);
   for (auto& x : Ktheta_) x.setZero(m_, m_);
-  Ztheta_.resize(N_ + 1);
-  for (auto& x : Ztheta_) x.setZero(n2_, m_);
   Rbar_chol_.resize(N_);
   for (auto& c : Rbar_chol_) c.resize(m_);
   Htt_.setZero(m_, m_);
@@ -172,6 +171,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   rut_.setZero(m_, N_);
   rzt_.setZero(n2_, N_ + 1);
   rthetat_.setZero(m_);
+  ptheta_.setZero(m_);
   eu_.setZero(m_, N_);
   ez_.setZero(n2_, N_ + 1);
   etheta_.setZero(m_);
@@ -209,6 +209,7 @@ template <class T>
 void IpmCore<S, NX, NU, Cap>::update(const embedded::StepView<T>& step) {
   using ipm_detail::view;
   At_ = A_ + view(step.L, n_, n_).template cast<S>();
+  At_transpose_ = At_.transpose();
   Bt_ = B_ + view(step.M, n_, m_).template cast<S>();
   Bbar_.template topRows<NX>(n_) = Bt_;
   Bbar_.template bottomRows<NX>(n_) = B_;
