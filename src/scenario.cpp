@@ -113,6 +113,7 @@ void solve_with_all(const Problem& problem, const StepData& step, SolverRuns& ru
     ScenarioResult& r = results[s];
     r.solve_us.push_back(info.solve_time_us);
     r.iterations.push_back(info.iterations);
+    r.mean_polish_attempts += info.polish_attempts;  // a sum until finish_runs
     r.status.push_back(info.status);
     r.source.push_back(source);
     if (info.status != SolveStatus::Solved) ++r.failures;
@@ -158,6 +159,7 @@ void finish_runs(std::vector<ScenarioResult>& results, const Eigen::VectorXd& x_
     r.mean_iterations =
         std::accumulate(r.iterations.begin(), r.iterations.end(), 0.0) / static_cast<double>(r.steps);
     r.max_iterations = *std::max_element(r.iterations.begin(), r.iterations.end());
+    r.mean_polish_attempts /= static_cast<double>(r.steps);
     r.tracking_cost /= static_cast<double>(r.steps);
     r.final_z = x_final.size() > 8 ? x_final(8) : 0.0;
   }

@@ -37,6 +37,7 @@ IpmSettings IpmSettings::single_precision() {
   s.regularization = 1e-7;
   s.eps_infeasible = 1e-4;
   s.polish = false;
+  s.early_polish = false;
   return s;
 }
 

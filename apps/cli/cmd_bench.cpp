@@ -67,6 +67,7 @@ void print_summary_line(const ScenarioResult& r) {
             << ", failures " << r.failures << ", max |du0| " << std::scientific << std::setprecision(1)
             << r.max_u0_difference << std::fixed;
   if (r.softened_steps > 0) std::cout << ", softened " << r.softened_steps;
+  if (r.mean_polish_attempts > 0) std::cout << ", polishes " << std::setprecision(2) << r.mean_polish_attempts;
   std::cout << "\n";
 }
 

@@ -55,6 +55,7 @@ nlohmann::ordered_json result_json(const ScenarioResult& r) {
   j["p99_us"] = r.p99_us;
   j["max_us"] = r.max_us;
   j["mean_iterations"] = r.mean_iterations;
+  j["mean_polish_attempts"] = r.mean_polish_attempts;
   j["max_iterations"] = r.max_iterations;
   j["failures"] = r.failures;
   j["fallbacks"] = r.fallbacks;

@@ -83,6 +83,7 @@ struct ScenarioResult {
   double p99_us = 0;               ///< 99th percentile solve time (nearest rank)
   double max_us = 0;               ///< largest solve time
   double mean_iterations = 0;      ///< mean iterations per solve
+  double mean_polish_attempts = 0; ///< mean polishes tried per solve (interior point; each about one iteration's cost)
   int max_iterations = 0;          ///< largest iterations of one solve
   int failures = 0;                ///< solves whose status was not Solved
   int fallbacks = 0;               ///< steps whose input came from the fallback (= failures)

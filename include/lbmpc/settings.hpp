@@ -57,6 +57,15 @@ struct IpmSettings {
   /// Default true; used in double arithmetic only (float lacks the digits for the penalty), and
   /// false in single_precision().
   bool polish = true;
+  /// Polish during the iteration too, not only at its end: at a warm start's first iterate (the
+  /// previous solution's active set, often the new one's), and, at most twice a solve, once the
+  /// gap is below 1e-2 (relative, as eps_mu; again after a further fall by 100) with the
+  /// residuals within 1e4 times their tolerances and the guess of the active rows unchanged since
+  /// the last iterate. A polished point that passes the test of Solved ends the solve; one that
+  /// does not costs about one iteration, and the iteration goes on from where it was. On the
+  /// disturbed loop at N = 30 the mean iterations fell from 7.6 to 5.1 (plus 1.0 polish) cold
+  /// (docs/performance.md). Default true; needs `polish` (double arithmetic only).
+  bool early_polish = true;
   /// Fraction of the step to the boundary that is taken (0.9 .. 1); once the residuals meet their
   /// tolerances and only the gap does not, max(step_fraction, 1 - mu) is used. Default 0.995.
   double step_fraction = 0.995;
@@ -67,7 +76,9 @@ struct IpmSettings {
   double regularization = 1e-11;
   /// Starting point: cold (centred point from the references), or the previous solve's primal-dual
   /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.
-  /// A warm start is used only when the previous solve was Solved. Default Cold.
+  /// A warm start is used only when the previous solve was Solved, and only when the dual
+  /// residual of its point is at most 0.1 of the cold point's (not after a jump of the
+  /// references). Default Cold.
   WarmStart warm_start = WarmStart::Cold;
   /// Starting point when no warm start is used. Default Centred (fastest on the quadrotor:
   /// docs/benchmarks.md).

@@ -36,6 +36,7 @@ struct SolveInfo {
   double objective = 0;                      ///< cost of lbmpc-qp.md including its constant terms
   double solve_time_us = 0;                  ///< wall-clock time of solve(), microseconds
   bool polished = false;  ///< the interior point's answer was polished (IpmSettings::polish): exact active set
+  int polish_attempts = 0;  ///< polishes the interior point tried (IpmSettings::early_polish), each about one iteration's cost
   /// Largest slack of a soft row in the returned solution (its violation of the softened row, in
   /// the row's units; Solution::slack has them all). 0 for a problem without soft rows.
   double max_slack = 0;

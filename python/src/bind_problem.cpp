@@ -169,6 +169,7 @@ void bind_problem(py::module_& m) {
       .def_readonly("objective", &SolveInfo::objective)
       .def_readonly("solve_time_us", &SolveInfo::solve_time_us, "wall clock of solve() in microseconds")
       .def_readonly("polished", &SolveInfo::polished, "the interior point's answer was polished (exact active set)")
+      .def_readonly("polish_attempts", &SolveInfo::polish_attempts, "polishes the interior point tried, each about one iteration's cost")
       .def_readonly("max_slack", &SolveInfo::max_slack, "largest slack of a soft row (0 without soft rows)")
       .def_readonly("softened", &SolveInfo::softened, "some soft row's slack exceeds 1e-6 (1 + |f|)");
 }

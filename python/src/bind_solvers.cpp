@@ -65,6 +65,7 @@ void bind_solvers(py::module_& m) {
       .def_readwrite("eps_mu", &IpmSettings::eps_mu)
       .def_readwrite("eps_mu_acceptable", &IpmSettings::eps_mu_acceptable)
       .def_readwrite("polish", &IpmSettings::polish)
+      .def_readwrite("early_polish", &IpmSettings::early_polish)
       .def_readwrite("step_fraction", &IpmSettings::step_fraction)
       .def_readwrite("regularization", &IpmSettings::regularization)
       .def_readwrite("warm_start", &IpmSettings::warm_start)

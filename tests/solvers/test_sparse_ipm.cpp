@@ -105,6 +105,9 @@ TEST(SparseIpm, IterationCapGivesMaxIterations) {
   const Problem p = quadrotor::problem(5);
   IpmSettings s;
   s.max_iterations = 1;
+  // without the polish: hover has no active row, and a polish of the capped iterate (no row held:
+  // the unconstrained QP's answer) passes the test of Solved, as it should
+  s.polish = false;
   SparseIpmSolver solver;
   ASSERT_TRUE(solver.setup(p, s).ok());
   ASSERT_TRUE(solver.update(hover_step(p)).ok());

@@ -5,7 +5,9 @@
 // exact active-set answers, no code shared with the interior point.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "lbmpc/auto_solver.hpp"
 #include "lbmpc/dense_active_set.hpp"
@@ -254,6 +256,72 @@ TEST(SparseIpmHardSteps, ADisturbedLoopIsSolvedInEveryWarmStartModeAndAgreesWith
     EXPECT_EQ(failures[i], 0) << "warm start " << i;
     EXPECT_LT(worst_u0[i], 1e-6) << "warm start " << i;
   }
+}
+
+// The early polish and the guarded warm start on a short disturbed loop (four target jumps, the
+// varying oracle), against the active-set reference: with the early polish (the default) every
+// step is solved as exactly as without it, in fewer iterations; the Shifted warm start takes
+// the cold path where the targets jump (the warm point's dual residual is then of the cold one's
+// size) and elsewhere needs at most half the cold start's iterations at the median.
+TEST(SparseIpmHardSteps, TheEarlyPolishAndTheGuardedWarmStartKeepTheAnswersAndSaveIterations) {
+  constexpr int N = 30;
+  const Problem p = quadrotor::problem(N);
+  enum { kCold, kColdNoEarlyPolish, kShifted, kSolvers };
+  SparseIpmSolver ipm[kSolvers];
+  for (int i = 0; i < kSolvers; ++i) {
+    IpmSettings settings;
+    settings.early_polish = i != kColdNoEarlyPolish;
+    settings.warm_start = i == kShifted ? WarmStart::Shifted : WarmStart::Cold;
+    ASSERT_TRUE(ipm[i].setup(p, settings).ok());
+  }
+  AutoSolver reference;
+  ASSERT_TRUE(reference.setup(p, active_set_reference()).ok());
+  int failures[kSolvers] = {}, iterations[kSolvers] = {}, attempts[kSolvers] = {};
+  double worst_u0[kSolvers] = {};
+  int jumps = 0, jumps_no_worse = 0;
+  std::vector<int> cold_elsewhere, warm_elsewhere;
+  ScenarioSettings loop;
+  loop.scenario = Scenario::Disturbed;
+  loop.oracle = OracleMode::Varying;
+  loop.N = N;
+  loop.steps = 160;
+  loop.seed = 2;
+  loop.solver = active_set_reference();
+  loop.on_step_data = [&](int k, const StepData& step) {
+    ASSERT_TRUE(reference.update(step).ok());
+    ASSERT_EQ(reference.solve(), SolveStatus::Solved);
+    for (int i = 0; i < kSolvers; ++i) {
+      if (!ipm[i].update(step).ok() || ipm[i].solve() != SolveStatus::Solved) {
+        ++failures[i];
+        continue;
+      }
+      iterations[i] += ipm[i].info().iterations;
+      attempts[i] += ipm[i].info().polish_attempts;
+      worst_u0[i] = std::max(worst_u0[i], max_abs_difference(ipm[i].solution().u0(), reference.solution().u0()));
+    }
+    const int cold = ipm[kCold].info().iterations, warm = ipm[kShifted].info().iterations;
+    if (k > 0 && k % 40 == 0) {
+      ++jumps;
+      jumps_no_worse += warm <= cold;
+    } else if (k > 0) {
+      cold_elsewhere.push_back(cold);
+      warm_elsewhere.push_back(warm);
+    }
+  };
+  run_scenario(loop);
+  for (int i = 0; i < kSolvers; ++i) {
+    EXPECT_EQ(failures[i], 0) << "solver " << i;
+    EXPECT_LT(worst_u0[i], 1e-7) << "solver " << i;
+  }
+  EXPECT_GT(attempts[kCold], 0);
+  EXPECT_LT(iterations[kCold], 0.8 * iterations[kColdNoEarlyPolish]);
+  EXPECT_EQ(jumps, 3);
+  EXPECT_EQ(jumps_no_worse, jumps);
+  const auto median = [](std::vector<int> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_LE(2 * median(warm_elsewhere), median(cold_elsewhere));
 }
 
 }  // namespace

@@ -247,6 +247,7 @@ class FallbackPolicy:
 
 class IpmSettings:
     cold_start: ColdStart
+    early_polish: bool
     eps_dual: float
     eps_infeasible: float
     eps_mu: float
@@ -627,6 +628,8 @@ class SolveInfo:
     def max_slack(self) -> float: ...
     @property
     def objective(self) -> float: ...
+    @property
+    def polish_attempts(self) -> int: ...
     @property
     def polished(self) -> Any: ...
     @property

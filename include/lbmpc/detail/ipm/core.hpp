@@ -169,6 +169,25 @@ class IpmCore {
   // iterate's KKT error is within this factor of the tolerances: near the optimum, where the
   // guess of the active set is right; far from it a polish would cost a factorisation for nothing.
   static constexpr S kPolishNear = S(1e3);
+  // Early polish (IpmSettings::early_polish): tried once the gap (relative, as eps_mu) is below
+  // kEarlyPolishGap and the residuals within kEarlyPolishResidual of their tolerances, and again
+  // whenever the gap has fallen by kEarlyPolishFall since the last try. On the disturbed loop at
+  // N = 30 (cold): 1e-4 / 1e2 gave 5.3 iterations, 1e-2 / 1e4 4.3, 1 / 1e6 3.6 but more failed
+  // tries (17 % against 1.5 %) and a slower median (375 against 360 us).
+  static constexpr S kEarlyPolishGap = S(1e-2);
+  static constexpr S kEarlyPolishResidual = S(1e4);
+  static constexpr S kEarlyPolishFall = S(1e-2);
+  // Near-optimum tries per solve at most, each a single attempt (no re-solve with the rows whose
+  // multipliers came out negative released): on the hardest steps at N = 240 (15-17 iterations)
+  // up to five tries of three attempts each had doubled the solve time for no iteration saved.
+  static constexpr int kEarlyPolishTries = 2;
+  // A warm start is taken only when the dual residual of its point is at most kWarmGuard times the
+  // cold point's: after a jump of the references the previous solution is far from the new one
+  // and a warm start took up to twice the cold start's iterations (disturbed loop, N = 30: the
+  // steps after a jump have ratios 0.23-2.1, median 0.87, the others median 0.06, p99 0.41; at N = 240
+  // 0.05-1.1, median 0.22, against median 0.04, p99 0.31). 0.3 let the jumps at N = 240 through
+  // (p99 1.13x the cold start's), 0.05 took the median from 0.32x to 0.55x; 0.1 gave 0.32x and 1.02x.
+  static constexpr S kWarmGuard = S(0.1);
 
   // --- setup-time constants ---
   // nc_ inequality rows; ns_ of them soft, each with a slack sigma >= 0 whose bound is the extended
@@ -289,8 +308,10 @@ class IpmCore {
   void resize_direction(Direction& dir) const;
   void simulate_states();
   void slacks_from_primal(S floor);
+  void centred_point();
   bool initial_point();
   void warm_point();
+  bool choose_warm_start();
   void compute_residuals();
   void apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const;
   // The slacks' columns of the extended rows: out_r -= sigma at each soft row r, and the bound's
@@ -317,7 +338,7 @@ class IpmCore {
   void restore_best();
   void remember_current();
   bool worth_polishing() const;
-  bool polish(S eps_primal, S eps_dual, S eps_mu);
+  bool polish(S eps_primal, S eps_dual, S eps_mu, int attempts = kPolishAttempts);
   bool polish_attempt(S delta, S eps_primal, S eps_dual, S eps_mu, bool& retry);
   S objective();
 

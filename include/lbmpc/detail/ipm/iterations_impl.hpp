@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include "lbmpc/detail/ipm/core.hpp"
@@ -51,22 +52,42 @@ void IpmCore<S, NX, NU, Cap>::initial_sigma() {
   }
 }
 
+// The centred cold start: u = ustar (states simulated), theta = 0, no dynamics multipliers, unit
+// multipliers and slacks max(h - G w, 1) (initial_sigma() for the soft rows).
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::centred_point() {
+  u_ = ustar_;
+  theta_.setZero();
+  simulate_states();
+  pi_.setZero();
+  lam_.setOnes();
+  initial_sigma();
+  slacks_from_primal(S(1));
+}
+
+// Whether to start from the previous solution (warm_point(), left in place when true) or cold: warm
+// only when the warm point's dual residual is at most kWarmGuard times the centred point's. The
+// previous solution is stationary for the previous step's gradients; after a jump of the
+// references the new ones differ by the jump and the warm point's residual is of the cold one's
+// size (core.hpp: the guard's data). Costs two residual evaluations.
+template <class S, int NX, int NU, class Cap>
+bool IpmCore<S, NX, NU, Cap>::choose_warm_start() {
+  centred_point();
+  compute_residuals();
+  const S cold = dual_residual_norm();
+  warm_point();
+  compute_residuals();
+  return dual_residual_norm() <= kWarmGuard * cold;
+}
+
 // Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1), unit
 // multipliers. Mehrotra: from there with unit slacks, one full affine-scaling Newton step, then
 // slacks and multipliers shifted back into the interior by an amount that balances
 // complementarity; it costs one factorisation and saves iterations on hard problems.
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::initial_point() {
-  u_ = ustar_;
-  theta_.setZero();
-  simulate_states();
-  pi_.setZero();
-  lam_.setOnes();
-  if (settings.cold_start == ColdStart::Centred) {
-    initial_sigma();
-    slacks_from_primal(S(1));
-    return true;
-  }
+  centred_point();
+  if (settings.cold_start == ColdStart::Centred) return true;
   s_.setOnes();
   for (int k = 0; k < ns_; ++k)  // sigma stationary, as in initial_sigma()
     lam_[nc_ + k] = std::max(soft_l1_[k] + soft_l2_[k] - lam_[soft_row_[k]], S(1));
@@ -388,11 +409,12 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() >=
                settings.time_limit_us;
   };
-  if (settings.warm_start != WarmStart::Cold && have_previous) {
-    warm_point();
-  } else if (!initial_point()) {
-    status = SolveStatus::NumericalFailure;
-  }
+  const bool warm = settings.warm_start != WarmStart::Cold && have_previous && choose_warm_start();
+  if (!warm && !initial_point()) status = SolveStatus::NumericalFailure;
+  const bool early_polish = kPolishes && settings.polish && settings.early_polish;
+  S last_polish_gap = std::numeric_limits<S>::max();
+  int near_optimum_tries = 0;
+  std::uint64_t last_guess = 0;  // signature of the rows with lambda > s at the last iterate
   for (; status != SolveStatus::NumericalFailure; ++it) {
     compute_residuals();
     const S mu = s_.dot(lam_) / S(nt_);
@@ -460,6 +482,39 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     if (it > 0 && past_time_limit()) {  // checked once per iteration: overrun at most one iteration
       status = SolveStatus::TimeLimit;
       break;
+    }
+
+    // Early polish (IpmSettings::early_polish) from the best iterate so far: a warm start's first
+    // (the previous solution's active set), then near the optimum after each fall of the gap by
+    // kEarlyPolishFall. It ends the solve when its point passes the test of Solved; otherwise
+    // the iterate is back and the iteration goes on (the time limit checked again: a try costs
+    // about an iteration).
+    const S gap = mu * S(nt_);
+    // the polish's guess of the active rows, as a signature: a try waits until it holds still
+    std::uint64_t guess = 0;
+    for (int i = 0; early_polish && i < nt_; ++i)
+      if (lam_[i] > s_[i]) guess = guess * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(i + 1);
+    const bool guess_still = it > 0 && guess == last_guess;
+    last_guess = guess;
+    const bool near_optimum = guess_still && near_optimum_tries < kEarlyPolishTries && gap <= kEarlyPolishGap * gap_scale &&
+                              gap <= kEarlyPolishFall * last_polish_gap &&
+                              primal_residual <= kEarlyPolishResidual * eps_primal * primal_scale_ &&
+                              dual_residual <= kEarlyPolishResidual * eps_dual * dual_scale;
+    if (early_polish && best_iteration_ == it && ((warm && it == 0) || near_optimum)) {
+      const bool first_warm = warm && it == 0;
+      near_optimum_tries += !first_warm;
+      last_polish_gap = gap;
+      ++info_.polish_attempts;
+      if (polish(eps_primal, eps_dual, eps_mu)) {
+        status = SolveStatus::Solved;
+        info_.polished = true;
+        break;
+      }
+      restore_best();
+      if (past_time_limit()) {
+        status = SolveStatus::TimeLimit;
+        break;
+      }
     }
 
     d_ = lam_.cwiseQuotient(s_);
@@ -548,9 +603,10 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     // already; a Solved iterate is remembered here
     const bool short_of_gap = status != SolveStatus::Solved && best_iteration_ >= 0 && best_error_ <= kPolishNear;
     if (short_of_gap && best_iteration_ != it) restore_best();
-    const bool polishing = short_of_gap || worth_polishing();
+    const bool polishing = !info_.polished && (short_of_gap || worth_polishing());
     if (polishing && !short_of_gap) remember_current();
     if (polishing) {
+      ++info_.polish_attempts;
       if (polish(eps_primal, eps_dual, eps_mu)) {
         status = SolveStatus::Solved;
         info_.polished = true;
