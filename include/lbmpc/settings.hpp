@@ -58,7 +58,8 @@ struct IpmSettings {
   /// false in single_precision().
   bool polish = true;
   /// Polish during the iteration too, not only at its end: at a warm start's first iterate (the
-  /// previous solution's active set, often the new one's), and, at most twice a solve, once the
+  /// previous solution's active set, often the new one's; when the previous solve took at most 8
+  /// iterations), and, at most twice a solve, once the
   /// gap is below 1e-2 (relative, as eps_mu; again after a further fall by 100) with the
   /// residuals within 1e4 times their tolerances and the guess of the active rows unchanged since
   /// the last iterate. A polished point that passes the test of Solved ends the solve; one that
@@ -77,8 +78,8 @@ struct IpmSettings {
   /// Starting point: cold (centred point from the references), or the previous solve's primal-dual
   /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.
   /// A warm start is used only when the previous solve was Solved, and only when the dual
-  /// residual of its point is at most 0.1 of the cold point's (not after a jump of the
-  /// references). Default Cold.
+  /// residual of its point over the first 5 stages is at most 0.2 of the cold point's there (not
+  /// after a jump of the references). Default Cold.
   WarmStart warm_start = WarmStart::Cold;
   /// Starting point when no warm start is used. Default Centred (fastest on the quadrotor:
   /// docs/benchmarks.md).

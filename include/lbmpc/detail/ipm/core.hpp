@@ -133,6 +133,7 @@ class IpmCore {
 
   IpmSettings settings;
   bool have_previous = false;  // the last solve was Solved and its solution is stored for warm starts
+  int previous_iterations = 0;  // the iterations of that solve
 
  private:
   // Refinement rounds of one Newton step at most (each one solve with the same factorisation).
@@ -181,13 +182,22 @@ class IpmCore {
   // multipliers came out negative released): on the hardest steps at N = 240 (15-17 iterations)
   // up to five tries of three attempts each had doubled the solve time for no iteration saved.
   static constexpr int kEarlyPolishTries = 2;
-  // A warm start is taken only when the dual residual of its point is at most kWarmGuard times the
-  // cold point's: after a jump of the references the previous solution is far from the new one
-  // and a warm start took up to twice the cold start's iterations (disturbed loop, N = 30: the
-  // steps after a jump have ratios 0.23-2.1, median 0.87, the others median 0.06, p99 0.41; at N = 240
-  // 0.05-1.1, median 0.22, against median 0.04, p99 0.31). 0.3 let the jumps at N = 240 through
-  // (p99 1.13x the cold start's), 0.05 took the median from 0.32x to 0.55x; 0.1 gave 0.32x and 1.02x.
-  static constexpr S kWarmGuard = S(0.1);
+  // A warm start's first iterate is polished only when the previous solve took at most this many
+  // iterations: on the hardest stretch of the disturbed loop at N = 240 (13-20 iterations cold,
+  // the active set changing from step to step) the failed tries cost up to three factorisations
+  // each, and the warm start's p99 was 1.05-1.15x the cold start's; with a single attempt instead
+  // of three the median doubled (seed 2: 1370 -> 2822 us).
+  static constexpr int kWarmPolishAfter = 8;
+  // A warm start is taken only when the dual residual of its point over the first
+  // kWarmGuardStages stages is at most kWarmGuard times the cold point's there: after a jump of the
+  // references the previous solution is far from the new one, and unguarded a warm start took up
+  // to twice the cold start's iterations. On the disturbed loop (seed 1, 2000 steps) that ratio is
+  // at least 0.27 (median 1.0) at the 49 jumps and at most 0.11 (p99 0.05) at the other steps, at N = 30
+  // and 240 alike. Over the whole horizon the two overlapped at N = 240 (jumps 0.05-1.1, the others'
+  // p99 0.31: the shift's error at the far end), and a guard there of 0.1 let jumps through (p99
+  // 1.0-1.1x the cold start's) or, at 0.05, refused half the good warm starts.
+  static constexpr S kWarmGuard = S(0.2);
+  static constexpr int kWarmGuardStages = 5;
 
   // --- setup-time constants ---
   // nc_ inequality rows; ns_ of them soft, each with a slack sigma >= 0 whose bound is the extended
@@ -312,6 +322,7 @@ class IpmCore {
   bool initial_point();
   void warm_point();
   bool choose_warm_start();
+  S head_dual_residual_norm(int stages) const;
   void compute_residuals();
   void apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const;
   // The slacks' columns of the extended rows: out_r -= sigma at each soft row r, and the bound's

@@ -65,19 +65,30 @@ void IpmCore<S, NX, NU, Cap>::centred_point() {
   slacks_from_primal(S(1));
 }
 
+// Max-norm of the stationarity residual of the last compute_residuals() over the first `stages`
+// stages (their inputs and states).
+template <class S, int NX, int NU, class Cap>
+S IpmCore<S, NX, NU, Cap>::head_dual_residual_norm(int stages) const {
+  using ipm_detail::inf_norm;
+  return std::max(inf_norm(ru_.leftCols(stages)), inf_norm(rz_.leftCols(stages + 1)));
+}
+
 // Whether to start from the previous solution (warm_point(), left in place when true) or cold: warm
-// only when the warm point's dual residual is at most kWarmGuard times the centred point's. The
-// previous solution is stationary for the previous step's gradients; after a jump of the
-// references the new ones differ by the jump and the warm point's residual is of the cold one's
-// size (core.hpp: the guard's data). Costs two residual evaluations.
+// only when the warm point's dual residual over the first kWarmGuardStages stages is at most
+// kWarmGuard times the centred point's there. The previous solution is stationary for the previous
+// step's gradients; after a jump of the references the new ones differ by the jump at every stage,
+// and the warm point's residual is of the cold one's size. The shift's own error (the last stage
+// repeated) sits at the far end, which is why only the first stages are compared (core.hpp: the
+// guard's data). Costs two residual evaluations.
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::choose_warm_start() {
+  const int stages = std::min(N_, kWarmGuardStages);
   centred_point();
   compute_residuals();
-  const S cold = dual_residual_norm();
+  const S cold = head_dual_residual_norm(stages);
   warm_point();
   compute_residuals();
-  return dual_residual_norm() <= kWarmGuard * cold;
+  return head_dual_residual_norm(stages) <= kWarmGuard * cold;
 }
 
 // Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1), unit
@@ -500,9 +511,9 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
                               gap <= kEarlyPolishFall * last_polish_gap &&
                               primal_residual <= kEarlyPolishResidual * eps_primal * primal_scale_ &&
                               dual_residual <= kEarlyPolishResidual * eps_dual * dual_scale;
-    if (early_polish && best_iteration_ == it && ((warm && it == 0) || near_optimum)) {
-      const bool first_warm = warm && it == 0;
-      near_optimum_tries += !first_warm;
+    const bool warm_first = warm && it == 0 && previous_iterations <= kWarmPolishAfter;
+    if (early_polish && best_iteration_ == it && (warm_first || near_optimum)) {
+      near_optimum_tries += !warm_first;
       last_polish_gap = gap;
       ++info_.polish_attempts;
       if (polish(eps_primal, eps_dual, eps_mu)) {
@@ -622,6 +633,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   // loop at N = 5, an infeasible step stalled at mu 3e-2 for 200 iterations; cold, it is proved
   // infeasible in 9.
   have_previous = status == SolveStatus::Solved;
+  previous_iterations = info_.iterations;
   if (have_previous) {
     prev_u_ = u_;
     prev_pi_ = pi_;
