@@ -173,14 +173,16 @@ class IpmCore {
   // Early polish (IpmSettings::early_polish): tried once the gap (relative, as eps_mu) is below
   // kEarlyPolishGap and the residuals within kEarlyPolishResidual of their tolerances, and again
   // whenever the gap has fallen by kEarlyPolishFall since the last try. On the disturbed loop at
-  // N = 30 (cold): 1e-4 / 1e2 gave 5.3 iterations, 1e-2 / 1e4 4.3, 1 / 1e6 3.6 but more failed
-  // tries (17 % against 1.5 %) and a slower median (375 against 360 us).
+  // N = 30 (cold, seed 1; before the two rules below): 1e-4 / 1e2 gave 5.3 iterations, 1e-2 / 1e4
+  // 4.3, 1 / 1e6 3.6 but more failed tries (15 % against 1.5 %) and a slower median (375 against
+  // 360 us). With the rules below, 1e-2 / 1e4 gives 5.1 iterations and 1.0 polish a solve.
   static constexpr S kEarlyPolishGap = S(1e-2);
   static constexpr S kEarlyPolishResidual = S(1e4);
   static constexpr S kEarlyPolishFall = S(1e-2);
-  // Near-optimum tries per solve at most, each a single attempt (no re-solve with the rows whose
-  // multipliers came out negative released): on the hardest steps at N = 240 (15-17 iterations)
-  // up to five tries of three attempts each had doubled the solve time for no iteration saved.
+  // Near-optimum tries per solve at most, each only once the guess of the active rows has held
+  // still for an iteration: on the hardest steps at N = 240 (15-17 iterations) up to five tries of
+  // three attempts each had doubled the solve time for no iteration saved (a single attempt per
+  // try instead cost the N = 30 cold median 15 %).
   static constexpr int kEarlyPolishTries = 2;
   // A warm start's first iterate is polished only when the previous solve took at most this many
   // iterations: on the hardest stretch of the disturbed loop at N = 240 (13-20 iterations cold,
@@ -349,7 +351,7 @@ class IpmCore {
   void restore_best();
   void remember_current();
   bool worth_polishing() const;
-  bool polish(S eps_primal, S eps_dual, S eps_mu, int attempts = kPolishAttempts);
+  bool polish(S eps_primal, S eps_dual, S eps_mu);
   bool polish_attempt(S delta, S eps_primal, S eps_dual, S eps_mu, bool& retry);
   S objective();
 

@@ -79,7 +79,8 @@ S IpmCore<S, NX, NU, Cap>::head_dual_residual_norm(int stages) const {
 // step's gradients; after a jump of the references the new ones differ by the jump at every stage,
 // and the warm point's residual is of the cold one's size. The shift's own error (the last stage
 // repeated) sits at the far end, which is why only the first stages are compared (core.hpp: the
-// guard's data). Costs two residual evaluations.
+// guard's data). Costs one residual evaluation more than a cold start: the warm point's are those
+// the first iteration uses.
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::choose_warm_start() {
   const int stages = std::min(N_, kWarmGuardStages);
@@ -427,7 +428,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   int near_optimum_tries = 0;
   std::uint64_t last_guess = 0;  // signature of the rows with lambda > s at the last iterate
   for (; status != SolveStatus::NumericalFailure; ++it) {
-    compute_residuals();
+    if (it > 0 || !warm) compute_residuals();  // a warm start's were computed by its guard
     const S mu = s_.dot(lam_) / S(nt_);
     const S primal_residual = inf_norm(rin_);
     const S dual_residual = dual_residual_norm();

@@ -155,9 +155,9 @@ bool IpmCore<S, NX, NU, Cap>::polish_attempt(S delta, S eps_primal, S eps_dual, 
 // soft ones those whose slack exceeds its bound's multiplier are violated), then attempts: a held
 // row whose multiplier comes out negative is released and the rest re-solved.
 template <class S, int NX, int NU, class Cap>
-bool IpmCore<S, NX, NU, Cap>::polish(S eps_primal, S eps_dual, S eps_mu, int attempts) {
+bool IpmCore<S, NX, NU, Cap>::polish(S eps_primal, S eps_dual, S eps_mu) {
   if constexpr (!kPolishes) {
-    (void)eps_primal, (void)eps_dual, (void)eps_mu, (void)attempts;
+    (void)eps_primal, (void)eps_dual, (void)eps_mu;
     return false;
   } else {
   const S delta = S(1) / (kPolishWeight * cost_curvature_);
@@ -181,7 +181,7 @@ bool IpmCore<S, NX, NU, Cap>::polish(S eps_primal, S eps_dual, S eps_mu, int att
   if (ns_ > 0) d_.tail(ns_).setZero();
   // with no row held the polish is the unconstrained QP's solution, tested as any other
   bool retry = true;
-  for (int attempt = 0; retry && attempt < attempts; ++attempt)
+  for (int attempt = 0; retry && attempt < kPolishAttempts; ++attempt)
     if (polish_attempt(delta, eps_primal, eps_dual, eps_mu, retry)) return true;
   return false;
   }
