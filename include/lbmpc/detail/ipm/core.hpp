@@ -209,6 +209,7 @@ class IpmCore {
   int stage_soft_ = 0, soft_per_stage_ = 0;  // soft slots of the stages (then the terminal's), stage 0's
   bool uniform_soft_ = true;  // every stage softens the same state rows (the warm start's shift maps them)
   MatNN A_;
+  MatNN A_transpose_;  // for the sweeps' products A' x in column form (no dot products)
   // A and B by their nonzeros, for the factorisation's products with them
   SparseProduct<S, NX, NX> nominal_A_;
   SparseProduct<S, NX, NU> nominal_B_;
@@ -291,8 +292,8 @@ class IpmCore {
   // Value Hessians of z_{k+1} and z_k in the backward recursion, P_[k % 2] holding P_k: only the
   // recursion reads them (the solves use the gains), so two suffice whatever the horizon.
   std::array<MatZZ, 2> P_;
-  StageVector<MatNN, MaxN1> Qb_;       // barrier Hessian blocks of xb_k (index k = 1..N)
-  StageVector<MatUZ, MaxN> Kfb_;       // feedback of stage k
+  MatNN terminal_gram_;                // F_xTheta' D F_xTheta of the terminal rows (in Qb_j)
+  StageVector<MatZU, MaxN> Kfb_transpose_;  // feedback of stage k, transposed (du_k = Kfb dz_k + ...)
   StageVector<MatUU, MaxN> Ktheta_;    // feedforward sensitivity to dtheta (stages k < j)
   StageVector<SmallCholesky<S, NU>, MaxN> Rbar_chol_;
   MatUU Htt_, Rbar_, Y_, W_;
@@ -338,6 +339,11 @@ class IpmCore {
   void solve_newton(const TrajU& ru, const TrajZ& rz, const VecU& rtheta, const VecS* rsig, const Vec* rin,
                     const Vec* rc, Direction& dir, bool with_multipliers, bool eliminate_sigma = true);
   void soften_weights();
+  // Qb_k, the barrier block of xb_k (riccati_impl.hpp): q += Qb_k, out -= Qb_k x.
+  template <class Q>
+  void add_barrier_block(int k, Q&& q) const;
+  template <class X, class Out>
+  void subtract_barrier_block(int k, const X& x, Out&& out);
   void initial_sigma();
   S soft_penalty(const Vec& row_values) const;
   S newton_residual(const Direction& dir);

@@ -181,8 +181,8 @@ void IpmCore<S, NX, NU, Cap>::compute_residuals() {
   for (int k = 0; k < N_; ++k) ru_.col(k).noalias() = -(Bbar_.transpose().lazyProduct(pi_.col(k + 1)));
   rz_ = pi_;
   for (int k = 1; k < N_; ++k) {
-    xt(rz_.col(k)).noalias() -= At_.transpose().lazyProduct(xt(pi_.col(k + 1)));
-    xb(rz_.col(k)).noalias() -= A_.transpose().lazyProduct(xb(pi_.col(k + 1)));
+    xt(rz_.col(k)).noalias() -= At_transpose_.lazyProduct(xt(pi_.col(k + 1)));
+    xb(rz_.col(k)).noalias() -= A_transpose_.lazyProduct(xb(pi_.col(k + 1)));
   }
   rtheta_.setZero();
   apply_Gt(lam_, ru_, rz_, rtheta_);

@@ -40,6 +40,20 @@ void subtract_product(Dst&& dst, const L& l, const R& r) {
   else
     dst.noalias() -= l * r;
 }
+// dst += l r for a symmetric n x n product added to a symmetric dst (Size: n at compile time, or
+// Dynamic): only the columns left of the middle and the lower-right quarter are computed, and the
+// upper-right block is mirrored from the lower-left, 750 multiplications instead of 1000 at n = 10.
+template <int Size, class Dst, class L, class R>
+void add_symmetric_product(Dst&& dst, const L& l, const R& r, int n) {
+  constexpr int kLeft = Size == Eigen::Dynamic ? Eigen::Dynamic : Size / 2;
+  constexpr int kRight = Size == Eigen::Dynamic ? Eigen::Dynamic : Size - Size / 2;
+  const int left = n / 2, right = n - left;
+  add_product(dst.template leftCols<kLeft>(left), l, r.template leftCols<kLeft>(left));
+  add_product(dst.template bottomRightCorner<kRight, kRight>(right, right), l.template bottomRows<kRight>(right),
+              r.template rightCols<kRight>(right));
+  dst.template topRightCorner<kLeft, kRight>(left, right) =
+      dst.template bottomLeftCorner<kRight, kLeft>(right, left).transpose();
+}
 }  // namespace ipm_detail
 
 template <class S, int NX, int NU, class Cap>
@@ -95,16 +109,35 @@ S IpmCore<S, NX, NU, Cap>::first_regularization() const {
   return std::max(static_cast<S>(settings.regularization), std::max(S(1e-14), S(16) * std::numeric_limits<S>::epsilon()));
 }
 
+// q += Qb_k, the barrier block of xb_k: Fx' D Fx of the stage's rows (k = 1..N), and the terminal
+// rows' F_xTheta' D F_xTheta at k = j (terminal_gram_, built by factor()).
+template <class S, int NX, int NU, class Cap>
+template <class Q>
+void IpmCore<S, NX, NU, Cap>::add_barrier_block(int k, Q&& q) const {
+  Fx_[k - 1].add_weighted_gram(d_.segment(off_x_[k - 1], lx_[k - 1]), q);
+  if (k == j_) q += terminal_gram_;
+}
+
+// out -= Qb_k x without the block: the stage's rows F x, weighted, back through F' (O(rows) for
+// box rows, against n^2 for the dense block), in tmp_c_'s slots of the rows (free until
+// solve_newton's apply_G overwrites them).
+template <class S, int NX, int NU, class Cap>
+template <class X, class Out>
+void IpmCore<S, NX, NU, Cap>::subtract_barrier_block(int k, const X& x, Out&& out) {
+  auto rows = tmp_c_.segment(off_x_[k - 1], lx_[k - 1]);
+  Fx_[k - 1].multiply(x, rows);
+  rows = -d_.segment(off_x_[k - 1], lx_[k - 1]).cwiseProduct(rows);
+  Fx_[k - 1].add_transpose(rows, out);
+  if (k == j_) out.noalias() -= terminal_gram_.lazyProduct(x);
+}
+
 // Backward Riccati recursion with barrier weights d_ = lambda / s. Returns false when a stage
 // input matrix is not positive definite (impossible in exact arithmetic: R is SPD).
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::factor() {
-  // Stage Hessians of z_k are blkdiag(2Q, Qb_k) with Qb_k = Fx' D Fx (+ the terminal rows at z_j);
-  // only the barrier block Qb_k is stored.
-  for (int k = 1; k <= N_; ++k) {
-    Qb_[k].setZero();
-    Fx_[k - 1].add_weighted_gram(d_.segment(off_x_[k - 1], lx_[k - 1]), Qb_[k]);
-  }
+  // Stage Hessians of z_k are blkdiag(2Q, Qb_k) with the barrier block Qb_k = Fx' D Fx (+ the
+  // terminal rows' at z_j), added where P_k is built: no stage stores it (800 bytes a stage in
+  // double at n = 10, and a pass over the horizon).
   // The terminal rows' Htt = F_theta' D F_theta, Hxt = F_xTheta' D F_theta and their share of
   // Qb_j, F_xTheta' D F_xTheta, one column of D F at a time (in terminal_column_): no scratch copy
   // of D F (1.9 KB of a fixed-size solver in float at the quadrotor's 36 rows), and products that
@@ -117,7 +150,7 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
   }
   for (int c = 0; c < n_; ++c) {
     terminal_column_ = dt.cwiseProduct(F_xTheta_.col(c));
-    Qb_[j_].col(c).noalias() += F_xTheta_.transpose() * terminal_column_;
+    terminal_gram_.col(c).noalias() = F_xTheta_.transpose() * terminal_column_;
   }
 
   using ipm_detail::add_product;
@@ -126,7 +159,7 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
   MatZZ& PN = P_[N_ % 2];
   PN.setZero();
   PN.template topLeftCorner<NX, NX>(n_, n_) = H2Qf_;
-  PN.template bottomRightCorner<NX, NX>(n_, n_) = Qb_[N_];
+  add_barrier_block(N_, PN.template bottomRightCorner<NX, NX>(n_, n_));
   for (int k = N_ - 1; k >= 0; --k) {
     const MatZZ& P = P_[(k + 1) % 2];
     // input block 2R + Fu' D Fu + Bbar' P Bbar; coupling Sbar = Bbar' P Abar, Abar = blkdiag(At, A)
@@ -154,17 +187,22 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       if (!ok) return false;
     }
     // Symmetric form of the update: with Rbar = L L' and G = L^-1 Sbar, Kfb = -L'^-1 G and the
-    // term Sbar' Kfb of P_k is -G' G (symmetric by construction). G is built in Kfb's storage,
+    // term Sbar' Kfb of P_k is -G' G (symmetric by construction). G is built in Sbar_'s storage,
     // and -G' is copied into PB_ (free from here on): a product whose left factor is a transpose
     // runs as dot products, 2.7 times slower here than the column form (x86-64, 20 x 3 by 3 x 20).
-    MatUZ& Kfb = Kfb_[k];
-    Kfb = Sbar_;
-    chol.lower_solve_in_place(Kfb);
-    PB_ = -Kfb.transpose();
+    // Only P_k's blocks 11, 12 and 22 are computed (900 multiplications of 1200 at n = 10); its
+    // block 21 mirrors 12 at the end.
+    MatUZ& G = Sbar_;
+    chol.lower_solve_in_place(G);
+    PB_ = -G.transpose();
     MatZZ& Pk = P_[k % 2];
-    if (k >= 1) assign_product(Pk, PB_, Kfb);
-    chol.upper_solve_in_place(Kfb);
-    Kfb = -Kfb;
+    if (k >= 1) {
+      assign_product(Pk.template topLeftCorner<NX, NX>(n_, n_), PB_.template topRows<NX>(n_), G.template leftCols<NX>(n_));
+      assign_product(Pk.template rightCols<NX>(n_), PB_, G.template rightCols<NX>(n_));
+    }
+    // Kfb = -L'^-1 G, stored transposed (2n x m): the sweeps then multiply with it in column form
+    chol.upper_solve_in_place(G);
+    Kfb_transpose_[k] = -G.transpose();
     if (k == j_ - 1) {
       // theta enters at z_j: the value function of stage j is V(z, theta) with the cross term
       // z' Ptheta theta and theta's own curvature W = Htt (the terminal rows' barrier)
@@ -185,7 +223,7 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       chol.upper_solve_in_place(Kt);
       if (k >= 1) {
         assign_product(Ptheta_prev_.template topRows<NX>(n_), At_transpose_, Ptheta_.template topRows<NX>(n_));
-        assign_product(Ptheta_prev_.template bottomRows<NX>(n_), A_.transpose(), Ptheta_.template bottomRows<NX>(n_));
+        assign_product(Ptheta_prev_.template bottomRows<NX>(n_), A_transpose_, Ptheta_.template bottomRows<NX>(n_));
         add_product(Ptheta_prev_, PB_, Y_);
         Ptheta_.swap(Ptheta_prev_);
       }
@@ -193,20 +231,18 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     if (k >= 1) {
       // P_k = blkdiag(2Q, Qb_k) + Abar' P Abar - G' G; Abar' P Abar by blocks, its lower-left block mirrored
       auto P11 = P.template topLeftCorner<NX, NX>(n_, n_);
-      auto P12 = P.template topRightCorner<NX, NX>(n_, n_);
-      auto P22 = P.template bottomRightCorner<NX, NX>(n_, n_);
       auto T11 = T_.template topLeftCorner<NX, NX>(n_, n_);
       auto T12 = T_.template topRightCorner<NX, NX>(n_, n_);
       auto T22 = T_.template bottomRightCorner<NX, NX>(n_, n_);
       assign_product(T11, P11, At_);
-      nominal_A_.right_multiply(P12, A_, T12);
-      nominal_A_.right_multiply(P22, A_, T22);
+      // [P12; P22] A in one pass over A's nonzeros (20-row columns)
+      nominal_A_.right_multiply(P.template rightCols<NX>(n_), A_, T_.template rightCols<NX>(n_));
       auto Pk11 = Pk.template topLeftCorner<NX, NX>(n_, n_);
       auto Pk12 = Pk.template topRightCorner<NX, NX>(n_, n_);
       auto Pk22 = Pk.template bottomRightCorner<NX, NX>(n_, n_);
       Pk11 += H2Q_;
-      Pk22 += Qb_[k];
-      add_product(Pk11, At_transpose_, T11);
+      add_barrier_block(k, Pk22);
+      ipm_detail::add_symmetric_product<NX>(Pk11, At_transpose_, T11, n_);
       add_product(Pk12, At_transpose_, T12);
       T21_ = T22.transpose();  // A' P22 A = (P22 A)' A: P22 is symmetric
       nominal_A_.add_right_multiply(T21_, A_, Pk22);
@@ -282,9 +318,9 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     if (k <= j_ - 1) ptheta_.noalias() += Ktheta_[k].transpose().lazyProduct(rbar_);
     if (k >= 1) {
       p_prev_ = rzt_.col(k);
-      xt(p_prev_).noalias() += At_.transpose().lazyProduct(xt(g));
-      xb(p_prev_).noalias() += A_.transpose().lazyProduct(xb(g));
-      p_prev_.noalias() += Kfb_[k].transpose().lazyProduct(rbar_);
+      xt(p_prev_).noalias() += At_transpose_.lazyProduct(xt(g));
+      xb(p_prev_).noalias() += A_transpose_.lazyProduct(xb(g));
+      p_prev_.noalias() += Kfb_transpose_[k].lazyProduct(rbar_);
       p_.swap(p_prev_);
     }
   }
@@ -298,7 +334,7 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     auto dz = dir.dz.col(k + 1);
     const auto dzp = dir.dz.col(k);
     du = Kff_.col(k);
-    du.noalias() += Kfb_[k].lazyProduct(dzp);
+    du.noalias() += Kfb_transpose_[k].transpose().lazyProduct(dzp);
     if (k <= j_ - 1) du.noalias() += Ktheta_[k].lazyProduct(dir.dtheta);
     xt(dz).noalias() = At_.lazyProduct(xt(dzp));
     xb(dz).noalias() = A_.lazyProduct(xb(dzp));
@@ -312,11 +348,11 @@ void IpmCore<S, NX, NU, Cap>::solve_newton(const TrajU& ru, const TrajZ& rz, con
     // the stage Hessian is block diagonal: blkdiag(2Q, Qb)
     const MatNN& Hxt = (k == N_) ? H2Qf_ : H2Q_;
     xt(dpi).noalias() -= Hxt.lazyProduct(xt(dir.dz.col(k)));
-    xb(dpi).noalias() -= Qb_[k].lazyProduct(xb(dir.dz.col(k)));
+    subtract_barrier_block(k, xb(dir.dz.col(k)), xb(dpi));
     if (k == j_) xb(dpi).noalias() -= Hxt_.lazyProduct(dir.dtheta);
     if (k < N_) {
-      xt(dpi).noalias() += At_.transpose().lazyProduct(xt(dir.dpi.col(k + 1)));
-      xb(dpi).noalias() += A_.transpose().lazyProduct(xb(dir.dpi.col(k + 1)));
+      xt(dpi).noalias() += At_transpose_.lazyProduct(xt(dir.dpi.col(k + 1)));
+      xb(dpi).noalias() += A_transpose_.lazyProduct(xb(dir.dpi.col(k + 1)));
     }
   }
 
@@ -369,8 +405,8 @@ S IpmCore<S, NX, NU, Cap>::newton_residual(const Direction& dir) {
     const MatNN& H = (k == N_) ? H2Qf_ : H2Q_;
     xt(e).noalias() += H.lazyProduct(xt(dir.dz.col(k)));
     if (k < N_) {
-      xt(e).noalias() -= At_.transpose().lazyProduct(xt(dir.dpi.col(k + 1)));
-      xb(e).noalias() -= A_.transpose().lazyProduct(xb(dir.dpi.col(k + 1)));
+      xt(e).noalias() -= At_transpose_.lazyProduct(xt(dir.dpi.col(k + 1)));
+      xb(e).noalias() -= A_transpose_.lazyProduct(xb(dir.dpi.col(k + 1)));
     }
   }
   etheta_ = rtheta_;

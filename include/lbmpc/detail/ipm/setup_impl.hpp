@@ -30,6 +30,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   lt_ = p.lt;
   A_ = view(p.A, n_, n_).template cast<S>();
   nominal_A_.set(A_);
+  A_transpose_ = A_.transpose();
   T21_.setZero(n_, n_);
   B_ = view(p.B, n_, m_).template cast<S>();
   nominal_B_.set(B_);
@@ -147,10 +148,9 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   // (resize + setZero rather than assign(count, Zero(..)): the latter builds a temporary of the
   // element type on the stack, too large at fixed sizes for small stacks.)
   for (auto& x : P_) x.setZero(n2_, n2_);
-  Qb_.resize(N_ + 1);
-  for (auto& x : Qb_) x.setZero(n_, n_);
-  Kfb_.resize(N_);
-  for (auto& x : Kfb_) x.setZero(m_, n2_);
+  terminal_gram_.setZero(n_, n_);
+  Kfb_transpose_.resize(N_);
+  for (auto& x : Kfb_transpose_) x.setZero(n2_, m_);
   Ktheta_.resize(N_);
   for (auto& x : Ktheta_) x.setZero(m_, m_);
   Rbar_chol_.resize(N_);
