@@ -60,6 +60,34 @@ TEST(ReferenceCases, AgreeWhenWarmStartedFromAnotherSolution) {
   }
 }
 
+TEST(ReferenceCases, TheLearnedModelsSparseAndDenseProductsGiveTheSameAnswer) {
+  // The factorisation multiplies with At = A + L and Bt = B + M over their nonzeros when both are
+  // at most half full (the quadrotor's), else densely. 1e-300 in every entry of L and M changes
+  // nothing that a double can hold in the answer, but fills At and Bt: the dense products then run
+  // on the same problem, and the two answers must agree with each other and with cvxopt.
+  for (const auto& ref : test::load_reference_cases("quad")) {
+    const Eigen::MatrixXd At = ref.problem.A + ref.step.L;
+    const Eigen::MatrixXd Bt = ref.problem.B + ref.step.M;
+    ASSERT_LE(2 * (At.array() != 0).count(), At.size()) << ref.name << ": the case no longer tests the sparse path";
+    ASSERT_LE(2 * (Bt.array() != 0).count(), Bt.size()) << ref.name;
+    StepData filled = ref.step;
+    filled.L.array() += 1e-300;
+    filled.M.array() += 1e-300;
+    SparseIpmSolver sparse, dense;
+    ASSERT_TRUE(sparse.setup(ref.problem).ok());
+    ASSERT_TRUE(dense.setup(ref.problem).ok());
+    ASSERT_TRUE(sparse.update(ref.step).ok());
+    ASSERT_TRUE(dense.update(filled).ok());
+    ASSERT_EQ(sparse.solve(), SolveStatus::Solved) << ref.name;
+    ASSERT_EQ(dense.solve(), SolveStatus::Solved) << ref.name;
+    EXPECT_LT(test::relative_difference(sparse.solution().u0(), dense.solution().u0()), 1e-7) << ref.name;
+    EXPECT_LT(test::relative_difference(dense.solution().u0(), ref.u0), 1e-6) << ref.name;
+    EXPECT_NEAR(sparse.solution().objective, dense.solution().objective,
+                1e-8 * std::max(1.0, std::abs(ref.objective))) << ref.name;
+    EXPECT_LE(std::abs(sparse.info().iterations - dense.info().iterations), 1) << ref.name;
+  }
+}
+
 TEST(ReferenceCases, InfeasibleInstancesAreReportedInBoundedIterations) {
   const auto cases = test::load_reference_cases("infeasible");
   ASSERT_GE(cases.size(), 4u);

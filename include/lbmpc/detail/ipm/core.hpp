@@ -237,6 +237,9 @@ class IpmCore {
   // At' stored: the factorisation's products At' X then run in column form (ipm_detail::assign_product)
   MatNN At_transpose_;
   MatNU Bt_;
+  // At and Bt by their nonzeros (listed at each update()), for the factorisation's products
+  SparseProduct<S, NX, NX> learned_A_;
+  SparseProduct<S, NX, NU> learned_B_;
   MatZU Bbar_;
   VecZ bbar_;
   MatUU BtBt_;

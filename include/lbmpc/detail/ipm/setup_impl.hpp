@@ -34,6 +34,8 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   T21_.setZero(n_, n_);
   B_ = view(p.B, n_, m_).template cast<S>();
   nominal_B_.set(B_);
+  learned_A_.set(A_);  // sized here (update() lists At's nonzeros into the same storage)
+  learned_B_.set(B_);
   s_nominal_ = view(p.s, n_, 1).template cast<S>();
   K_ = view(p.K, m_, n_).template cast<S>();
   Qt_ = view(p.Qt, n_, n_).template cast<S>();
@@ -211,6 +213,8 @@ void IpmCore<S, NX, NU, Cap>::update(const embedded::StepView<T>& step) {
   At_ = A_ + view(step.L, n_, n_).template cast<S>();
   At_transpose_ = At_.transpose();
   Bt_ = B_ + view(step.M, n_, m_).template cast<S>();
+  learned_A_.set(At_);
+  learned_B_.set(Bt_);
   Bbar_.template topRows<NX>(n_) = Bt_;
   Bbar_.template bottomRows<NX>(n_) = B_;
   xt(bbar_) = s_nominal_ + view(step.t, n_, 1).template cast<S>();
