@@ -303,7 +303,7 @@ class IpmCore {
   MatNU Hxt_;
   SmallCholesky<S, NU> W_chol_;
   MatZZ T_;
-  MatNN T21_;  // (P22 A)' in the factorisation
+  MatNN T21_;  // a transposed block of T_ in the factorisation (X of a product X A or X At)
   MatZU PB_, Ptheta_, Ptheta_prev_;
   MatUZ Sbar_;
   TrajU Kff_, rut_;
