@@ -61,7 +61,7 @@ TEST(ReferenceCases, AgreeWhenWarmStartedFromAnotherSolution) {
 }
 
 TEST(ReferenceCases, TheLearnedModelsSparseAndDenseProductsGiveTheSameAnswer) {
-  // The factorisation multiplies with At = A + L and Bt = B + M over their nonzeros when both are
+  // The factorisation multiplies with At = A + L and Bt = B + M over their nonzeros when each is
   // at most half full (the quadrotor's), else densely. 1e-300 in every entry of L and M changes
   // nothing that a double can hold in the answer, but fills At and Bt: the dense products then run
   // on the same problem, and the two answers must agree with each other and with cvxopt.

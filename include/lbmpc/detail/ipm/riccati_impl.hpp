@@ -158,8 +158,9 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
   using ipm_detail::subtract_product;
   // The oracle corrects a few entries of A and B in general (the quadrotor's: 4 of A, 3 of B), so
   // the learned At, Bt are about as sparse as A and B: their products then go over the nonzeros
-  // that update() listed (the paper's quadrotor: 25 of At's 100 entries), else dense.
-  const bool sparse_learned = learned_A_.sparse() && learned_B_.sparse();
+  // that update() listed (the paper's quadrotor: 25 of At's 100 entries), each dense if it is
+  // more than half full.
+  const bool sparse_At = learned_A_.sparse(), sparse_Bt = learned_B_.sparse();
   MatZZ& PN = P_[N_ % 2];
   PN.setZero();
   PN.template topLeftCorner<NX, NX>(n_, n_) = H2Qf_;
@@ -170,14 +171,14 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     Rbar_ = H2R_;
     Fu_[k].add_weighted_gram(d_.segment(off_u_[k], lu_[k]), Rbar_);
     // P Bbar, Bbar = [Bt; B]
-    if (sparse_learned)
+    if (sparse_Bt)
       learned_B_.right_multiply(P.template leftCols<NX>(n_), Bt_, PB_);
     else
       assign_product(PB_, P.template leftCols<NX>(n_), Bt_);
     nominal_B_.add_right_multiply(P.template rightCols<NX>(n_), B_, PB_);
     add_product(Rbar_, Bbar_.transpose(), PB_);
     // Sbar's learned half PB_t' At: over At's nonzeros, or as (At' PB_t)' in column form
-    if (sparse_learned)
+    if (sparse_At)
       learned_A_.right_multiply(PB_.template topRows<NX>(n_).transpose(), At_, Sbar_.template leftCols<NX>(n_));
     else
       assign_product(Sbar_.template leftCols<NX>(n_).transpose(), At_transpose_, PB_.template topRows<NX>(n_));
@@ -201,19 +202,16 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
     // term Sbar' Kfb of P_k is -G' G (symmetric by construction). G is built in Sbar_'s storage,
     // and -G' is copied into PB_ (free from here on): a product whose left factor is a transpose
     // runs as dot products, 2.7 times slower here than the column form (x86-64, 20 x 3 by 3 x 20).
-    // Only P_k's diagonal blocks and one off-diagonal block are computed (900 multiplications of
-    // 1200 at n = 10): 12 in the dense form, 21 in the sparse one; the other mirrors it at the end.
+    // Only P_k's blocks 11, 21 and 22 are computed (900 multiplications of 1200 at n = 10); its
+    // block 12 mirrors 21 at the end.
     MatUZ& G = Sbar_;
     chol.lower_solve_in_place(G);
     PB_ = -G.transpose();
     MatZZ& Pk = P_[k % 2];
-    if (k >= 1 && sparse_learned) {
+    if (k >= 1) {
       assign_product(Pk.template leftCols<NX>(n_), PB_, G.template leftCols<NX>(n_));
       assign_product(Pk.template bottomRightCorner<NX, NX>(n_, n_), PB_.template bottomRows<NX>(n_),
                      G.template rightCols<NX>(n_));
-    } else if (k >= 1) {
-      assign_product(Pk.template topLeftCorner<NX, NX>(n_, n_), PB_.template topRows<NX>(n_), G.template leftCols<NX>(n_));
-      assign_product(Pk.template rightCols<NX>(n_), PB_, G.template rightCols<NX>(n_));
     }
     // Kfb = -L'^-1 G, stored transposed (2n x m): the sweeps then multiply with it in column form
     chol.upper_solve_in_place(G);
@@ -237,7 +235,7 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       Kt = -Y_;
       chol.upper_solve_in_place(Kt);
       if (k >= 1) {
-        if (sparse_learned)  // At' Ptheta_t = (Ptheta_t' At)'
+        if (sparse_At)  // At' Ptheta_t = (Ptheta_t' At)'
           learned_A_.right_multiply(Ptheta_.template topRows<NX>(n_).transpose(), At_,
                                     Ptheta_prev_.template topRows<NX>(n_).transpose());
         else
@@ -248,38 +246,37 @@ bool IpmCore<S, NX, NU, Cap>::factor() {
       }
     }
     if (k >= 1) {
-      // P_k = blkdiag(2Q, Qb_k) + Abar' P Abar - G' G; Abar' P Abar by blocks, its lower-left block mirrored
-      auto P11 = P.template topLeftCorner<NX, NX>(n_, n_);
+      // P_k = blkdiag(2Q, Qb_k) + Abar' P Abar - G' G. With T = P Abar by blocks and P symmetric,
+      // Abar' P Abar's block 11 is At' P11 At = T11' At, 21 is A' P21 At = T12' At and 22 is
+      // A' P22 A = T22' A: every product is X At or X A with X's columns contiguous, over the
+      // nonzeros of a sparse At or A. Block 12 mirrors 21.
       auto T11 = T_.template topLeftCorner<NX, NX>(n_, n_);
       auto T12 = T_.template topRightCorner<NX, NX>(n_, n_);
       auto T22 = T_.template bottomRightCorner<NX, NX>(n_, n_);
-      // [P12; P22] A in one pass over A's nonzeros (20-row columns)
-      nominal_A_.right_multiply(P.template rightCols<NX>(n_), A_, T_.template rightCols<NX>(n_));
       auto Pk11 = Pk.template topLeftCorner<NX, NX>(n_, n_);
-      auto Pk12 = Pk.template topRightCorner<NX, NX>(n_, n_);
       auto Pk21 = Pk.template bottomLeftCorner<NX, NX>(n_, n_);
       auto Pk22 = Pk.template bottomRightCorner<NX, NX>(n_, n_);
+      if (sparse_At)
+        learned_A_.right_multiply(P.template topLeftCorner<NX, NX>(n_, n_), At_, T11);
+      else
+        assign_product(T11, P.template topLeftCorner<NX, NX>(n_, n_), At_);
+      // [P12; P22] A in one pass over A's nonzeros (20-row columns)
+      nominal_A_.right_multiply(P.template rightCols<NX>(n_), A_, T_.template rightCols<NX>(n_));
       Pk11 += H2Q_;
       add_barrier_block(k, Pk22);
-      if (sparse_learned) {
-        // At' P11 At = (P11 At)' At and At' P12 A = ((P12 A)' At)' (into block 21), both as
-        // products X At over At's nonzeros with X's columns contiguous
-        learned_A_.right_multiply(P11, At_, T11);
-        T21_ = T11.transpose();
+      T21_ = T11.transpose();
+      if (sparse_At)
         learned_A_.add_right_multiply(T21_, At_, Pk11);
-        T21_ = T12.transpose();
-        learned_A_.add_right_multiply(T21_, At_, Pk21);
-      } else {
-        assign_product(T11, P11, At_);
-        ipm_detail::add_symmetric_product<NX>(Pk11, At_transpose_, T11, n_);
-        add_product(Pk12, At_transpose_, T12);
-      }
-      T21_ = T22.transpose();  // A' P22 A = (P22 A)' A: P22 is symmetric
-      nominal_A_.add_right_multiply(T21_, A_, Pk22);
-      if (sparse_learned)
-        Pk12 = Pk21.transpose();
       else
-        Pk21 = Pk12.transpose();
+        ipm_detail::add_symmetric_product<NX>(Pk11, T21_, At_, n_);
+      T21_ = T12.transpose();
+      if (sparse_At)
+        learned_A_.add_right_multiply(T21_, At_, Pk21);
+      else
+        add_product(Pk21, T21_, At_);
+      T21_ = T22.transpose();
+      nominal_A_.add_right_multiply(T21_, A_, Pk22);
+      Pk.template topRightCorner<NX, NX>(n_, n_) = Pk21.transpose();
     }
   }
 
