@@ -15,7 +15,7 @@ enum class WarmStart {
 
 /// Starting point of a cold start.
 enum class ColdStart {
-  Centred,   ///< u = ustar, theta = 0, slacks max(h - G w, 1), multipliers 1: cheapest
+  Centred,   ///< u = ustar, theta = 0, slacks max(h - G w, 1), multipliers 3 (1 in float): cheapest
   Mehrotra,  ///< one affine Newton step from there, then shifted inside: one factorisation more,
              ///< fewer iterations on strongly constrained problems
 };
@@ -59,13 +59,13 @@ struct IpmSettings {
   bool polish = true;
   /// Polish during the iteration too, not only at its end: at a warm start's first iterate (the
   /// previous solution's active set, often the new one's; when the previous solve took at most 8
-  /// iterations), and, at most twice a solve, once the
-  /// gap is below 1e-2 (relative, as eps_mu; again after a further fall by 100) with the
-  /// residuals within 1e4 times their tolerances and the guess of the active rows unchanged since
-  /// the last iterate. A polished point that passes the test of Solved ends the solve; one that
-  /// does not costs about one iteration, and the iteration goes on from where it was. On the
-  /// disturbed loop at N = 30 the mean iterations fell from 7.6 to 5.1 (plus 1.0 polish) cold
-  /// (docs/performance.md). Default true; needs `polish` (double arithmetic only).
+  /// iterations), and, at most twice a solve, once the residuals are within 1e5 times their
+  /// tolerances, the gap below 1e2 (relative, as eps_mu; again after a further fall by 100) and
+  /// the guess of the clearly active rows (lambda > 10 s) unchanged since the last iterate. A
+  /// polished point that passes the test of Solved ends the solve; one that does not costs about
+  /// one iteration, and the iteration goes on from where it was. On the disturbed loop at N = 30
+  /// the mean iterations fell from 7.6 to 4.0 (plus 1.0 polish) cold (docs/performance.md).
+  /// Default true; needs `polish` (double arithmetic only).
   bool early_polish = true;
   /// Fraction of the step to the boundary that is taken (0.9 .. 1); once the residuals meet their
   /// tolerances and only the gap does not, max(step_fraction, 1 - mu) is used. Default 0.995.
@@ -79,7 +79,10 @@ struct IpmSettings {
   /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.
   /// A warm start is used only when the previous solve was Solved, and only when the dual
   /// residual of its point over the first 5 stages is at most 0.2 of the cold point's there (not
-  /// after a jump of the references). Default Cold.
+  /// after a jump of the references). After a PrimalInfeasible solve whose certificate met
+  /// eps_infeasible, a warm start first tests that certificate on the new step (one residual
+  /// evaluation) and, when it still proves the step infeasible, returns PrimalInfeasible with 0
+  /// iterations; otherwise it starts cold. Default Cold.
   WarmStart warm_start = WarmStart::Cold;
   /// Starting point when no warm start is used. Default Centred (fastest on the quadrotor:
   /// docs/benchmarks.md).

@@ -72,7 +72,7 @@ class IpmEngine final : public IpmEngineBase {
     return status;
   }
   IpmSettings& settings() override { return core_.settings; }
-  void reset_warm_start() noexcept override { core_.have_previous = false; }
+  void reset_warm_start() noexcept override { core_.have_previous = false; core_.have_certificate = false; }
 
  private:
   IpmCore<S, NX, NU> core_;

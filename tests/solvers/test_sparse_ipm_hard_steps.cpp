@@ -211,6 +211,82 @@ TEST(SparseIpmHardSteps, AnInfeasibleStepWhoseIteratesStallIsProvedInfeasible) {
   }
 }
 
+// A warm start after an infeasible step tests that step's certificate first (issue 38). The
+// disturbed loop at N = 5 (seed 1) leaves its hard problem without a feasible point on two
+// stretches (from k = 1223 and from k = 1252, as recorded by `lbmpc scenario`). At every step the
+// warm-started interior point must return what the dense active set proves, prove most infeasible
+// steps that follow an infeasible one without an iteration (a cold start never does), and solve
+// the steps after a stretch as the reference does.
+TEST(SparseIpmHardSteps, AnInfeasibleStretchIsProvedByTheLastStepsCertificate) {
+  const Problem p = quadrotor::problem(5);
+  IpmSettings warm_settings;
+  warm_settings.warm_start = WarmStart::Shifted;
+  SparseIpmSolver cold, warm;
+  ASSERT_TRUE(cold.setup(p).ok());
+  ASSERT_TRUE(warm.setup(p, warm_settings).ok());
+  DenseActiveSetSolver dense;
+  ASSERT_TRUE(dense.setup(p).ok());
+  int infeasible = 0, after_infeasible = 0, proved_at_once = 0, cold_at_once = 0, mismatches = 0;
+  int solved_after_stretch = 0;
+  double worst_u0 = 0;
+  SolveStatus last = SolveStatus::Solved;
+  ScenarioSettings loop;
+  loop.scenario = Scenario::Disturbed;
+  loop.N = 5;
+  loop.steps = 1300;
+  loop.seed = 1;
+  loop.solver = active_set_reference();
+  loop.on_step_data = [&](int, const StepData& step) {
+    ASSERT_TRUE(dense.update(step).ok());
+    ASSERT_TRUE(cold.update(step).ok());
+    ASSERT_TRUE(warm.update(step).ok());
+    const SolveStatus truth = dense.solve();
+    ASSERT_TRUE(truth == SolveStatus::Solved || truth == SolveStatus::PrimalInfeasible) << to_string(truth);
+    const SolveStatus cold_status = cold.solve(), warm_status = warm.solve();
+    mismatches += (cold_status != truth) + (warm_status != truth);
+    if (truth == SolveStatus::PrimalInfeasible) {
+      ++infeasible;
+      cold_at_once += cold.info().iterations == 0;
+      if (last == SolveStatus::PrimalInfeasible) {
+        ++after_infeasible;
+        proved_at_once += warm_status == SolveStatus::PrimalInfeasible && warm.info().iterations == 0;
+      }
+    } else if (warm_status == SolveStatus::Solved) {
+      worst_u0 = std::max(worst_u0, max_abs_difference(warm.solution().u0(), dense.solution().u0()));
+      solved_after_stretch += last == SolveStatus::PrimalInfeasible;
+    }
+    last = truth;
+  };
+  run_scenario(loop);
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GE(after_infeasible, 40);
+  EXPECT_GE(proved_at_once, 0.9 * after_infeasible) << after_infeasible;
+  EXPECT_EQ(cold_at_once, 0) << infeasible;
+  EXPECT_GE(solved_after_stretch, 1);
+  EXPECT_LT(worst_u0, 1e-6);
+}
+
+// The early polish's gates do not grow with the horizon (issue 38): the hover loop's gap is a sum
+// over its rows, 8 times as many at N = 240 as at N = 30, and a gap test relative to the objective
+// held the polish back for one more iteration there (3.86 against 2.94 a solve). Cold starts,
+// the sparse interior point flying the loop.
+TEST(SparseIpmHardSteps, TheHoverLoopTakesNoMoreIterationsAtN240ThanAtN30) {
+  double mean_iterations[2] = {0, 0};
+  const int horizons[2] = {30, 240};
+  for (int i = 0; i < 2; ++i) {
+    ScenarioSettings loop;
+    loop.scenario = Scenario::Hover;
+    loop.N = horizons[i];
+    loop.steps = 300;
+    loop.solver.kind = SolverKind::SparseIpm;
+    const ScenarioResult result = run_scenario(loop);
+    ASSERT_EQ(result.failures, 0) << horizons[i];
+    mean_iterations[i] = result.mean_iterations;
+  }
+  EXPECT_LE(mean_iterations[1], mean_iterations[0] + 0.25) << mean_iterations[0];
+  EXPECT_LE(mean_iterations[0], 3.0);
+}
+
 // A short disturbed loop (four target jumps) flown by the active-set reference; every step is also
 // solved by the interior point in every warm-start mode, warm starts carried from step to step as
 // in flight. Every solve must succeed and agree with the reference.

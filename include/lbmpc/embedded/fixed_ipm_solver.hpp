@@ -140,7 +140,7 @@ class FixedIpmSolver {
     return {};
   }
   /// The next solve starts cold even with a warm start set.
-  void reset_warm_start() noexcept { core_.have_previous = false; }
+  void reset_warm_start() noexcept { core_.have_previous = false; core_.have_certificate = false; }
   /// The interior-point core (lbmpc::detail; FixedAutoSolver's Riccati paths read the problem's
   /// rows that it copied at setup).
   [[nodiscard]] const Core& core() const noexcept { return core_; }

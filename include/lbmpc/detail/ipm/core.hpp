@@ -133,6 +133,9 @@ class IpmCore {
 
   IpmSettings settings;
   bool have_previous = false;  // the last solve was Solved and its solution is stored for warm starts
+  // The last solve was PrimalInfeasible with a certificate at eps_infeasible, stored in prev_* for
+  // a warm start to test first (previous_certificate_holds()).
+  bool have_certificate = false;
   int previous_iterations = 0;  // the iterations of that solve
 
  private:
@@ -175,10 +178,34 @@ class IpmCore {
   // whenever the gap has fallen by kEarlyPolishFall since the last try. On the disturbed loop at
   // N = 30 (cold, seed 1; before the two rules below): 1e-4 / 1e2 gave 5.3 iterations, 1e-2 / 1e4
   // 4.3, 1 / 1e6 3.6 but more failed tries (15 % against 1.5 %) and a slower median (375 against
-  // 360 us). With the rules below, 1e-2 / 1e4 gives 5.1 iterations and 1.0 polish a solve.
-  static constexpr S kEarlyPolishGap = S(1e-2);
-  static constexpr S kEarlyPolishResidual = S(1e4);
+  // 360 us). With the rules below, 1e-2 / 1e4 gave 5.1 iterations and 1.0 polish a solve. Once
+  // the guess had its margin (kGuessMargin), the rules below are what keeps a try from being
+  // early, and the gap test only held the polish back where many rows are inactive: hover at
+  // N = 240, whose gap (the sum over 8 times the rows of N = 30) was still 8 when the residuals
+  // were 2e3..2e4 times their tolerances, took 3 iterations + a polish against N = 30's 2. With
+  // 1e2 / 1e5 it takes 2, and the disturbed replays 0.1-0.25 fewer than with 1 / 1e4, with the
+  // same polishes a solve (docs/performance.md, issue 38's third round).
+  static constexpr S kEarlyPolishGap = S(1e2);
+  static constexpr S kEarlyPolishResidual = S(1e5);
   static constexpr S kEarlyPolishFall = S(1e-2);
+  // The guess whose stillness a try waits for: the rows with lambda > kGuessMargin * s. The
+  // polish itself holds every row with lambda > s, but a weakly active row (both tending to 0)
+  // can cross lambda = s at every iteration, and with the margin 1 the guess changed until the
+  // iterate had converged (disturbed, N = 240: tries that succeeded at once came at iteration 8,
+  // with the gap at 1e-8; the residuals had met kEarlyPolishResidual from iteration 6). With 10:
+  // 0.5-0.6 fewer iterations at N = 30 and 240 and -6 to -13 % on the medians (3 gave less; 30
+  // 0.1 fewer iterations than 10, and no faster).
+  static constexpr S kGuessMargin = S(10);
+  // The cold start's multipliers (IpmSettings::cold_start, both kinds). Starting from 1, the
+  // hardest steps of the disturbed loop at N = 240 (13-17 iterations) crawled through their first
+  // 4-6 iterations (step lengths 0.1-0.4). Measured, not derived: 3 gave 0.3-0.6 fewer iterations
+  // on every disturbed replay (N = 5, 30, 240; 10 within 0.1 of it; 0.1 1.4 more; lambda = 1/s
+  // 0.05 more). A scale taken from the problem's own cost would suit other systems better; not
+  // tried.
+  // Double only, as measured: in float (no polish, looser tolerances) the soft quadrotor's
+  // recorded step k1827 (tests/data/soft_quad_recorded_N5_k1827.json) ran to the iteration cap
+  // from 3, and is solved from 1.
+  static constexpr S kColdMultiplier = std::is_same_v<S, double> ? S(3) : S(1);
   // Near-optimum tries per solve at most, each only once the guess of the active rows has held
   // still for an iteration: on the hardest steps at N = 240 (15-17 iterations) up to five tries of
   // three attempts each had doubled the solve time for no iteration saved (a single attempt per
@@ -260,7 +287,7 @@ class IpmCore {
   TrajZ prev_pi_;
   VecU prev_theta_;
   Vec prev_lam_;
-  VecS prev_sigma_;
+  VecS prev_sigma_;  // with prev_u_ .. prev_lam_: the last Solved solution, or the last certificate
   // best iterate of the current solve (smallest scaled KKT error), returned on MaxIterations/TimeLimit
   TrajU best_u_;
   TrajZ best_pi_;
@@ -328,6 +355,7 @@ class IpmCore {
   bool initial_point();
   void warm_point();
   bool choose_warm_start();
+  bool previous_certificate_holds();
   S head_dual_residual_norm(int stages) const;
   void compute_residuals();
   void apply_G(const TrajU& u, const TrajZ& z, const VecU& theta, Vec& out) const;

@@ -52,15 +52,15 @@ void IpmCore<S, NX, NU, Cap>::initial_sigma() {
   }
 }
 
-// The centred cold start: u = ustar (states simulated), theta = 0, no dynamics multipliers, unit
-// multipliers and slacks max(h - G w, 1) (initial_sigma() for the soft rows).
+// The centred cold start: u = ustar (states simulated), theta = 0, no dynamics multipliers, the
+// rows' multipliers kColdMultiplier and slacks max(h - G w, 1) (initial_sigma() for the soft rows).
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::centred_point() {
   u_ = ustar_;
   theta_.setZero();
   simulate_states();
   pi_.setZero();
-  lam_.setOnes();
+  lam_.setConstant(kColdMultiplier);
   initial_sigma();
   slacks_from_primal(S(1));
 }
@@ -92,8 +92,29 @@ bool IpmCore<S, NX, NU, Cap>::choose_warm_start() {
   return head_dual_residual_norm(stages) <= kWarmGuard * cold;
 }
 
-// Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1), unit
-// multipliers. Mehrotra: from there with unit slacks, one full affine-scaling Newton step, then
+// Whether the last solve's certificate of infeasibility, as it was (multipliers, and the iterate
+// whose size the test compares with), still proves this step infeasible at eps_infeasible. Along
+// an infeasible stretch of a loop only the start state and the learned model move, and the rows
+// that conflict stay the same: on the disturbed quadrotor at N = 5 it holds at 765 of the 765
+// infeasible steps after an infeasible one (seed 1) and at 199 of 200 (seed 2). The test is the
+// one the iteration applies (Farkas, with this step's h, b and At), so it proves what it proves
+// there; it costs one residual evaluation, where a cold start iterates to a new certificate
+// (there, 1.6 us against 110 us at the median). The iterate is left in place.
+template <class S, int NX, int NU, class Cap>
+bool IpmCore<S, NX, NU, Cap>::previous_certificate_holds() {
+  u_ = prev_u_;
+  pi_ = prev_pi_;
+  theta_ = prev_theta_;
+  lam_ = prev_lam_;
+  simulate_states();
+  slacks_from_primal(S(0));
+  if (ns_ > 0) s_.tail(ns_) = prev_sigma_;
+  compute_residuals();
+  return certificate_of_infeasibility(static_cast<S>(settings.eps_infeasible));
+}
+
+// Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1),
+// multipliers kColdMultiplier. Mehrotra: from there with unit slacks, one full affine-scaling Newton step, then
 // slacks and multipliers shifted back into the interior by an amount that balances
 // complementarity; it costs one factorisation and saves iterations on hard problems.
 template <class S, int NX, int NU, class Cap>
@@ -421,13 +442,22 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
            std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count() >=
                settings.time_limit_us;
   };
-  const bool warm = settings.warm_start != WarmStart::Cold && have_previous && choose_warm_start();
-  if (!warm && !initial_point()) status = SolveStatus::NumericalFailure;
+  // A warm start after an infeasible step tests the step's certificate first: when it still
+  // holds, the step is proved infeasible without an iteration.
+  const bool proved = settings.warm_start != WarmStart::Cold && have_certificate && previous_certificate_holds();
+  if (proved) {
+    status = SolveStatus::PrimalInfeasible;
+    info_.primal_residual = inf_norm(rin_);
+    info_.dual_residual = dual_residual_norm();
+    info_.complementarity = s_.dot(lam_) / S(nt_);
+  }
+  const bool warm = !proved && settings.warm_start != WarmStart::Cold && have_previous && choose_warm_start();
+  if (!proved && !warm && !initial_point()) status = SolveStatus::NumericalFailure;
   const bool early_polish = kPolishes && settings.polish && settings.early_polish;
   S last_polish_gap = std::numeric_limits<S>::max();
   int near_optimum_tries = 0;
-  std::uint64_t last_guess = 0;  // signature of the rows with lambda > s at the last iterate
-  for (; status != SolveStatus::NumericalFailure; ++it) {
+  std::uint64_t last_guess = 0;  // signature of the rows with lambda > kGuessMargin s at the last iterate
+  for (; !proved && status != SolveStatus::NumericalFailure; ++it) {
     if (it > 0 || !warm) compute_residuals();  // a warm start's were computed by its guard
     const S mu = s_.dot(lam_) / S(nt_);
     const S primal_residual = inf_norm(rin_);
@@ -505,7 +535,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     // the polish's guess of the active rows, as a signature: a try waits until it holds still
     std::uint64_t guess = 0;
     for (int i = 0; early_polish && i < nt_; ++i)
-      if (lam_[i] > s_[i]) guess = guess * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(i + 1);
+      if (lam_[i] > kGuessMargin * s_[i]) guess = guess * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(i + 1);
     const bool guess_still = it > 0 && guess == last_guess;
     last_guess = guess;
     const bool near_optimum = guess_still && near_optimum_tries < kEarlyPolishTries && gap <= kEarlyPolishGap * gap_scale &&
@@ -633,9 +663,13 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
   // stretch of the loop, say) the one before it is stale. Started 17 steps late on the disturbed
   // loop at N = 5, an infeasible step stalled at mu 3e-2 for 200 iterations; cold, it is proved
   // infeasible in 9.
+  // An infeasible step keeps its certificate instead, when it holds at eps_infeasible (not one
+  // of the looser declarations above): the next warm start tests it first.
   have_previous = status == SolveStatus::Solved;
+  have_certificate = status == SolveStatus::PrimalInfeasible &&
+                     certificate_of_infeasibility(static_cast<S>(settings.eps_infeasible));
   previous_iterations = info_.iterations;
-  if (have_previous) {
+  if (have_previous || have_certificate) {
     prev_u_ = u_;
     prev_pi_ = pi_;
     prev_theta_ = theta_;

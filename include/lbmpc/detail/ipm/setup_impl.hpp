@@ -21,6 +21,7 @@ void IpmCore<S, NX, NU, Cap>::setup(const embedded::ProblemView<T>& p, const Ipm
   using ipm_detail::view;
   settings = new_settings;
   have_previous = false;
+  have_certificate = false;
   have_step_ = false;
   n_ = p.n;
   m_ = p.m;
