@@ -15,7 +15,7 @@ enum class WarmStart {
 
 /// Starting point of a cold start.
 enum class ColdStart {
-  Centred,   ///< u = ustar, theta = 0, slacks max(h - G w, 1), multipliers 3 (1 in float): cheapest
+  Centred,   ///< u = ustar, theta = 0, slacks max(h - G w, 1), multipliers 1: cheapest
   Mehrotra,  ///< one affine Newton step from there, then shifted inside: one factorisation more,
              ///< fewer iterations on strongly constrained problems
 };

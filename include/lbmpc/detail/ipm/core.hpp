@@ -196,16 +196,12 @@ class IpmCore {
   // 0.5-0.6 fewer iterations at N = 30 and 240 and -6 to -13 % on the medians (3 gave less; 30
   // 0.1 fewer iterations than 10, and no faster).
   static constexpr S kGuessMargin = S(10);
-  // The cold start's multipliers (IpmSettings::cold_start, both kinds). Starting from 1, the
-  // hardest steps of the disturbed loop at N = 240 (13-17 iterations) crawled through their first
-  // 4-6 iterations (step lengths 0.1-0.4). Measured, not derived: 3 gave 0.3-0.6 fewer iterations
-  // on every disturbed replay (N = 5, 30, 240; 10 within 0.1 of it; 0.1 1.4 more; lambda = 1/s
-  // 0.05 more). A scale taken from the problem's own cost would suit other systems better; not
-  // tried.
-  // Double only, as measured: in float (no polish, looser tolerances) the soft quadrotor's
-  // recorded step k1827 (tests/data/soft_quad_recorded_N5_k1827.json) ran to the iteration cap
-  // from 3, and is solved from 1.
-  static constexpr S kColdMultiplier = std::is_same_v<S, double> ? S(3) : S(1);
+  // The cold start's multipliers (IpmSettings::cold_start, both kinds). 3 instead of 1 gave
+  // 0.3-0.6 fewer iterations on every disturbed replay (N = 5, 30, 240), but one step of N = 240
+  // seed 1 (k = 599, 8 iterations from 1) then ran to the iteration cap (50, 29 ms against 4 ms),
+  // and in float the soft quadrotor's recorded step k1827 did too: kept at 1 until a start that
+  // gains the iterations without such a step is found (docs/performance.md, issue 38's third round).
+  static constexpr S kColdMultiplier = S(1);
   // Near-optimum tries per solve at most, each only once the guess of the active rows has held
   // still for an iteration: on the hardest steps at N = 240 (15-17 iterations) up to five tries of
   // three attempts each had doubled the solve time for no iteration saved (a single attempt per
