@@ -64,7 +64,7 @@ struct IpmSettings {
   /// the guess of the clearly active rows (lambda > 10 s) unchanged since the last iterate. A
   /// polished point that passes the test of Solved ends the solve; one that does not costs about
   /// one iteration, and the iteration goes on from where it was. On the disturbed loop at N = 30
-  /// the mean iterations fell from 7.6 to 4.0 (plus 1.0 polish) cold (docs/performance.md).
+  /// the mean iterations fell from 7.6 to 4.2 (plus 1.0 polish) cold (docs/performance.md).
   /// Default true; needs `polish` (double arithmetic only).
   bool early_polish = true;
   /// Fraction of the step to the boundary that is taken (0.9 .. 1); once the residuals meet their
