@@ -15,7 +15,8 @@ enum class WarmStart {
 
 /// Starting point of a cold start.
 enum class ColdStart {
-  Centred,   ///< u = ustar, theta = 0, slacks max(h - G w, 1), multipliers 1: cheapest
+  Centred,   ///< u = ustar, theta = 0, slacks s = max(h - G w, 1), multipliers 5 / s (every
+             ///< product s lambda 5): cheapest
   Mehrotra,  ///< one affine Newton step from there, then shifted inside: one factorisation more,
              ///< fewer iterations on strongly constrained problems
 };
@@ -77,9 +78,10 @@ struct IpmSettings {
   double regularization = 1e-11;
   /// Starting point: cold (centred point from the references), or the previous solve's primal-dual
   /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.
-  /// A warm start is used only when the previous solve was Solved, and only when the dual
-  /// residual of its point over the first 5 stages is at most 0.2 of the cold point's there (not
-  /// after a jump of the references). After a PrimalInfeasible solve whose certificate met
+  /// A warm start is used only when the previous solve was Solved in at most 10 iterations (more
+  /// means the active set is moving, where it does not pay), and only when the dual residual of
+  /// its point over the first 5 stages is at most 0.2 of the cold point's there (not after a jump
+  /// of the references). After a PrimalInfeasible solve whose certificate met
   /// eps_infeasible, a warm start first tests that certificate on the new step (one residual
   /// evaluation) and, when it still proves the step infeasible, returns PrimalInfeasible with 0
   /// iterations; otherwise it starts cold. Default Cold.

@@ -3,6 +3,8 @@
 // reported as such, hard feasible ones are solved, and budgets stop a solve after one iteration.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "lbmpc/dense_active_set.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 #include "support/crafted_problems.hpp"
@@ -125,10 +127,17 @@ TEST(SparseIpmBudget, AStoppedSolveReportsTheResidualsOfTheIterateItReturns) {
   // solution, computed here independently.
   const Problem p = test::double_integrator();
   const StepData hard = test::double_integrator_step(p, -4, 2.9, 4);
-  for (int cap = 1; cap <= 8; ++cap) {
-    IpmSettings settings;
-    settings.max_iterations = cap;
-    settings.polish = false;  // else a capped solve near the optimum is polished to Solved (below)
+  IpmSettings unlimited;
+  unlimited.polish = false;
+  SparseIpmSolver uncapped;
+  ASSERT_TRUE(uncapped.setup(p, unlimited).ok());
+  ASSERT_TRUE(uncapped.update(hard).ok());
+  ASSERT_EQ(uncapped.solve(), SolveStatus::Solved);
+  const int needed = uncapped.info().iterations;
+  ASSERT_GE(needed, 5);  // a hard step: several capped solves stop short of it
+  for (int cap = 1; cap < std::min(needed, 9); ++cap) {
+    IpmSettings settings = unlimited;
+    settings.max_iterations = cap;  // polish off: else a capped solve near the optimum is polished to Solved (below)
     SparseIpmSolver solver;
     ASSERT_TRUE(solver.setup(p, settings).ok());
     ASSERT_TRUE(solver.update(hard).ok());

@@ -73,6 +73,36 @@ TEST(SparseIpmHardSteps, SolvesTheStepsAtN240WhereTheDualResidualStalled) {
   }
 }
 
+// A warm start only after a solve of at most 10 iterations (issue 38's fourth round): after a
+// longer one the active set is moving, and the next solve starts cold. The step before the
+// first stall above (k = 256) takes more than 10; a warm solver that solved it must then solve
+// k = 257 exactly as a cold solver does (the same iterations, the same u0 to the bit).
+TEST(SparseIpmHardSteps, AfterASolveOfMoreThanTenIterationsTheNextStartsCold) {
+  const Problem p = quadrotor::problem(240);
+  {
+    const std::string step_name = "disturbed_ipm_stall_N240_k257";
+    const StepData step = read_step_file(data_file(step_name + ".json"), p.dims);
+    const StepData before = read_step_file(data_file(step_name + "_prev.json"), p.dims);
+    SparseIpmSolver cold;
+    ASSERT_TRUE(cold.setup(p).ok());
+    ASSERT_TRUE(cold.update(step).ok());
+    ASSERT_EQ(cold.solve(), SolveStatus::Solved);
+    for (const WarmStart warm_start : {WarmStart::Shifted, WarmStart::Previous}) {
+      IpmSettings settings;
+      settings.warm_start = warm_start;
+      SparseIpmSolver warm;
+      ASSERT_TRUE(warm.setup(p, settings).ok());
+      ASSERT_TRUE(warm.update(before).ok());
+      ASSERT_EQ(warm.solve(), SolveStatus::Solved);
+      ASSERT_GT(warm.info().iterations, 10);
+      ASSERT_TRUE(warm.update(step).ok());
+      ASSERT_EQ(warm.solve(), SolveStatus::Solved);
+      EXPECT_EQ(warm.info().iterations, cold.info().iterations);
+      EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
+    }
+  }
+}
+
 // A gap target out of reach of double precision: the iteration ends (cap or factorisation), and the
 // acceptable iterate answers, Solved and exact to the acceptable gap; without an acceptable tier the
 // same solve is not Solved.
@@ -285,6 +315,22 @@ TEST(SparseIpmHardSteps, TheHoverLoopTakesNoMoreIterationsAtN240ThanAtN30) {
   }
   EXPECT_LE(mean_iterations[1], mean_iterations[0] + 0.25) << mean_iterations[0];
   EXPECT_LE(mean_iterations[0], 3.0);
+}
+
+// The cold start is centred (lambda = kColdProduct / s, every product s lambda the same; issue 38's
+// fourth round): on the disturbed loop at N = 30 (seed 1, 400 steps, the interior point flying
+// it cold) it takes 3.72 iterations a solve, where multipliers of 1 took 4.33.
+TEST(SparseIpmHardSteps, TheCentredColdStartTakesFewerIterationsOnTheDisturbedLoop) {
+  ScenarioSettings loop;
+  loop.scenario = Scenario::Disturbed;
+  loop.N = 30;
+  loop.steps = 400;
+  loop.seed = 1;
+  loop.solver.kind = SolverKind::SparseIpm;
+  const ScenarioResult result = run_scenario(loop);
+  EXPECT_EQ(result.failures, 0);
+  EXPECT_LE(result.mean_iterations, 4.0);
+  EXPECT_GE(result.mean_iterations, 2.0);  // the loop still has hard steps: not a trivial pass
 }
 
 // A short disturbed loop (four target jumps) flown by the active-set reference; every step is also

@@ -196,12 +196,20 @@ class IpmCore {
   // 0.5-0.6 fewer iterations at N = 30 and 240 and -6 to -13 % on the medians (3 gave less; 30
   // 0.1 fewer iterations than 10, and no faster).
   static constexpr S kGuessMargin = S(10);
-  // The cold start's multipliers (IpmSettings::cold_start, both kinds). 3 instead of 1 gave
-  // 0.3-0.6 fewer iterations on every disturbed replay (N = 5, 30, 240), but one step of N = 240
-  // seed 1 (k = 599, 8 iterations from 1) then ran to the iteration cap (50, 29 ms against 4 ms),
-  // and in float the soft quadrotor's recorded step k1827 did too: kept at 1 until a start that
-  // gains the iterations without such a step is found (docs/performance.md, issue 38's third round).
-  static constexpr S kColdMultiplier = S(1);
+  // The cold start's complementarity products (IpmSettings::cold_start, both kinds): every row of
+  // G starts with lambda = kColdProduct / s, its slack s = max(h - G w, 1) at the centred primal
+  // point, so rows far from their bounds start with small multipliers, the near and violated
+  // ones with kColdProduct, and every product s lambda is kColdProduct (a soft row's sigma bound
+  // keeps its own nu: initial_soft_multipliers()). On the disturbed replays (seeds 1-3; issue
+  // 38's fourth round in docs/performance.md) it took 0.5-0.8 fewer iterations than constant
+  // multipliers of 1 at N = 5, 30 and 240, the most in one solve 17-19 at N = 240 as before;
+  // 10 was within 0.1 of 5, 2 gave about half the gain, 1 was 0.05 worse than constant 1.
+  // Constant multipliers of 3 had gained 0.3-0.6 but ran one N = 240 step (seed 1, k = 599) to
+  // the iteration cap; this start takes 10 iterations there (8 before). Double only: in float
+  // (IpmSettings::single_precision(), no polish) the CVXOPT case ref_quad_far_N60 then ended
+  // with u0 1.6e-4 from the reference, past the float tests' bound of 1e-4, so float keeps
+  // multipliers of 1 (and its Cortex-M4F instruction counts).
+  static constexpr S kColdProduct = S(5);
   // Near-optimum tries per solve at most, each only once the guess of the active rows has held
   // still for an iteration: on the hardest steps at N = 240 (15-17 iterations) up to five tries of
   // three attempts each had doubled the solve time for no iteration saved (a single attempt per
@@ -213,6 +221,14 @@ class IpmCore {
   // each, and the warm start's p99 was 1.05-1.15x the cold start's; with a single attempt instead
   // of three the median doubled (seed 2: 1370 -> 2822 us).
   static constexpr int kWarmPolishAfter = 8;
+  // A warm start at all only when the previous solve took at most this many iterations. More
+  // means the active set is moving (the stretches after a jump at N = 240, 11-19 iterations a
+  // solve): there a warm start took as many iterations as a cold one (-2 to +2) and more
+  // factorisations (failed polish tries: 4-7 a solve above its iterations, against 1-5 cold), so
+  // the warm start's slowest steps were slower than the cold start's (p99 1.06-1.13x at N = 240,
+  // seed 3). With the rule the steps above the cold start's p99 start cold and do the cold
+  // start's work (seed 2: all 25 of them), and the median is unchanged (issue 38's fourth round).
+  static constexpr int kWarmAfter = 10;
   // A warm start is taken only when the dual residual of its point over the first
   // kWarmGuardStages stages is at most kWarmGuard times the cold point's there: after a jump of the
   // references the previous solution is far from the new one, and unguarded a warm start took up
@@ -372,6 +388,7 @@ class IpmCore {
   template <class X, class Out>
   void subtract_barrier_block(int k, const X& x, Out&& out);
   void initial_sigma();
+  void initial_soft_multipliers();
   S soft_penalty(const Vec& row_values) const;
   S newton_residual(const Direction& dir);
   static void add_direction(Direction& dir, const Direction& delta, S sign);

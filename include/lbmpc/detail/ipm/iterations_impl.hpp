@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 #include "lbmpc/detail/ipm/core.hpp"
 #include "lbmpc/detail/ipm/polish_impl.hpp"
@@ -36,33 +37,41 @@ void IpmCore<S, NX, NU, Cap>::slacks_from_primal(S floor) {
 
 // A soft row's slack before a cold start: its violation at the starting point plus one, so that
 // the row starts strictly inside (s_r = h_r - G_r w + sigma >= 1) and sigma keeps the margin of the
-// hard rows' slacks; its bound's multiplier nu = l1 + l2 sigma - lambda_r (at least 1), which
-// makes sigma stationary from the start. With nu = 1 instead, an L1 weight far above the other
-// multipliers (1e4 on the soft quadrotor) is a dual residual of that size, and the first steps
-// diverged (complementarity 1e17 within 7 iterations on the disturbed loop at N = 5).
+// hard rows' slacks.
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::initial_sigma() {
   if (ns_ == 0) return;
   apply_G(u_, z_, theta_, tmp_c_);
-  for (int k = 0; k < ns_; ++k) {
-    const int r = soft_row_[k];
-    const S sigma = std::max(tmp_c_[r] - h_[r], S(0)) + S(1);
-    s_[nc_ + k] = sigma;
-    lam_[nc_ + k] = std::max(soft_l1_[k] + soft_l2_[k] * sigma - lam_[r], S(1));
-  }
+  for (int k = 0; k < ns_; ++k) s_[nc_ + k] = std::max(tmp_c_[soft_row_[k]] - h_[soft_row_[k]], S(0)) + S(1);
+}
+
+// A soft row's bound multiplier at a cold start: nu = l1 + l2 sigma - lambda_r (at least 1), which
+// makes sigma stationary from the start. With nu = 1 instead, an L1 weight far above the other
+// multipliers (1e4 on the soft quadrotor) is a dual residual of that size, and the first steps
+// diverged (complementarity 1e17 within 7 iterations on the disturbed loop at N = 5).
+template <class S, int NX, int NU, class Cap>
+void IpmCore<S, NX, NU, Cap>::initial_soft_multipliers() {
+  for (int k = 0; k < ns_; ++k)
+    lam_[nc_ + k] = std::max(soft_l1_[k] + soft_l2_[k] * s_[nc_ + k] - lam_[soft_row_[k]], S(1));
 }
 
 // The centred cold start: u = ustar (states simulated), theta = 0, no dynamics multipliers, the
-// rows' multipliers kColdMultiplier and slacks max(h - G w, 1) (initial_sigma() for the soft rows).
+// rows' slacks max(h - G w, 1) (initial_sigma() for the soft rows) and multipliers
+// kColdProduct / s, so that every row's product s lambda is kColdProduct (core.hpp: why; in
+// float, multipliers of 1).
 template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::centred_point() {
   u_ = ustar_;
   theta_.setZero();
   simulate_states();
   pi_.setZero();
-  lam_.setConstant(kColdMultiplier);
   initial_sigma();
   slacks_from_primal(S(1));
+  if constexpr (std::is_same_v<S, float>)
+    lam_.head(nc_).setOnes();  // core.hpp, kColdProduct: float keeps the multipliers of 1
+  else
+    lam_.head(nc_) = s_.head(nc_).cwiseInverse() * kColdProduct;
+  initial_soft_multipliers();
 }
 
 // Max-norm of the stationarity residual of the last compute_residuals() over the first `stages`
@@ -113,16 +122,15 @@ bool IpmCore<S, NX, NU, Cap>::previous_certificate_holds() {
   return certificate_of_infeasibility(static_cast<S>(settings.eps_infeasible));
 }
 
-// Cold start. Centred: u = ustar (states simulated), theta = 0, slacks max(h - G w, 1),
-// multipliers kColdMultiplier. Mehrotra: from there with unit slacks, one full affine-scaling Newton step, then
-// slacks and multipliers shifted back into the interior by an amount that balances
-// complementarity; it costs one factorisation and saves iterations on hard problems.
+// Cold start. Centred: centred_point(). Mehrotra: from there with unit slacks, one full
+// affine-scaling Newton step, then slacks and multipliers shifted back into the interior by an
+// amount that balances complementarity; it costs one factorisation.
 template <class S, int NX, int NU, class Cap>
 bool IpmCore<S, NX, NU, Cap>::initial_point() {
   centred_point();
   if (settings.cold_start == ColdStart::Centred) return true;
   s_.setOnes();
-  for (int k = 0; k < ns_; ++k)  // sigma stationary, as in initial_sigma()
+  for (int k = 0; k < ns_; ++k)  // sigma stationary, as in initial_soft_multipliers()
     lam_[nc_ + k] = std::max(soft_l1_[k] + soft_l2_[k] - lam_[soft_row_[k]], S(1));
   compute_residuals();
   d_ = lam_.cwiseQuotient(s_);
@@ -451,7 +459,8 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
     info_.dual_residual = dual_residual_norm();
     info_.complementarity = s_.dot(lam_) / S(nt_);
   }
-  const bool warm = !proved && settings.warm_start != WarmStart::Cold && have_previous && choose_warm_start();
+  const bool warm = !proved && settings.warm_start != WarmStart::Cold && have_previous &&
+                    previous_iterations <= kWarmAfter && choose_warm_start();
   if (!proved && !warm && !initial_point()) status = SolveStatus::NumericalFailure;
   const bool early_polish = kPolishes && settings.polish && settings.early_polish;
   S last_polish_gap = std::numeric_limits<S>::max();
