@@ -78,7 +78,7 @@ struct IpmSettings {
   double regularization = 1e-11;
   /// Starting point: cold (centred point from the references), or the previous solve's primal-dual
   /// solution, shifted by one stage or not, moved into the interior by `warm_start_margin`.
-  /// A warm start is used only when the previous solve was Solved in at most 10 iterations (more
+  /// A warm start is used only when the previous solve was Solved in at most 8 iterations (more
   /// means the active set is moving, where it does not pay), and only when the dual residual of
   /// its point over the first 5 stages is at most 0.2 of the cold point's there (not after a jump
   /// of the references). After a PrimalInfeasible solve whose certificate met

@@ -73,11 +73,11 @@ TEST(SparseIpmHardSteps, SolvesTheStepsAtN240WhereTheDualResidualStalled) {
   }
 }
 
-// A warm start only after a solve of at most 10 iterations (issue 38's fourth round): after a
+// A warm start only after a solve of at most 8 iterations (issue 38's fourth round): after a
 // longer one the active set is moving, and the next solve starts cold. The step before the
-// first stall above (k = 256) takes more than 10; a warm solver that solved it must then solve
+// first stall above (k = 256) takes more than 8; a warm solver that solved it must then solve
 // k = 257 exactly as a cold solver does (the same iterations, the same u0 to the bit).
-TEST(SparseIpmHardSteps, AfterASolveOfMoreThanTenIterationsTheNextStartsCold) {
+TEST(SparseIpmHardSteps, AfterASolveOfMoreThanEightIterationsTheNextStartsCold) {
   const Problem p = quadrotor::problem(240);
   {
     const std::string step_name = "disturbed_ipm_stall_N240_k257";
@@ -94,7 +94,7 @@ TEST(SparseIpmHardSteps, AfterASolveOfMoreThanTenIterationsTheNextStartsCold) {
       ASSERT_TRUE(warm.setup(p, settings).ok());
       ASSERT_TRUE(warm.update(before).ok());
       ASSERT_EQ(warm.solve(), SolveStatus::Solved);
-      ASSERT_GT(warm.info().iterations, 10);
+      ASSERT_GT(warm.info().iterations, 8);
       ASSERT_TRUE(warm.update(step).ok());
       ASSERT_EQ(warm.solve(), SolveStatus::Solved);
       EXPECT_EQ(warm.info().iterations, cold.info().iterations);
