@@ -227,8 +227,10 @@ class IpmCore {
   // as many iterations as a cold one (-2 to +2) and more factorisations (failed polish tries:
   // 4-7 a solve above its iterations, against 1-5 cold), so the warm start's slowest steps were
   // slower than the cold start's (p99 1.06x at N = 240, seed 3). With 8 the p99 ratios at
-  // N = 240 were 0.96-0.99 and the medians unchanged; 10 left the steps after a solve of 9-10
-  // (p99 1.02x on seed 3), 6 cost seed 3's median 9 % (issue 38's fourth round).
+  // N = 240 were 0.96-0.99 in one run and 0.97-1.04 in another (timing noise: above the cold
+  // start's p99 both modes now start cold on most steps), the medians unchanged; 10 left the
+  // steps after a solve of 9-10 (p99 1.02x on seed 3), 6 cost seed 3's median 9 % (issue 38's
+  // fourth round).
   static constexpr int kWarmAfter = kWarmPolishAfter;
   // A warm start is taken only when the dual residual of its point over the first
   // kWarmGuardStages stages is at most kWarmGuard times the cold point's there: after a jump of the
