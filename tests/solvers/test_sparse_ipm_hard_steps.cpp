@@ -43,6 +43,13 @@ double max_abs_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return (a - b).cwiseAbs().maxCoeff();
 }
 
+// A warm solver that started cold must have solved its step as the cold solver did: the same
+// iterations, u0 to the bit.
+void expect_solved_as_cold(const SparseIpmSolver& warm, const SparseIpmSolver& cold) {
+  EXPECT_EQ(warm.info().iterations, cold.info().iterations);
+  EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
+}
+
 // Each file is one recorded step (seed 1) and the step before it, which the warm starts start from.
 // Before the fix: k = 257 failed cold and with WarmStart::Previous, k = 910 failed cold.
 TEST(SparseIpmHardSteps, SolvesTheStepsAtN240WhereTheDualResidualStalled) {
@@ -79,27 +86,23 @@ TEST(SparseIpmHardSteps, SolvesTheStepsAtN240WhereTheDualResidualStalled) {
 // k = 257 exactly as a cold solver does (the same iterations, the same u0 to the bit).
 TEST(SparseIpmHardSteps, AfterASolveOfMoreThanEightIterationsTheNextStartsCold) {
   const Problem p = quadrotor::problem(240);
-  {
-    const std::string step_name = "disturbed_ipm_stall_N240_k257";
-    const StepData step = read_step_file(data_file(step_name + ".json"), p.dims);
-    const StepData before = read_step_file(data_file(step_name + "_prev.json"), p.dims);
-    SparseIpmSolver cold;
-    ASSERT_TRUE(cold.setup(p).ok());
-    ASSERT_TRUE(cold.update(step).ok());
-    ASSERT_EQ(cold.solve(), SolveStatus::Solved);
-    for (const WarmStart warm_start : {WarmStart::Shifted, WarmStart::Previous}) {
-      IpmSettings settings;
-      settings.warm_start = warm_start;
-      SparseIpmSolver warm;
-      ASSERT_TRUE(warm.setup(p, settings).ok());
-      ASSERT_TRUE(warm.update(before).ok());
-      ASSERT_EQ(warm.solve(), SolveStatus::Solved);
-      ASSERT_GT(warm.info().iterations, 8);
-      ASSERT_TRUE(warm.update(step).ok());
-      ASSERT_EQ(warm.solve(), SolveStatus::Solved);
-      EXPECT_EQ(warm.info().iterations, cold.info().iterations);
-      EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
-    }
+  const StepData step = read_step_file(data_file("disturbed_ipm_stall_N240_k257.json"), p.dims);
+  const StepData before = read_step_file(data_file("disturbed_ipm_stall_N240_k257_prev.json"), p.dims);
+  SparseIpmSolver cold;
+  ASSERT_TRUE(cold.setup(p).ok());
+  ASSERT_TRUE(cold.update(step).ok());
+  ASSERT_EQ(cold.solve(), SolveStatus::Solved);
+  for (const WarmStart warm_start : {WarmStart::Shifted, WarmStart::Previous}) {
+    IpmSettings settings;
+    settings.warm_start = warm_start;
+    SparseIpmSolver warm;
+    ASSERT_TRUE(warm.setup(p, settings).ok());
+    ASSERT_TRUE(warm.update(before).ok());
+    ASSERT_EQ(warm.solve(), SolveStatus::Solved);
+    ASSERT_GT(warm.info().iterations, 8);
+    ASSERT_TRUE(warm.update(step).ok());
+    ASSERT_EQ(warm.solve(), SolveStatus::Solved);
+    expect_solved_as_cold(warm, cold);
   }
 }
 
@@ -210,8 +213,7 @@ TEST(SparseIpmHardSteps, AWarmStartNeverComesFromBeforeAnUnsolvedStep) {
     ASSERT_EQ(warm.solve(), SolveStatus::PrimalInfeasible);
     ASSERT_TRUE(warm.update(hover).ok());
     ASSERT_EQ(warm.solve(), SolveStatus::Solved);
-    EXPECT_EQ(warm.info().iterations, cold.info().iterations);
-    EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
+    expect_solved_as_cold(warm, cold);
   }
 }
 

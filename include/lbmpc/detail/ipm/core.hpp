@@ -215,23 +215,20 @@ class IpmCore {
   // three attempts each had doubled the solve time for no iteration saved (a single attempt per
   // try instead cost the N = 30 cold median 15 %).
   static constexpr int kEarlyPolishTries = 2;
-  // A warm start's first iterate is polished only when the previous solve took at most this many
-  // iterations: on the hardest stretch of the disturbed loop at N = 240 (13-20 iterations cold,
-  // the active set changing from step to step) the failed tries cost up to three factorisations
-  // each, and the warm start's p99 was 1.05-1.15x the cold start's; with a single attempt instead
-  // of three the median doubled (seed 2: 1370 -> 2822 us).
-  static constexpr int kWarmPolishAfter = 8;
-  // A warm start at all only when the previous solve took at most this many iterations (the
-  // bound of its first polish, kWarmPolishAfter). More means the active set is moving (the
-  // stretches after a jump at N = 240, 9-19 iterations a solve): there a warm start took about
-  // as many iterations as a cold one (-2 to +2) and more factorisations (failed polish tries:
-  // 4-7 a solve above its iterations, against 1-5 cold), so the warm start's slowest steps were
-  // slower than the cold start's (p99 1.06x at N = 240, seed 3). With 8 the p99 ratios at
-  // N = 240 were 0.96-0.99 in one run and 0.97-1.04 in another (timing noise: above the cold
-  // start's p99 both modes now start cold on most steps), the medians unchanged; 10 left the
-  // steps after a solve of 9-10 (p99 1.02x on seed 3), 6 cost seed 3's median 9 % (issue 38's
-  // fourth round).
-  static constexpr int kWarmAfter = kWarmPolishAfter;
+  // A warm start at all, and with it the early polish of its first iterate, only when the
+  // previous solve took at most this many iterations. More means the active set is moving (the
+  // stretches after a jump at N = 240, 9-19 iterations a solve). The first polish came first
+  // (kept to these warm starts, it had brought the warm start's p99 from 1.05-1.15x the cold
+  // start's down; with a single attempt instead of three the median doubled, seed 2: 1370 ->
+  // 2822 us). The warm start itself followed (issue 38's fourth round): after longer solves it
+  // took about as many iterations as a cold one (-2 to +2) and more factorisations (failed
+  // polish tries: 4-7 a solve above its iterations, against 1-5 cold), so the warm start's
+  // slowest steps were slower than the cold start's (p99 1.06x at N = 240, seed 3). With 8 the
+  // p99 ratios at N = 240 were 0.96-0.99 in one run and 0.97-1.04 in another (timing noise:
+  // above the cold start's p99 both modes now start cold on most steps), the medians
+  // unchanged; 10 left the steps after a solve of 9-10 (p99 1.02x on seed 3), 6 cost seed 3's
+  // median 9 %.
+  static constexpr int kWarmAfter = 8;
   // A warm start is taken only when the dual residual of its point over the first
   // kWarmGuardStages stages is at most kWarmGuard times the cold point's there: after a jump of the
   // references the previous solution is far from the new one, and unguarded a warm start took up

@@ -42,7 +42,8 @@ template <class S, int NX, int NU, class Cap>
 void IpmCore<S, NX, NU, Cap>::initial_sigma() {
   if (ns_ == 0) return;
   apply_G(u_, z_, theta_, tmp_c_);
-  for (int k = 0; k < ns_; ++k) s_[nc_ + k] = std::max(tmp_c_[soft_row_[k]] - h_[soft_row_[k]], S(0)) + S(1);
+  for (int k = 0; k < ns_; ++k)
+    s_[nc_ + k] = std::max(tmp_c_[soft_row_[k]] - h_[soft_row_[k]], S(0)) + S(1);
 }
 
 // A soft row's bound multiplier at a cold start: nu = l1 + l2 sigma - lambda_r (at least 1), which
@@ -551,7 +552,7 @@ SolveStatus IpmCore<S, NX, NU, Cap>::solve() noexcept {
                               gap <= kEarlyPolishFall * last_polish_gap &&
                               primal_residual <= kEarlyPolishResidual * eps_primal * primal_scale_ &&
                               dual_residual <= kEarlyPolishResidual * eps_dual * dual_scale;
-    const bool warm_first = warm && it == 0 && previous_iterations <= kWarmPolishAfter;
+    const bool warm_first = warm && it == 0;  // warm: the previous solve took at most kWarmAfter
     if (early_polish && best_iteration_ == it && (warm_first || near_optimum)) {
       near_optimum_tries += !warm_first;
       last_polish_gap = gap;
