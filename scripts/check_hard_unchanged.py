@@ -32,7 +32,9 @@ LOOPS = [
     ("disturbed", ["--N", "5", "--steps", "1000", "--seed", "2"]),
     ("disturbed", ["--N", "30", "--steps", "600", "--seed", "3"]),
 ]
-SOLVERS = [["--solver", "auto"], ["--solver", "sparse-ipm"], ["--solver", "dense-active-set"],
+# the interior point's warm start named (its default became shifted in issue 38): the old binary may
+# predate that
+SOLVERS = [["--solver", "auto"], ["--solver", "sparse-ipm", "--warm-start", "cold"], ["--solver", "dense-active-set"],
            ["--solver", "sparse-ipm", "--warm-start", "shifted"], ["--solver", "sparse-ipm", "--precision", "float"],
            ["--solver", "dense-active-set", "--warm-start", "shifted"], ["--solver", "auto", "--no-batch-start"]]
 FLIGHTS = [["--scenario", "steps", "--oracle", "rls"], ["--scenario", "steps", "--oracle", "ekf", "--disturbance", "10",

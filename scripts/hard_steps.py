@@ -125,7 +125,8 @@ def main():
     args = parser.parse_args()
     seeds = [int(s) for s in args.seeds.split(",")]
     horizons = [int(n) for n in args.horizons.split(",")]
-    configs = [(s, None) for s in args.solvers.split(",")]
+    # the interior point cold (its default is shifted): issue #16's targets are against its cold median
+    configs = [(s, "cold" if s == "sparse-ipm" else None) for s in args.solvers.split(",")]
     if args.warm_starts:
         configs += [("sparse-ipm", "shifted"), ("sparse-ipm", "previous"),
                     ("dense-active-set", "cold"), ("dense-active-set", "shifted")]
@@ -160,7 +161,7 @@ def main():
                 print(f"| {N} | {seed} | {solver} | {warm or 'default'} | {r['median_us']:.1f} | {r['p99_us']:.1f} |"
                       f" {r['max_us']:.1f} | {status_text} | {path_text} | {change_text} |", flush=True)
                 summary["rows"].append({"N": N, "seed": seed, "solver": solver, "warm_start": warm, **r})
-            auto, ipm = results.get(("auto", None)), results.get(("sparse-ipm", None))
+            auto, ipm = results.get(("auto", None)), results.get(("sparse-ipm", "cold"))
             if auto and ipm:
                 ok = auto["p99_us"] <= ipm["median_us"] / 4 and auto["max_us"] <= ipm["median_us"] / 2
                 met, missed = met + ok, missed + (not ok)

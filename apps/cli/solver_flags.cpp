@@ -22,7 +22,7 @@ const CLI::Validator kFinite(
 
 void add_solver_flags(CLI::App& app, SolverFlags& flags) {
   app.add_option("--warm-start", flags.warm_start,
-                 "cold, shifted or previous (default: each solver's; sparse-ipm cold, dense-active-set previous)")
+                 "cold, shifted or previous (default: each solver's; sparse-ipm shifted, dense-active-set previous)")
       ->check(CLI::IsMember({"cold", "shifted", "previous"}));
   app.add_option("--max-iterations", flags.max_iterations, "iteration cap (default: each solver's)")
       ->check(kFinite)->check(CLI::PositiveNumber);

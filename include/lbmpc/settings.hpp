@@ -84,8 +84,11 @@ struct IpmSettings {
   /// of the references). After a PrimalInfeasible solve whose certificate met
   /// eps_infeasible, a warm start first tests that certificate on the new step (one residual
   /// evaluation) and, when it still proves the step infeasible, returns PrimalInfeasible with 0
-  /// iterations; otherwise it starts cold. Default Cold.
-  WarmStart warm_start = WarmStart::Cold;
+  /// iterations; otherwise it starts cold. Default Shifted (the MPC loop's: on the disturbed
+  /// replays at N = 5, 30 and 240 its median is 0.23-0.38 of the cold start's, p99 and max about
+  /// the cold start's; docs/performance.md). Cold for a solver that does not see a loop's steps in
+  /// order, or use reset_warm_start() where the sequence breaks.
+  WarmStart warm_start = WarmStart::Shifted;
   /// Starting point when no warm start is used. Default Centred (fastest on the quadrotor:
   /// docs/benchmarks.md).
   ColdStart cold_start = ColdStart::Centred;

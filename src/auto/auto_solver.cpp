@@ -184,6 +184,9 @@ SolveStatus AutoSolver::solve() noexcept {
     double objective = 0;
     riccati_outcome_ = path_->solve(step_, have_theta_, solution_, objective);
     if (riccati_outcome_ == RiccatiOutcome::Solved) {
+      // the interior point's last solution is now a step old: shifting it by one stage at its
+      // next hand-over would start it from the wrong stages, so that hand-over starts cold
+      ipm_.reset_warm_start();
       have_theta_ = true;
       last_path_ = path_->changes() > 0 || path_->active_rows() > 0 ? AutoPath::RiccatiActiveSet
                                                                      : AutoPath::Unconstrained;
@@ -220,6 +223,7 @@ SolveStatus AutoSolver::solve() noexcept {
     }
   }
   const SolveStatus status = solver.solve();
+  if (dense) ipm_.reset_warm_start();  // as above: its last solution is no longer the last step's
   solution_.c = solver.solution().c;
   solution_.u = solver.solution().u;
   solution_.theta = solver.solution().theta;

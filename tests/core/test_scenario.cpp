@@ -9,7 +9,7 @@ namespace {
 
 TEST(Scenario, HoverDescendsToTheReferenceWithoutFailures) {
   ScenarioSettings s;
-  s.solver.kind = SolverKind::SparseIpm;  // the iteration count below is the interior point's
+  s.solver.kind = SolverKind::SparseIpm;  // the iteration counts below are the interior point's
   s.N = 10;
   s.steps = 600;
   const ScenarioResult r = run_scenario(s);
@@ -18,7 +18,11 @@ TEST(Scenario, HoverDescendsToTheReferenceWithoutFailures) {
   // the learned model's offset makes the nominal plant settle a little below the 1 m reference
   EXPECT_NEAR(r.final_z, -1.0, 0.05);
   EXPECT_LT(r.x.front()(8), -1.9);
-  EXPECT_GT(r.mean_iterations, 1.0);
+  // the default warm start: from the second step on, hover's shifted solution is polished to the
+  // answer at the first iterate (0 iterations); a cold start takes two or more every step
+  EXPECT_LT(r.mean_iterations, 0.5);
+  s.solver.ipm.warm_start = WarmStart::Cold;
+  EXPECT_GT(run_scenario(s).mean_iterations, 1.0);
   EXPECT_LE(r.median_us, r.p99_us);
   EXPECT_LE(r.p99_us, r.max_us);
 }

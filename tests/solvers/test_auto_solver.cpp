@@ -460,6 +460,65 @@ TEST(AutoSolver, WithoutTheUnconstrainedPathItIsTheConstrainedSolver) {
   EXPECT_EQ(solver.unconstrained_factorizations(), 0);
 }
 
+// Auto's interior point starts warm (its default, Shifted) only on a hand-over that follows a
+// hand-over: its last solution is then the last step's. After a step that a Riccati path answered,
+// that solution is older, and the hand-over starts cold (issue 38). Checked against a second
+// interior point fed the same hand-overs, reset where a Riccati path answered in between: the same
+// statuses, iterations and u0 to the bit. Two loops: the disturbed one at N = 5 (infeasible
+// stretches, proved by the last step's certificate), and steps with no Riccati change allowed (every
+// step with an active row handed over; between them, unconstrained steps). On these two loops an
+// interior point that is not reset gives the same answers too (the warm start's guard refuses the
+// older solution): the reset makes the rule hold where the guard would not.
+TEST(AutoSolver, TheInteriorPointStartsWarmOnlyAfterAHandOverOfTheStepBefore) {
+  struct Case { Scenario scenario; int N; int steps; int max_riccati_changes; };
+  for (const Case c : {Case{Scenario::Disturbed, 5, 1300, 200}, Case{Scenario::Steps, 10, 320, 0}}) {
+    const Problem p = quadrotor::problem(c.N);
+    SolverOptions options = auto_options();
+    options.automatic.max_riccati_changes = c.max_riccati_changes;
+    AutoSolver solver;
+    ASSERT_TRUE(solver.setup(p, options).ok());
+    IpmSettings cold_settings;
+    cold_settings.warm_start = WarmStart::Cold;
+    SparseIpmSolver mirror, cold;
+    ASSERT_TRUE(mirror.setup(p).ok());
+    ASSERT_TRUE(cold.setup(p, cold_settings).ok());
+    bool last_handed_over = false;
+    int after_riccati = 0, after_hand_over = 0, warm_saved = 0;
+    ScenarioSettings loop;
+    loop.scenario = c.scenario;
+    loop.N = c.N;
+    loop.steps = c.steps;
+    loop.seed = 1;
+    loop.on_step_data = [&](int k, const StepData& step) {
+      ASSERT_TRUE(solver.update(step).ok());
+      const SolveStatus status = solver.solve();
+      const bool handed_over = solver.last_path() == AutoPath::SparseIpm;
+      if (handed_over) {
+        if (!last_handed_over) mirror.reset_warm_start();
+        ASSERT_TRUE(mirror.update(step).ok());
+        ASSERT_TRUE(cold.update(step).ok());
+        EXPECT_EQ(mirror.solve(), status) << k;
+        (void)cold.solve();
+        EXPECT_EQ(solver.info().iterations, mirror.info().iterations) << k;
+        if (status == SolveStatus::Solved)
+          EXPECT_EQ((solver.solution().u0() - mirror.solution().u0()).cwiseAbs().maxCoeff(), 0.0) << k;
+        if (last_handed_over) {
+          ++after_hand_over;
+          warm_saved += mirror.info().iterations < cold.info().iterations;
+        } else {
+          ++after_riccati;
+          EXPECT_EQ(solver.info().iterations, cold.info().iterations) << k;  // a cold start
+        }
+      }
+      last_handed_over = handed_over;
+    };
+    run_scenario(loop);
+    EXPECT_GE(after_riccati, 2) << c.N;
+    EXPECT_GE(after_hand_over, 10) << c.N;
+    EXPECT_GE(warm_saved, after_hand_over / 2) << c.N << " " << after_hand_over;  // the warm start is used
+  }
+}
+
 TEST(AutoSolver, RejectsMisuseAndBadSettings) {
   AutoSolver solver;
   const Problem p = quadrotor::problem(5);

@@ -78,8 +78,8 @@ TEST(SparseIpm, SolutionIsConsistentWithTheModels) {
 TEST(SparseIpm, WarmStartFromShiftedSolutionTakesFewerIterations) {
   const Problem p = quadrotor::problem(30);
   StepData step = hover_step(p);
-  IpmSettings cold, warm;
-  warm.warm_start = WarmStart::Shifted;
+  IpmSettings cold, warm;  // warm: the default (Shifted)
+  cold.warm_start = WarmStart::Cold;
   SparseIpmSolver a, b;
   ASSERT_TRUE(a.setup(p, cold).ok());
   ASSERT_TRUE(b.setup(p, warm).ok());

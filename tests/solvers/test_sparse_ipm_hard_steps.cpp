@@ -45,6 +45,13 @@ double max_abs_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
 
 // A warm solver that started cold must have solved its step as the cold solver did: the same
 // iterations, u0 to the bit.
+// The default starts warm (Shifted); the references here start every solve cold.
+IpmSettings cold_settings() {
+  IpmSettings settings;
+  settings.warm_start = WarmStart::Cold;
+  return settings;
+}
+
 void expect_solved_as_cold(const SparseIpmSolver& warm, const SparseIpmSolver& cold) {
   EXPECT_EQ(warm.info().iterations, cold.info().iterations);
   EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
@@ -89,7 +96,7 @@ TEST(SparseIpmHardSteps, AfterASolveOfMoreThanEightIterationsTheNextStartsCold) 
   const StepData step = read_step_file(data_file("disturbed_ipm_stall_N240_k257.json"), p.dims);
   const StepData before = read_step_file(data_file("disturbed_ipm_stall_N240_k257_prev.json"), p.dims);
   SparseIpmSolver cold;
-  ASSERT_TRUE(cold.setup(p).ok());
+  ASSERT_TRUE(cold.setup(p, cold_settings()).ok());
   ASSERT_TRUE(cold.update(step).ok());
   ASSERT_EQ(cold.solve(), SolveStatus::Solved);
   for (const WarmStart warm_start : {WarmStart::Shifted, WarmStart::Previous}) {
@@ -199,7 +206,7 @@ TEST(SparseIpmHardSteps, AWarmStartNeverComesFromBeforeAnUnsolvedStep) {
   const StepData infeasible = read_step_file(data_file("disturbed_infeasible_step_N5.json"), p.dims);
   const StepData hover = descent_to_hover(p);
   SparseIpmSolver cold;
-  ASSERT_TRUE(cold.setup(p).ok());
+  ASSERT_TRUE(cold.setup(p, cold_settings()).ok());
   ASSERT_TRUE(cold.update(hover).ok());
   ASSERT_EQ(cold.solve(), SolveStatus::Solved);
   for (const WarmStart warm_start : {WarmStart::Shifted, WarmStart::Previous}) {
@@ -251,10 +258,10 @@ TEST(SparseIpmHardSteps, AnInfeasibleStepWhoseIteratesStallIsProvedInfeasible) {
 // the steps after a stretch as the reference does.
 TEST(SparseIpmHardSteps, AnInfeasibleStretchIsProvedByTheLastStepsCertificate) {
   const Problem p = quadrotor::problem(5);
-  IpmSettings warm_settings;
+  IpmSettings warm_settings;  // the default, written out: the test is about it
   warm_settings.warm_start = WarmStart::Shifted;
   SparseIpmSolver cold, warm;
-  ASSERT_TRUE(cold.setup(p).ok());
+  ASSERT_TRUE(cold.setup(p, cold_settings()).ok());
   ASSERT_TRUE(warm.setup(p, warm_settings).ok());
   DenseActiveSetSolver dense;
   ASSERT_TRUE(dense.setup(p).ok());
@@ -329,6 +336,7 @@ TEST(SparseIpmHardSteps, TheCentredColdStartTakesFewerIterationsOnTheDisturbedLo
   loop.steps = 400;
   loop.seed = 1;
   loop.solver.kind = SolverKind::SparseIpm;
+  loop.solver.ipm = cold_settings();
   const ScenarioResult result = run_scenario(loop);
   EXPECT_EQ(result.failures, 0);
   EXPECT_LE(result.mean_iterations, 4.0);

@@ -216,6 +216,9 @@ class FixedAutoSolver {
     }
     outcome_ = paths_.solve(have_theta_ ? &theta_ : nullptr);
     if (outcome_ == RiccatiOutcome::Solved) {
+      // the interior point's last solution is now a step old: its next hand-over starts cold
+      // rather than from that solution shifted by one stage
+      if constexpr (kInteriorPoint) ipm_.reset_warm_start();
       from_ipm_ = false;
       theta_ = paths_.result().theta;
       have_theta_ = true;
