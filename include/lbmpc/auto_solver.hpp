@@ -7,7 +7,9 @@
 /// the same factorisation adds them (a few changes for a saturated input). If it needs too many
 /// changes, or the terminal rows would bind, it runs a constrained solver: the sparse interior
 /// point or the dense active set, whichever a calibration found faster for the case at hand
-/// (oracle changed since the last step or not).
+/// (oracle changed since the last step or not). The interior point's warm start (IpmSettings::
+/// warm_start, Shifted by default) is used only on a hand-over that follows a hand-over: when
+/// another path answers a step, its last solution is older than the step the shift assumes.
 #include <memory>
 #include <string_view>
 

@@ -52,7 +52,8 @@ struct FixedAutoSettings {
   /// Default 1e-9 (1e-5 in single_precision()), range [0, 1e-3].
   double row_tolerance = 1e-9;
   /// The interior point's settings (the hand-over). Its time_limit_us, when > 0, bounds the whole
-  /// solve: the Riccati paths stop at it, the interior point gets what they leave.
+  /// solve: the Riccati paths stop at it, the interior point gets what they leave. Its warm start
+  /// (Shifted by default) is used only on a hand-over that follows a hand-over.
   IpmSettings ipm;
 
   /// The first field out of range, as "field: must be ...", or nullptr when all are valid.
