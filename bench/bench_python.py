@@ -29,6 +29,7 @@ def main():
     for kind in [lbmpc.SolverKind.SparseIpm, lbmpc.SolverKind.DenseActiveSet]:
         options = lbmpc.SolverOptions(kind)
         options.active_set.warm_start = lbmpc.ActiveSetWarmStart.Cold
+        options.ipm.warm_start = lbmpc.WarmStart.Cold
         solver = lbmpc.make_solver(p, options)
         solver.update(step)
         python_us, cpp_us = np.empty(args.solves), np.empty(args.solves)

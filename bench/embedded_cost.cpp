@@ -27,7 +27,8 @@
 namespace {
 
 template <class Solver>
-int run(int N, const lbmpc::IpmSettings& settings, bool left, int solves) {
+int run(int N, lbmpc::IpmSettings settings, bool left, int solves) {
+  settings.warm_start = lbmpc::WarmStart::Cold;  // each solve of the same QP from scratch
   static Solver solver;  // hundreds of kilobytes: static, as on a board
   const lbmpc::Problem problem = lbmpc::quadrotor::problem(N);
   lbmpc::StepData step = lbmpc::StepData::zeros(problem.dims);

@@ -61,7 +61,8 @@ void safe_input(Scalar* u) {
 int main() {
   // FixedAutoSettings::single_precision() in float, the defaults in double (firmware_solvers.hpp)
   lbmpc::embedded::FixedAutoSettings settings = firmware::auto_settings();
-  settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // a hand-over starts from the last plan
+  settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // the default, written out: a hand-over after
+                                                        // a hand-over starts from its plan
   if (const lbmpc::embedded::Check c = g_solver.setup(quad::problem, settings); !c.ok()) {
     firmware::Line line;
     line << "setup: " << c.field << ": " << c.reason;

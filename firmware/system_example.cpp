@@ -33,7 +33,8 @@ void safe_input(float* u) {
 
 int main() {
   lbmpc::embedded::FixedAutoSettings settings = lbmpc::embedded::FixedAutoSettings::single_precision();
-  settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // a hand-over starts from the last plan
+  settings.ipm.warm_start = lbmpc::WarmStart::Shifted;  // the default, written out: a hand-over after
+                                                        // a hand-over starts from its plan
   if (const lbmpc::embedded::Check c = g_solver.setup(sys::problem, settings); !c.ok()) {
     firmware::Line line;
     line << "setup: " << c.field << ": " << c.reason;

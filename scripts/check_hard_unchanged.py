@@ -33,7 +33,9 @@ LOOPS = [
     ("disturbed", ["--N", "30", "--steps", "600", "--seed", "3"]),
 ]
 # the interior point's warm start named (its default became shifted in issue 38): the old binary may
-# predate that
+# predate that. auto's interior point starts warm after a hand-over since then, so an OLD binary
+# from before issue 38's fifth round can differ from a NEW one where auto hands two steps in a row
+# to its interior point
 SOLVERS = [["--solver", "auto"], ["--solver", "sparse-ipm", "--warm-start", "cold"], ["--solver", "dense-active-set"],
            ["--solver", "sparse-ipm", "--warm-start", "shifted"], ["--solver", "sparse-ipm", "--precision", "float"],
            ["--solver", "dense-active-set", "--warm-start", "shifted"], ["--solver", "auto", "--no-batch-start"]]
@@ -78,7 +80,7 @@ def main():
                 files.append(path)
             report(f"scenario {scenario} {' '.join(args + solver)}", filecmp.cmp(*files, shallow=False))
     for flight in FLIGHTS:
-        for solver in (["--solver", "auto"], ["--solver", "sparse-ipm"]):
+        for solver in (["--solver", "auto"], ["--solver", "sparse-ipm", "--warm-start", "cold"]):
             tag = "_".join(flight + solver).replace("--", "")
             logs = []
             for which, binary in (("old", a.old), ("new", a.new)):

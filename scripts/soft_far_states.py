@@ -45,7 +45,13 @@ def main():
         centre, half = state_box(hard)
         for l2 in (0.0, 5.0):
             p = hard.softened(1e4, l2)
-            solvers = [lbmpc.SparseIpmSolver(p), lbmpc.DenseActiveSetSolver(p), lbmpc.AutoSolver(p)]
+            # the sampled states are unrelated: every solve from scratch (the interior point's
+            # default warm start would start from the last state's solution)
+            cold = lbmpc.IpmSettings()
+            cold.warm_start = lbmpc.WarmStart.Cold
+            auto_options = lbmpc.SolverOptions(lbmpc.SolverKind.Auto)
+            auto_options.ipm.warm_start = lbmpc.WarmStart.Cold
+            solvers = [lbmpc.SparseIpmSolver(p, cold), lbmpc.DenseActiveSetSolver(p), lbmpc.AutoSolver(p, auto_options)]
             rng = np.random.default_rng(args.seed)
             unsolved, changes, softened = [], [], 0
             worst = {"dense-active-set": 0.0, "auto": 0.0}

@@ -11,7 +11,7 @@ namespace lbmpc {
 /// The common solver settings in the CLI's terms. Defaults leave each solver's own settings.
 struct SolverFlags {
   /// "cold", "shifted" or "previous" for both sparse-ipm and dense-active-set; empty (default):
-  /// each solver's own (sparse-ipm cold, dense-active-set previous).
+  /// each solver's own (sparse-ipm shifted, dense-active-set previous).
   std::string warm_start;
   /// Iteration cap of both solvers; 0 (default): each solver's.
   int max_iterations = 0;

@@ -61,7 +61,9 @@ SoftWeightSuggestion suggest_soft_weight(const Problem& problem, const SoftWeigh
     }
   };
   SparseIpmSolver solver;
-  throw_if_error(solver.setup(hard));
+  IpmSettings cold;  // the sampled states are unrelated: no solve starts from the one before
+  cold.warm_start = WarmStart::Cold;
+  throw_if_error(solver.setup(hard, cold));
   StepData step = StepData::zeros(hard.dims);
   Eigen::VectorXd reference(n);
   const std::vector<char> soft = softened_rows(hard);

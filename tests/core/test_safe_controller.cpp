@@ -26,6 +26,7 @@ void make_solves_fail(SafeController& c, bool fail) {
   // the cap injects the failure; a polish could still turn a capped solve near the optimum into
   // an exact Solved one (IpmSettings::polish), so it is off here
   s.polish = !fail;
+  if (fail) s.warm_start = WarmStart::Cold;  // a warm start can also answer without an iteration
   ASSERT_TRUE(dynamic_cast<SparseIpmSolver&>(c.solver()).update_settings(s).ok());
 }
 

@@ -12,6 +12,7 @@
 
 #include "fixed_solvers.hpp"
 #include "lbmpc/auto_solver.hpp"
+#include "lbmpc/io.hpp"
 #include "lbmpc/quadrotor.hpp"
 #include "lbmpc/sparse_ipm.hpp"
 #include "loops.hpp"  // firmware/: the board's closed loops
@@ -446,6 +447,35 @@ TEST(FixedAutoSolver, WithoutTheInteriorPointTheSameAnswersWhereThePathsSolve) {
   }
   EXPECT_GT(same, 200);
   EXPECT_GT(shifted, 0) << "no step overflowed the working set";
+}
+
+// As AutoSolver's test of the same name: a step that the Riccati paths answer ends the interior
+// point's warm start, so the infeasible step after it is solved as from cold, where the step
+// before it was proved by the last step's certificate without an iteration.
+TEST(FixedAutoSolver, AStepAnsweredByTheRiccatiPathsEndsTheInteriorPointsWarmStart) {
+  const Problem p = quadrotor::problem(5);
+  const StepData infeasible =
+      read_step_file(std::string(LBMPC_TEST_DATA_DIR) + "/disturbed_infeasible_step_N5.json", p.dims);
+  StepData hover = StepData::zeros(p.dims);
+  quadrotor::set_constant_oracle(hover);
+  hover.x_hat = quadrotor::hover_state(-1.5);
+  hover.set_constant_reference(quadrotor::hover_state(-1.0));
+  ASSERT_TRUE(fixed_double.setup(p, embedded::FixedAutoSettings{}).ok());
+  const auto solve = [&](const StepData& step) {
+    EXPECT_TRUE(fixed_double.update(step).ok());
+    return fixed_double.solve();
+  };
+  ASSERT_EQ(solve(infeasible), SolveStatus::PrimalInfeasible);
+  EXPECT_EQ(fixed_double.last_path(), embedded::FixedAutoPath::InteriorPoint);
+  const int cold_iterations = fixed_double.info().iterations;
+  ASSERT_GT(cold_iterations, 0);
+  ASSERT_EQ(solve(infeasible), SolveStatus::PrimalInfeasible);
+  EXPECT_EQ(fixed_double.info().iterations, 0);
+  ASSERT_EQ(solve(hover), SolveStatus::Solved);
+  EXPECT_NE(fixed_double.last_path(), embedded::FixedAutoPath::InteriorPoint);
+  ASSERT_EQ(solve(infeasible), SolveStatus::PrimalInfeasible);
+  EXPECT_EQ(fixed_double.last_path(), embedded::FixedAutoPath::InteriorPoint);
+  EXPECT_EQ(fixed_double.info().iterations, cold_iterations);
 }
 
 TEST(FixedAutoSolver, RefusesWhatDoesNotFit) {

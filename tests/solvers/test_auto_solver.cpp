@@ -489,6 +489,7 @@ TEST(AutoSolver, TheInteriorPointStartsWarmOnlyAfterAHandOverOfTheStepBefore) {
     loop.N = c.N;
     loop.steps = c.steps;
     loop.seed = 1;
+    loop.solver = options;  // the flight itself without a timed calibration: the same steps every run
     loop.on_step_data = [&](int k, const StepData& step) {
       ASSERT_TRUE(solver.update(step).ok());
       const SolveStatus status = solver.solve();
@@ -517,6 +518,40 @@ TEST(AutoSolver, TheInteriorPointStartsWarmOnlyAfterAHandOverOfTheStepBefore) {
     EXPECT_GE(after_hand_over, 10) << c.N;
     EXPECT_GE(warm_saved, after_hand_over / 2) << c.N << " " << after_hand_over;  // the warm start is used
   }
+}
+
+// The reset step by step: an infeasible step twice (handed over; the second time the interior
+// point's certificate from the first proves it without an iteration), a hover step (answered by
+// a Riccati path), the infeasible step again. Without the reset, the first step's certificate
+// would prove that last one at once too; with it, the interior point solves it as from cold.
+TEST(AutoSolver, AStepAnsweredByTheRiccatiPathsEndsTheInteriorPointsWarmStart) {
+  const Problem p = quadrotor::problem(5);
+  const StepData infeasible =
+      read_step_file(std::string(LBMPC_TEST_DATA_DIR) + "/disturbed_infeasible_step_N5.json", p.dims);
+  const StepData hover = hover_step(p, -1.5);
+  IpmSettings cold_settings;
+  cold_settings.warm_start = WarmStart::Cold;
+  SparseIpmSolver cold;
+  ASSERT_TRUE(cold.setup(p, cold_settings).ok());
+  ASSERT_TRUE(cold.update(infeasible).ok());
+  ASSERT_EQ(cold.solve(), SolveStatus::PrimalInfeasible);
+  ASSERT_GT(cold.info().iterations, 0);
+  AutoSolver solver;
+  ASSERT_TRUE(solver.setup(p, auto_options()).ok());
+  const auto solve = [&](const StepData& step) {
+    EXPECT_TRUE(solver.update(step).ok());
+    return solver.solve();
+  };
+  ASSERT_EQ(solve(infeasible), SolveStatus::PrimalInfeasible);
+  EXPECT_EQ(solver.last_path(), AutoPath::SparseIpm);
+  EXPECT_EQ(solver.info().iterations, cold.info().iterations);
+  ASSERT_EQ(solve(infeasible), SolveStatus::PrimalInfeasible);
+  EXPECT_EQ(solver.info().iterations, 0);  // the last step's certificate: a warm hand-over
+  ASSERT_EQ(solve(hover), SolveStatus::Solved);
+  EXPECT_FALSE(is_hand_over(solver.last_path()));
+  ASSERT_EQ(solve(infeasible), SolveStatus::PrimalInfeasible);
+  EXPECT_EQ(solver.last_path(), AutoPath::SparseIpm);
+  EXPECT_EQ(solver.info().iterations, cold.info().iterations);  // cold again
 }
 
 TEST(AutoSolver, RejectsMisuseAndBadSettings) {

@@ -43,8 +43,6 @@ double max_abs_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
   return (a - b).cwiseAbs().maxCoeff();
 }
 
-// A warm solver that started cold must have solved its step as the cold solver did: the same
-// iterations, u0 to the bit.
 // The default starts warm (Shifted); the references here start every solve cold.
 IpmSettings cold_settings() {
   IpmSettings settings;
@@ -52,6 +50,8 @@ IpmSettings cold_settings() {
   return settings;
 }
 
+// A warm solver that started cold must have solved its step as the cold solver did: the same
+// iterations, u0 to the bit.
 void expect_solved_as_cold(const SparseIpmSolver& warm, const SparseIpmSolver& cold) {
   EXPECT_EQ(warm.info().iterations, cold.info().iterations);
   EXPECT_EQ(max_abs_difference(warm.solution().u0(), cold.solution().u0()), 0.0);
